@@ -1,0 +1,80 @@
+//! iceoryx2 service names of one loop: `cpsloop/<loop id>/<channel>`.
+
+/// The data and telemetry channels of a loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Channel {
+    /// plant → attacker: true state.
+    SensorTrue,
+    /// attacker → controller: attacked state.
+    SensorAttacked,
+    /// controller → attacker: command.
+    Command,
+    /// attacker → plant: command + injected ϱ_u.
+    Actuator,
+    TelemetryPlant,
+    TelemetryAttacker,
+    TelemetryController,
+}
+
+impl Channel {
+    pub const ALL: [Channel; 7] = [
+        Self::SensorTrue,
+        Self::SensorAttacked,
+        Self::Command,
+        Self::Actuator,
+        Self::TelemetryPlant,
+        Self::TelemetryAttacker,
+        Self::TelemetryController,
+    ];
+
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Self::SensorTrue => "sensor/true",
+            Self::SensorAttacked => "sensor/attacked",
+            Self::Command => "command",
+            Self::Actuator => "actuator",
+            Self::TelemetryPlant => "telemetry/plant",
+            Self::TelemetryAttacker => "telemetry/attacker",
+            Self::TelemetryController => "telemetry/controller",
+        }
+    }
+}
+
+/// Service name of `channel` in loop `loop_id`.
+pub fn service_name(loop_id: &str, channel: Channel) -> String {
+    format!("cpsloop/{loop_id}/{}", channel.suffix())
+}
+
+/// Checks a loop id: 1..=64 characters of [A-Za-z0-9_-].
+pub fn validate_loop_id(id: &str) -> Result<(), crate::ConfigError> {
+    let ok = !id.is_empty()
+        && id.len() <= 64
+        && id
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    if ok {
+        Ok(())
+    } else {
+        Err(crate::ConfigError::new(
+            "--loop",
+            format!("{id:?}"),
+            "1 to 64 characters of A-Z a-z 0-9 - _",
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_carry_the_loop_id() {
+        assert_eq!(service_name("a1", Channel::Command), "cpsloop/a1/command");
+        let names: std::collections::HashSet<_> =
+            Channel::ALL.iter().map(|c| service_name("x", *c)).collect();
+        assert_eq!(names.len(), Channel::ALL.len());
+        assert!(validate_loop_id("run-7_b").is_ok());
+        assert!(validate_loop_id("a/b").is_err());
+        assert!(validate_loop_id("").is_err());
+    }
+}

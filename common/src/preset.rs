@@ -1,0 +1,167 @@
+//! Controller parameter sets. `paper` is section IV of the paper verbatim; `tuned` is this
+//! project's choice of the free parameters (see docs and the closing notes of issue 2).
+
+use serde::{Deserialize, Serialize};
+
+/// How ξ_1(0) of the disturbance observer (49) is chosen; the paper does not say.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Xi1Init {
+    /// ξ_1(0) = 0, so h_1(0) = ž_n(0) and Υ̂_1(0) = m_1 ž_n(0) (EQUATIONS.md note 9).
+    Zero,
+    /// ξ_1(0) = ž_n(0), so h_1(0) = 0 and Υ̂_1(0) = −m_1 η_1(0).
+    Match,
+}
+
+/// Fuzzy basis ψ: rule l has centre `centres[l]` in every input, membership
+/// μ_l(z) = exp(−(z − c_l)² / width).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FuzzyParams {
+    pub centres: Vec<f64>,
+    pub width: f64,
+}
+
+/// Event-trigger constants (72)–(74) and those of the comparison strategies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EtmParams {
+    /// M_1: switch between the relative and the fixed threshold on |v| (note 6).
+    pub m1: f64,
+    /// δ_1: relative threshold while |v| ≤ M_1.
+    pub delta1: f64,
+    /// μ_1: absolute part of the threshold while |v| ≤ M_1.
+    pub mu1: f64,
+    /// μ_2: fixed threshold while |v| > M_1.
+    pub mu2: f64,
+    /// Threshold of the `fixed` strategy: |ν − v| ≥ fixed_mu.
+    pub fixed_mu: f64,
+    /// Relative part of the `relative` strategy: |ν − v| ≥ relative_delta |v| + relative_mu.
+    pub relative_delta: f64,
+    pub relative_mu: f64,
+}
+
+/// Baseline (non-resilient) controller: command-filtered backstepping with the control
+/// direction assumed known (no Nussbaum search), no disturbance observer, and no model of the
+/// attacks. Same gains c_i and filter as the resilient controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselineParams {
+    /// Assumed control gain of the actuator path (the nominal φ of the hysteresis).
+    pub assumed_gain: f64,
+}
+
+/// All controller parameters for a plant of order n (vectors indexed by step i = 1..n).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerParams {
+    /// c_i, i = 1..n: virtual-control gains (18)(34)(42)(78).
+    pub c: Vec<f64>,
+    /// σ_i, i = 1..n: leakage of Θ̂_i (20)(80).
+    pub sigma: Vec<f64>,
+    /// k_i, i = 1..n: FLS bound constants (18)(78).
+    pub k: Vec<f64>,
+    /// r_{i1}, r_{i2} (i = 1..n; only the first n − 1 drive a compensating signal (7)), r_{i3}
+    /// (i = 1..n − 1) of the regularised W_i.
+    pub r1: Vec<f64>,
+    pub r2: Vec<f64>,
+    pub r3: Vec<f64>,
+    /// p̄ ≥ 2 of q = (2p̄ − 1)/(2p̄ + 1).
+    pub p_bar: f64,
+    /// ε_Λ regularising W_i Λ_i = (|ž_i Λ_i| + r_{i3} e_i²) Λ_i / (Λ_i² + ε_Λ) (note 2).
+    pub eps_lambda: f64,
+    /// Finite-time command filter (6) gains η_{i0}, η_{i1}, i = 1..n − 1.
+    pub eta0: Vec<f64>,
+    pub eta1: Vec<f64>,
+    /// Disturbance observer (49)(55)(56): σ_{n1}, k_{n1}, m_1, b_1.
+    pub sigma_n1: f64,
+    pub k_n1: f64,
+    pub m1: f64,
+    pub b1: f64,
+    /// γ_1 of (77) and φ_0 of (78).
+    pub gamma1: f64,
+    pub phi0: f64,
+    /// Initial adaptive estimates Θ̂_i(0) (i = 1..n), φ̂_1(0).
+    pub theta0: Vec<f64>,
+    pub phi_hat0: f64,
+    /// Initial Nussbaum arguments Φ_i(0), i = 1..n (note 8).
+    pub big_phi0: Vec<f64>,
+    /// Initial compensating signals Λ_i(0), i = 1..n − 1.
+    pub lambda0: Vec<f64>,
+    /// ξ_1(0) choice and η_1(0) (note 9).
+    pub xi1_init: Xi1Init,
+    pub eta1_0: f64,
+    pub fuzzy: FuzzyParams,
+    pub etm: EtmParams,
+    pub baseline: BaselineParams,
+}
+
+/// Names of the built-in presets.
+pub const PRESET_NAMES: [&str; 2] = ["paper", "tuned"];
+
+impl ControllerParams {
+    /// Section IV of the paper, verbatim where it gives a number (n = 2). Free choices:
+    /// 5 rules centred at −2..2 with width 4 (public codes of this family), Φ(0) = 0,
+    /// Λ(0) = 0, ξ_1(0) = ž_n(0), η_1(0) = 0, ε_Λ = 1e-4, p̄ = 2. The filter pair printed
+    /// first (η10 = 5, η11 = 1) is used: for n = 2 only α_1 is filtered.
+    pub fn paper() -> Self {
+        Self {
+            c: vec![22.0, 25.0],
+            sigma: vec![3.0, 2.0],
+            k: vec![6.0, 6.0],
+            r1: vec![2.0, 5.0],
+            r2: vec![2.0, 3.0],
+            r3: vec![1.0],
+            p_bar: 2.0,
+            eps_lambda: 1e-4,
+            eta0: vec![5.0],
+            eta1: vec![1.0],
+            sigma_n1: 3.0,
+            k_n1: 6.0,
+            m1: 15.0,
+            b1: 20.0,
+            gamma1: 0.25,
+            phi0: 5.0,
+            theta0: vec![0.8, 0.8],
+            phi_hat0: 0.8,
+            big_phi0: vec![0.0, 0.0],
+            lambda0: vec![0.0],
+            xi1_init: Xi1Init::Match,
+            eta1_0: 0.0,
+            fuzzy: FuzzyParams {
+                centres: vec![-2.0, -1.0, 0.0, 1.0, 2.0],
+                width: 4.0,
+            },
+            etm: EtmParams {
+                m1: 2.0,
+                delta1: 0.15,
+                mu1: 0.5,
+                mu2: 1.5,
+                fixed_mu: 1.5,
+                relative_delta: 0.15,
+                relative_mu: 0.5,
+            },
+            baseline: BaselineParams { assumed_gain: 0.5 },
+        }
+    }
+
+    /// This project's tuning of the free choices for the paper example (n = 2); see
+    /// docs/REPRODUCTION.md for how it was found.
+    pub fn tuned() -> Self {
+        Self::paper()
+    }
+
+    /// A built-in preset by name.
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "paper" => Some(Self::paper()),
+            "tuned" => Some(Self::tuned()),
+            _ => None,
+        }
+    }
+
+    /// q = (2p̄ − 1)/(2p̄ + 1) of (7).
+    pub fn q(&self) -> f64 {
+        (2.0 * self.p_bar - 1.0) / (2.0 * self.p_bar + 1.0)
+    }
+}

@@ -1,0 +1,11 @@
+//! cpsloop: the paper's event-triggered adaptive finite-time controller, a switched plant and
+//! a deception attacker, run in one process (`sim`) or as three iceoryx2 processes (`run`).
+//!
+//! This library holds what the `cpsloop` binary's commands share: loading a scenario from the
+//! command line, the in-process loop, the role adapters both loops use, and atomic outputs.
+
+pub mod load;
+pub mod output;
+pub mod roles;
+pub mod sim;
+pub mod summary;

@@ -1,0 +1,168 @@
+//! From command-line options to a validated scenario and a compiled attack profile.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use cpsloop_attacker::{builtin, builtin_profile, parse_profile, CompiledProfile};
+use cpsloop_common::profile::AttackProfileSpec;
+use cpsloop_common::scenario::{ControllerKind, EtmKind, Scenario};
+use toml::Value;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EtmArg {
+    Switching,
+    Relative,
+    Fixed,
+    Time,
+}
+
+impl From<EtmArg> for EtmKind {
+    fn from(e: EtmArg) -> Self {
+        match e {
+            EtmArg::Switching => EtmKind::Switching,
+            EtmArg::Relative => EtmKind::Relative,
+            EtmArg::Fixed => EtmKind::Fixed,
+            EtmArg::Time => EtmKind::Time,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ControllerArg {
+    Paper,
+    Baseline,
+}
+
+impl From<ControllerArg> for ControllerKind {
+    fn from(c: ControllerArg) -> Self {
+        match c {
+            ControllerArg::Paper => ControllerKind::Paper,
+            ControllerArg::Baseline => ControllerKind::Baseline,
+        }
+    }
+}
+
+/// Options that choose and override the scenario (shared by `sim`, `run` and the roles).
+#[derive(Debug, Clone, Default, Args)]
+pub struct ScenarioOpts {
+    /// Scenario file (TOML) merged over the built-in paper example.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Controller preset: paper (section IV verbatim) or tuned.
+    #[arg(long, value_name = "paper|tuned")]
+    pub preset: Option<String>,
+    /// Attack profile: a built-in name (see `cpsloop attack list`) or a profile file.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub attack: Option<String>,
+    /// Event-trigger strategy.
+    #[arg(long, value_enum)]
+    pub etm: Option<EtmArg>,
+    /// Resilient scheme (paper) or the non-resilient baseline.
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerArg>,
+    /// Number of sample steps.
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Sample period in seconds.
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Seed of every random choice (random switching, random attacks).
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+/// A scenario ready to run.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    pub scenario: Scenario,
+    pub profile: AttackProfileSpec,
+}
+
+impl Loaded {
+    /// Compiles the attack profile for this scenario's plant.
+    pub fn compiled_profile(&self) -> Result<CompiledProfile> {
+        CompiledProfile::compile(
+            &self.profile,
+            self.scenario.plant.order,
+            self.scenario.horizon(),
+        )
+        .with_context(|| format!("attack profile `{}`", self.scenario.attack))
+    }
+}
+
+impl ScenarioOpts {
+    fn overrides(&self) -> Result<Vec<(&'static str, Value)>> {
+        let mut o: Vec<(&'static str, Value)> = Vec::new();
+        if let Some(p) = &self.preset {
+            o.push(("controller.preset", Value::String(p.clone())));
+        }
+        if let Some(a) = &self.attack {
+            o.push(("attack", Value::String(a.clone())));
+        }
+        if let Some(e) = self.etm {
+            o.push(("etm", Value::String(EtmKind::from(e).name().into())));
+        }
+        if let Some(c) = self.controller {
+            o.push((
+                "controller.kind",
+                Value::String(ControllerKind::from(c).name().into()),
+            ));
+        }
+        if let Some(s) = self.steps {
+            let s = i64::try_from(s)
+                .map_err(|_| anyhow::anyhow!("--steps {s}: at most {}", i64::MAX))?;
+            o.push(("steps", Value::Integer(s)));
+        }
+        if let Some(dt) = self.dt {
+            o.push(("dt", Value::Float(dt)));
+        }
+        if let Some(seed) = self.seed {
+            let seed = i64::try_from(seed)
+                .map_err(|_| anyhow::anyhow!("--seed {seed}: at most {}", i64::MAX))?;
+            o.push(("seed", Value::Integer(seed)));
+        }
+        Ok(o)
+    }
+
+    /// Resolves and validates the scenario and its attack profile.
+    pub fn load(&self) -> Result<Loaded> {
+        let overrides = self.overrides()?;
+        let scenario = match &self.scenario {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("reading scenario file {}", path.display()))?;
+                Scenario::from_toml(&text, &overrides)
+                    .with_context(|| format!("scenario file {}", path.display()))?
+            }
+            None => Scenario::resolve(None, &overrides).context("scenario")?,
+        };
+        let base = self.scenario.as_deref().and_then(Path::parent);
+        let profile = load_profile(&scenario.attack, base)?;
+        let loaded = Loaded { scenario, profile };
+        loaded.compiled_profile()?;
+        Ok(loaded)
+    }
+}
+
+/// A built-in profile by name, or a profile file (relative paths are tried as given, then
+/// relative to the scenario file's folder).
+pub fn load_profile(attack: &str, base: Option<&Path>) -> Result<AttackProfileSpec> {
+    if builtin::builtin_toml(attack).is_some() {
+        return Ok(builtin_profile(attack)?);
+    }
+    let given = PathBuf::from(attack);
+    let path = if given.exists() {
+        given
+    } else if let Some(p) = base.map(|b| b.join(attack)).filter(|p| p.exists()) {
+        p
+    } else {
+        bail!(
+            "attack = {attack:?}: neither a built-in profile ({}) nor an existing profile file",
+            builtin::builtin_names().join(", ")
+        );
+    };
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("reading attack profile {}", path.display()))?;
+    Ok(parse_profile(&text, &path.display().to_string())?)
+}

@@ -1,0 +1,76 @@
+//! `cpsloop sim`: the three role libraries wired directly in one process. The reference the
+//! multi-process lockstep loop must reproduce byte for byte.
+
+use std::path::Path;
+
+use anyhow::Result;
+use cpsloop_common::metrics::{beyond_bound, MetricsAccumulator, RunMetrics};
+use cpsloop_common::telemetry::TrajectoryRow;
+
+use crate::load::Loaded;
+use crate::output::{ensure_dir, TrajectoryWriter};
+use crate::roles::{AttackerRole, ControllerRole, PlantRole};
+use crate::summary::Summary;
+
+/// What a sim produced besides its rows.
+#[derive(Debug, Clone)]
+pub struct SimResult {
+    pub metrics: RunMetrics,
+    pub rejected_frames: u64,
+}
+
+/// Runs the loop in-process, handing each row to `sink` (return false to stop early).
+pub fn simulate(
+    loaded: &Loaded,
+    mut sink: impl FnMut(&TrajectoryRow) -> Result<()>,
+) -> Result<SimResult> {
+    let s = &loaded.scenario;
+    let mut plant = PlantRole::new(s)?;
+    let mut attacker = AttackerRole::new(loaded.compiled_profile()?, s.plant.order);
+    let mut controller = ControllerRole::new(s)?;
+    let n = s.plant.order;
+    let mut metrics = MetricsAccumulator::new(n, s.dt, s.steps, s.divergence_bound);
+    for k in 0..s.steps {
+        let (t, x) = plant.sample();
+        if beyond_bound(&x[..n], s.divergence_bound) {
+            metrics.mark_diverged(k, t);
+            break;
+        }
+        let xa = attacker.on_sensor(k, t, &x[..n]);
+        let crec = controller.on_attacked(k, &xa[..n]);
+        let (v, rho, arec) = attacker.on_command(xa, crec.v);
+        let Ok(prec) = plant.apply(v, rho) else {
+            metrics.mark_diverged(k, t);
+            break;
+        };
+        let row = TrajectoryRow {
+            plant: prec,
+            attack: arec,
+            controller: crec,
+        };
+        if !metrics.record(&row) {
+            break;
+        }
+        sink(&row)?;
+    }
+    Ok(SimResult {
+        metrics: metrics.finish(),
+        rejected_frames: controller.rejected_frames + plant.rejected_frames,
+    })
+}
+
+/// Runs a sim and writes DIR/trajectory.csv and DIR/summary.json.
+pub fn run_sim(loaded: &Loaded, dir: &Path) -> Result<Summary> {
+    let started = std::time::Instant::now();
+    ensure_dir(dir)?;
+    let mut writer =
+        TrajectoryWriter::create(&dir.join("trajectory.csv"), loaded.scenario.plant.order)?;
+    let res = simulate(loaded, |row| writer.write(row))?;
+    let sha = writer.finish()?;
+    let mut summary = Summary::new("sim", &loaded.scenario, &res.metrics);
+    summary.rejected_frames = res.rejected_frames;
+    summary.trajectory_sha256 = sha;
+    summary.wall_s = started.elapsed().as_secs_f64();
+    summary.write(dir)?;
+    Ok(summary)
+}
