@@ -61,6 +61,11 @@ pub struct Summary {
     pub hops_ns: Option<HopsNs>,
     pub trajectory_sha256: String,
     pub wall_s: f64,
+    /// Wait strategy and loop id of a multi-process run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wait: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loop_id: Option<String>,
     /// Why the run is incomplete (absent when complete).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,
@@ -99,6 +104,8 @@ impl Summary {
             hops_ns: None,
             trajectory_sha256: String::new(),
             wall_s: 0.0,
+            wait: None,
+            loop_id: None,
             failure: None,
         }
     }

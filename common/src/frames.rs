@@ -3,6 +3,8 @@
 
 #[cfg(feature = "ipc")]
 use iceoryx2_bb_derive_macros::ZeroCopySend;
+#[cfg(feature = "ipc")]
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
 /// Largest system order a frame can carry.
 pub const MAX_ORDER: usize = 8;
@@ -35,8 +37,57 @@ pub struct SensorFrame {
     /// σ(t) as the plant knows it (the attacker and controller do not use it).
     pub mode: u32,
     pub n: u32,
+    /// [`FLAG_STOP`]: no more steps; the receiver forwards it and ends.
+    pub flags: u32,
+    pub _pad: u32,
     pub x: [f64; MAX_ORDER],
     pub stamps: HopStamps,
+}
+
+/// Sensor-frame flag: the run ends here (all steps done, divergence or shutdown).
+pub const FLAG_STOP: u32 = 1;
+
+/// Telemetry of the plant: its record plus what only the plant knows of the loop.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+pub struct PlantTelemetry {
+    pub record: crate::telemetry::PlantRecord,
+    /// Stamps of the actuator frame that answered this step, and its arrival time.
+    pub stamps: HopStamps,
+    pub plant_recv: u64,
+    /// Cumulative counters of the plant process.
+    pub rejected_frames: u64,
+    pub lost_frames: u64,
+    pub deadline_misses: u64,
+    /// [`TELEMETRY_LAST`] on the final frame, [`TELEMETRY_DIVERGED`] when the run stopped
+    /// because the state left the bound (then `record.step`/`record.t` say where).
+    pub flags: u32,
+    pub _pad: u32,
+}
+
+/// Telemetry flag: the plant's final frame (carries counters; `record` not a row).
+pub const TELEMETRY_LAST: u32 = 1;
+/// Telemetry flag: the run diverged at `record.step`.
+pub const TELEMETRY_DIVERGED: u32 = 2;
+
+/// Telemetry of the attacker.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+pub struct AttackerTelemetry {
+    pub record: crate::telemetry::AttackRecord,
+    pub lost_frames: u64,
+}
+
+/// Telemetry of the controller.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+pub struct ControllerTelemetry {
+    pub record: crate::telemetry::ControllerRecord,
+    pub rejected_frames: u64,
+    pub lost_frames: u64,
 }
 
 /// Command channel frame: controller → attacker.

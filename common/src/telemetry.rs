@@ -4,6 +4,8 @@
 
 #[cfg(feature = "ipc")]
 use iceoryx2_bb_derive_macros::ZeroCopySend;
+#[cfg(feature = "ipc")]
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
 use crate::MAX_ORDER;
 

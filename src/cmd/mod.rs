@@ -1,6 +1,7 @@
 //! Subcommands of `cpsloop`.
 
 mod attack;
+mod run;
 mod sim;
 
 use std::process::ExitCode;
@@ -21,6 +22,14 @@ pub struct Cli {
 pub enum Command {
     /// Run the loop in one process (the reference trajectory).
     Sim(sim::SimArgs),
+    /// Run the loop as three processes over iceoryx2 (what `cargo run --release` does).
+    Run(cpsloop::launcher::RunArgs),
+    /// Run the plant role alone (what `run` spawns).
+    Plant(cpsloop::proc::RoleArgs),
+    /// Run the attacker role alone (what `run` spawns).
+    Attacker(cpsloop::proc::RoleArgs),
+    /// Run the controller role alone (what `run` spawns).
+    Controller(cpsloop::proc::RoleArgs),
     /// Attack profiles: list the built-ins, show one as TOML.
     Attack {
         #[command(subcommand)]
@@ -30,7 +39,18 @@ pub enum Command {
 
 pub fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        None => sim::run(sim::SimArgs::default()),
+        None => run::run(&cpsloop::launcher::RunArgs {
+            scenario: Default::default(),
+            mode: cpsloop::proc::Mode::Lockstep,
+            wait: None,
+            loop_id: None,
+            out: None,
+            timeout: 10.0,
+        }),
+        Some(Command::Run(a)) => run::run(&a),
+        Some(Command::Plant(a)) => run::role("plant", &a),
+        Some(Command::Attacker(a)) => run::role("attacker", &a),
+        Some(Command::Controller(a)) => run::role("controller", &a),
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Attack { action }) => attack::run(action),
     }

@@ -1,0 +1,73 @@
+//! Stale resources: nodes of a loop whose process died (SIGKILL) leave files in /dev/shm and
+//! /tmp/iceoryx2; iceoryx2 reports them as dead and can remove them.
+
+use anyhow::{anyhow, Result};
+use iceoryx2::node::NodeView;
+use iceoryx2::prelude::*;
+
+use super::Ipc;
+
+/// Removes the resources of dead nodes whose name starts with `cpsloop/<loop_id>/` (every
+/// loop when `loop_id` is None). Returns the names of the nodes cleaned.
+pub fn remove_dead_nodes(loop_id: Option<&str>) -> Result<Vec<String>> {
+    let prefix = loop_id
+        .map(|l| format!("cpsloop/{l}/"))
+        .unwrap_or_else(|| "cpsloop/".to_string());
+    let mut dead = Vec::new();
+    Node::<Ipc>::list(Config::global_config(), |state| {
+        if let NodeState::Dead(view) = state {
+            let name = view
+                .details()
+                .as_ref()
+                .map(|d| d.name().as_str().to_string())
+                .unwrap_or_default();
+            if name.starts_with(&prefix) {
+                dead.push((name, view));
+            }
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| anyhow!("listing iceoryx2 nodes: {e:?}"))?;
+    let mut removed = Vec::new();
+    for (name, view) in dead {
+        match view.try_remove_stale_resources() {
+            Ok(()) => removed.push(name),
+            Err(e) => tracing::warn!(node = %name, error = ?e, "could not remove stale resources"),
+        }
+    }
+    Ok(removed)
+}
+
+/// Names of the live nodes of a loop.
+pub fn alive_nodes(loop_id: &str) -> Result<Vec<String>> {
+    let prefix = format!("cpsloop/{loop_id}/");
+    let mut alive = Vec::new();
+    Node::<Ipc>::list(Config::global_config(), |state| {
+        if let NodeState::Alive(view) = &state {
+            if let Some(d) = view.details() {
+                let name = d.name().as_str().to_string();
+                if name.starts_with(&prefix) {
+                    alive.push(name);
+                }
+            }
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| anyhow!("listing iceoryx2 nodes: {e:?}"))?;
+    Ok(alive)
+}
+
+/// Names of the services of a loop that exist now.
+pub fn loop_services(loop_id: &str) -> Result<Vec<String>> {
+    let prefix = format!("cpsloop/{loop_id}/");
+    let mut names = Vec::new();
+    Ipc::list(Config::global_config(), |s| {
+        let name = s.static_details.name().as_str().to_string();
+        if name.starts_with(&prefix) {
+            names.push(name);
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| anyhow!("listing iceoryx2 services: {e:?}"))?;
+    Ok(names)
+}

@@ -1,0 +1,33 @@
+//! iceoryx2 transport of one loop: services with their QoS, send/receive ports, wait
+//! strategies, clock stamps, shutdown on SIGINT/SIGTERM, and cleanup of stale resources.
+
+pub mod cleanup;
+pub mod clock;
+pub mod ports;
+pub mod shutdown;
+pub mod wait;
+
+pub use ports::{Rx, Tx};
+pub use wait::{WaitError, WaitStrategy, Waiter};
+
+/// The iceoryx2 service flavour used everywhere (inter-process, shared memory).
+pub type Ipc = iceoryx2::prelude::ipc::Service;
+
+/// Node names: `cpsloop/<loop id>/<role>` (what `iox2 node list` shows).
+pub fn node_name(loop_id: &str, role: &str) -> String {
+    format!("cpsloop/{loop_id}/{role}")
+}
+
+/// Creates this process's node with iceoryx2's own signal handling off (we install ours, see
+/// [`shutdown`]).
+pub fn create_node(loop_id: &str, role: &str) -> anyhow::Result<iceoryx2::prelude::Node<Ipc>> {
+    use iceoryx2::prelude::*;
+    let name = node_name(loop_id, role);
+    let node_name =
+        NodeName::new(&name).map_err(|e| anyhow::anyhow!("node name {name:?}: {e:?}"))?;
+    NodeBuilder::new()
+        .name(&node_name)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Ipc>()
+        .map_err(|e| anyhow::anyhow!("creating iceoryx2 node {name:?}: {e:?}"))
+}

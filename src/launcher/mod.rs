@@ -1,0 +1,250 @@
+//! `cpsloop run`: launches the three role processes of one loop, waits until they are
+//! connected, records their telemetry into the same outputs as `sim`, and supervises them: if
+//! one fails it stops the others, names the failed one, writes what it has with
+//! `"complete": false` and exits non-zero.
+
+pub mod recorder;
+pub mod supervisor;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use cpsloop_attacker::builtin;
+use cpsloop_common::frames::{AttackerTelemetry, ControllerTelemetry, PlantTelemetry};
+use cpsloop_common::metrics::MetricsAccumulator;
+use cpsloop_common::naming::{validate_loop_id, Channel};
+
+use crate::ipc::cleanup::{alive_nodes, remove_dead_nodes};
+use crate::ipc::shutdown::Shutdown;
+use crate::ipc::{create_node, Rx, WaitStrategy};
+use crate::load::{Loaded, ScenarioOpts};
+use crate::output::{ensure_dir, write_atomic, TrajectoryWriter};
+use crate::proc::{Mode, DEFAULT_WAIT};
+use crate::summary::Summary;
+use recorder::{stats, Recorder};
+use supervisor::{describe, RoleChild};
+
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioOpts,
+    #[arg(long, value_enum, default_value = "lockstep")]
+    pub mode: Mode,
+    /// Wait strategy of every role (default: hybrid, the fastest that does not starve on 2 cores).
+    #[arg(long, value_enum)]
+    pub wait: Option<WaitStrategy>,
+    /// Loop id (default: run-<pid>, so two plain runs never collide).
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: Option<String>,
+    /// Output folder for summary.json and trajectory.csv.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Longest wait of any role for one frame, in seconds.
+    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    pub timeout: f64,
+}
+
+/// What a finished `run` reports.
+pub struct RunOutcome {
+    pub summary: Summary,
+    pub failure: Option<String>,
+}
+
+/// Writes the scenario the roles load (the attack resolved to a file of its own unless
+/// built-in), so they do not depend on the launcher's working folder.
+fn write_role_scenario(loaded: &Loaded, dir: &Path) -> Result<PathBuf> {
+    let mut s = loaded.scenario.clone();
+    if builtin::builtin_toml(&s.attack).is_none() {
+        let path = dir.join("attack.toml");
+        write_atomic(&path, loaded.profile.to_toml().as_bytes())?;
+        s.attack = abs(&path)?.display().to_string();
+    }
+    let path = dir.join("scenario.toml");
+    write_atomic(
+        &path,
+        toml::to_string(&s)
+            .context("serialising the scenario")?
+            .as_bytes(),
+    )?;
+    abs(&path)
+}
+
+fn abs(p: &Path) -> Result<PathBuf> {
+    std::fs::canonicalize(p).with_context(|| format!("resolving {}", p.display()))
+}
+
+pub fn run(args: &RunArgs) -> Result<RunOutcome> {
+    let started = Instant::now();
+    let loaded = args.scenario.load()?;
+    let s = &loaded.scenario;
+    let loop_id = args
+        .loop_id
+        .clone()
+        .unwrap_or_else(|| format!("run-{}", std::process::id()));
+    validate_loop_id(&loop_id)?;
+    let wait = args.wait.unwrap_or(DEFAULT_WAIT);
+    let shutdown = Shutdown::install()?;
+    let removed = remove_dead_nodes(Some(&loop_id))?;
+    if !removed.is_empty() {
+        tracing::info!(
+            ?removed,
+            "removed stale resources of an earlier crashed run"
+        );
+    }
+    let alive = alive_nodes(&loop_id)?;
+    if !alive.is_empty() {
+        bail!("--loop {loop_id}: already in use by running nodes {alive:?}; choose another id");
+    }
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out/run"));
+    ensure_dir(&dir)?;
+    let role_scenario = write_role_scenario(&loaded, &dir)?;
+
+    let node = create_node(&loop_id, "launcher")?;
+    let rx_p = Rx::<PlantTelemetry>::new(&node, &loop_id, Channel::TelemetryPlant, false)?;
+    let rx_a = Rx::<AttackerTelemetry>::new(&node, &loop_id, Channel::TelemetryAttacker, false)?;
+    let rx_c =
+        Rx::<ControllerTelemetry>::new(&node, &loop_id, Channel::TelemetryController, false)?;
+    let n = s.plant.order;
+    let writer = TrajectoryWriter::create(&dir.join("trajectory.csv"), n)?;
+    let mut rec = Recorder::new(
+        writer,
+        MetricsAccumulator::new(n, s.dt, s.steps, s.divergence_bound),
+    );
+
+    let exe = std::env::current_exe().context("locating the cpsloop executable")?;
+    let role_args: Vec<String> = vec![
+        "--loop".into(),
+        loop_id.clone(),
+        "--scenario".into(),
+        role_scenario.display().to_string(),
+        "--mode".into(),
+        args.mode.name().into(),
+        "--wait".into(),
+        wait.name().into(),
+        "--record".into(),
+        "--timeout".into(),
+        args.timeout.to_string(),
+    ];
+    let mut children = Vec::new();
+    for role in ["controller", "attacker", "plant"] {
+        match RoleChild::spawn(role, &exe, &role_args) {
+            Ok(c) => children.push(c),
+            Err(e) => {
+                for c in &mut children {
+                    c.stop(Duration::from_secs(1));
+                }
+                return Err(e);
+            }
+        }
+    }
+    tracing::info!(loop_id, pids = ?children.iter().map(|c| (c.role, c.pid())).collect::<Vec<_>>(), "roles started");
+
+    let progress_timeout = Duration::from_secs_f64(args.timeout.max(0.1)) + Duration::from_secs(2);
+    let mut last_progress = Instant::now();
+    let mut failure: Option<String> = None;
+    let mut finished_at: Option<Instant> = None;
+    loop {
+        let mut got = false;
+        while let Some(t) = rx_p.try_recv()? {
+            rec.push_plant(t);
+            got = true;
+        }
+        while let Some(t) = rx_a.try_recv()? {
+            rec.push_attacker(t);
+            got = true;
+        }
+        while let Some(t) = rx_c.try_recv()? {
+            rec.push_controller(t);
+            got = true;
+        }
+        rec.join()?;
+        if got {
+            last_progress = Instant::now();
+        }
+        if shutdown.requested() {
+            failure = Some("interrupted by a termination signal (Ctrl-C)".into());
+            break;
+        }
+        for c in children.iter_mut() {
+            c.poll();
+        }
+        if let Some(c) = children
+            .iter()
+            .find(|c| c.status.is_some_and(|st| !st.success()))
+        {
+            let st = c.status.map(|s| describe(&s)).unwrap_or_default();
+            failure = Some(format!("the {} process {st}", c.role));
+            break;
+        }
+        let all_done = children.iter_mut().all(|c| c.poll().is_some());
+        if rec.finished && all_done {
+            break;
+        }
+        if rec.finished {
+            let at = *finished_at.get_or_insert_with(Instant::now);
+            if at.elapsed() > Duration::from_secs(2) {
+                let running: Vec<_> = children
+                    .iter()
+                    .filter(|c| c.status.is_none())
+                    .map(|c| c.role)
+                    .collect();
+                failure = Some(format!(
+                    "{running:?} did not exit within 2 s after the last step"
+                ));
+                break;
+            }
+        } else if all_done {
+            failure = Some("every role exited before the plant reported its last step".into());
+            break;
+        }
+        if last_progress.elapsed() > progress_timeout {
+            failure = Some(format!(
+                "no telemetry from the loop for {progress_timeout:?}"
+            ));
+            break;
+        }
+        if !got {
+            std::thread::sleep(Duration::from_micros(200));
+        }
+    }
+    for c in &mut children {
+        c.stop(Duration::from_millis(1000));
+    }
+    // Whatever is still queued belongs to the outputs.
+    while let Some(t) = rx_p.try_recv()? {
+        rec.push_plant(t);
+    }
+    while let Some(t) = rx_a.try_recv()? {
+        rec.push_attacker(t);
+    }
+    while let Some(t) = rx_c.try_recv()? {
+        rec.push_controller(t);
+    }
+    rec.join()?;
+    drop((rx_p, rx_a, rx_c, node));
+    let removed = remove_dead_nodes(Some(&loop_id))?;
+    if !removed.is_empty() {
+        tracing::info!(?removed, "removed stale resources of crashed roles");
+    }
+
+    let counters = rec.counters();
+    let gaps = rec.telemetry_gaps;
+    let (sha, metrics, latency) = rec.finish()?;
+    let m = metrics.finish();
+    let mut summary = Summary::new(args.mode.name(), s, &m);
+    summary.complete = failure.is_none();
+    summary.failure = failure.clone();
+    summary.lost_frames = counters.lost_frames + gaps;
+    summary.rejected_frames = counters.rejected_frames;
+    summary.deadline_misses = (args.mode == Mode::Realtime).then_some(counters.deadline_misses);
+    summary.latency_ns = Some(stats(&latency.loop_rt));
+    summary.hops_ns = Some(latency.hops_ns());
+    summary.trajectory_sha256 = sha;
+    summary.wall_s = started.elapsed().as_secs_f64();
+    summary.wait = Some(wait.name().into());
+    summary.loop_id = Some(loop_id);
+    summary.write(&dir)?;
+    Ok(RunOutcome { summary, failure })
+}

@@ -1,0 +1,213 @@
+//! Joins the three roles' telemetry into trajectory rows (the same rows and the same writer
+//! and metrics as `sim`), and builds the latency histograms from the hop stamps.
+
+use std::collections::VecDeque;
+
+use anyhow::Result;
+use cpsloop_common::frames::{
+    AttackerTelemetry, ControllerTelemetry, PlantTelemetry, TELEMETRY_DIVERGED, TELEMETRY_LAST,
+};
+use cpsloop_common::metrics::MetricsAccumulator;
+use cpsloop_common::telemetry::TrajectoryRow;
+use hdrhistogram::Histogram;
+
+use crate::output::TrajectoryWriter;
+use crate::summary::{HopsNs, LatencyStats};
+
+/// Latency histograms of the loop and its four hops (ns).
+pub struct Latency {
+    pub loop_rt: Histogram<u64>,
+    pub hops: [Histogram<u64>; 4],
+}
+
+fn hist() -> Histogram<u64> {
+    // 1 ns .. 100 s, 3 significant digits: constant, valid bounds.
+    Histogram::<u64>::new_with_bounds(1, 100_000_000_000, 3)
+        .expect("constant histogram bounds are valid")
+}
+
+pub fn stats(h: &Histogram<u64>) -> LatencyStats {
+    LatencyStats {
+        count: h.len(),
+        p50: h.value_at_quantile(0.5),
+        p90: h.value_at_quantile(0.9),
+        p99: h.value_at_quantile(0.99),
+        p999: h.value_at_quantile(0.999),
+        max: h.max(),
+    }
+}
+
+impl Latency {
+    pub fn new() -> Self {
+        Self {
+            loop_rt: hist(),
+            hops: [hist(), hist(), hist(), hist()],
+        }
+    }
+
+    /// Records one answered sample from the plant's telemetry (skips unstamped ones).
+    pub fn record(&mut self, t: &PlantTelemetry) {
+        let s = &t.stamps;
+        if s.plant_send == 0 || t.plant_recv == 0 || s.controller_send == 0 {
+            return;
+        }
+        let d = |a: u64, b: u64| b.saturating_sub(a).max(1);
+        let _ = self.loop_rt.record(d(s.plant_send, t.plant_recv));
+        let _ = self.hops[0].record(d(s.plant_send, s.attacker_sensor));
+        let _ = self.hops[1].record(d(s.attacker_sensor, s.controller_recv));
+        let _ = self.hops[2].record(d(s.controller_send, s.attacker_actuator));
+        let _ = self.hops[3].record(d(s.attacker_actuator, t.plant_recv));
+    }
+
+    pub fn hops_ns(&self) -> HopsNs {
+        HopsNs {
+            plant_to_attacker: stats(&self.hops[0]),
+            attacker_to_controller: stats(&self.hops[1]),
+            controller_to_attacker: stats(&self.hops[2]),
+            attacker_to_plant: stats(&self.hops[3]),
+        }
+    }
+}
+
+impl Default for Latency {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Counters the roles report in their telemetry (cumulative; the last value wins).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Counters {
+    pub rejected_frames: u64,
+    pub lost_frames: u64,
+    pub deadline_misses: u64,
+}
+
+/// The join of plant, attacker and controller telemetry by step.
+pub struct Recorder {
+    plant: VecDeque<PlantTelemetry>,
+    attacker: VecDeque<AttackerTelemetry>,
+    controller: VecDeque<ControllerTelemetry>,
+    pub metrics: MetricsAccumulator,
+    pub latency: Latency,
+    writer: TrajectoryWriter,
+    pub rows: u64,
+    /// The plant's final telemetry frame arrived.
+    pub finished: bool,
+    /// Rows stopped early (divergence): metrics already say where.
+    stopped: bool,
+    plant_counters: Counters,
+    attacker_lost: u64,
+    controller_counters: Counters,
+    /// Gaps in the steps of some role's telemetry (telemetry frames lost).
+    pub telemetry_gaps: u64,
+}
+
+impl Recorder {
+    pub fn new(writer: TrajectoryWriter, metrics: MetricsAccumulator) -> Self {
+        Self {
+            plant: VecDeque::new(),
+            attacker: VecDeque::new(),
+            controller: VecDeque::new(),
+            metrics,
+            latency: Latency::new(),
+            writer,
+            rows: 0,
+            finished: false,
+            stopped: false,
+            plant_counters: Counters::default(),
+            attacker_lost: 0,
+            controller_counters: Counters::default(),
+            telemetry_gaps: 0,
+        }
+    }
+
+    pub fn push_plant(&mut self, t: PlantTelemetry) {
+        self.plant_counters = Counters {
+            rejected_frames: t.rejected_frames,
+            lost_frames: t.lost_frames,
+            deadline_misses: t.deadline_misses,
+        };
+        if t.flags & TELEMETRY_DIVERGED != 0 {
+            self.metrics.mark_diverged(t.record.step, t.record.t);
+        }
+        if t.flags & TELEMETRY_LAST != 0 {
+            self.finished = true;
+            return;
+        }
+        self.latency.record(&t);
+        self.plant.push_back(t);
+    }
+
+    pub fn push_attacker(&mut self, t: AttackerTelemetry) {
+        self.attacker_lost = t.lost_frames;
+        self.attacker.push_back(t);
+    }
+
+    pub fn push_controller(&mut self, t: ControllerTelemetry) {
+        self.controller_counters.rejected_frames = t.rejected_frames;
+        self.controller_counters.lost_frames = t.lost_frames;
+        self.controller.push_back(t);
+    }
+
+    /// Writes every row whose three parts have arrived.
+    pub fn join(&mut self) -> Result<()> {
+        while let (Some(p), Some(a), Some(c)) = (
+            self.plant.front(),
+            self.attacker.front(),
+            self.controller.front(),
+        ) {
+            let step = p.record.step;
+            // Drop parts of steps another role has no record of (telemetry gaps).
+            let min = step.min(a.record.step).min(c.record.step);
+            if p.record.step != min || a.record.step != min || c.record.step != min {
+                self.telemetry_gaps += 1;
+                if p.record.step == min {
+                    self.plant.pop_front();
+                }
+                if a.record.step == min {
+                    self.attacker.pop_front();
+                }
+                if c.record.step == min {
+                    self.controller.pop_front();
+                }
+                continue;
+            }
+            let row = TrajectoryRow {
+                plant: p.record,
+                attack: a.record,
+                controller: c.record,
+            };
+            self.plant.pop_front();
+            self.attacker.pop_front();
+            self.controller.pop_front();
+            if self.stopped {
+                continue;
+            }
+            if !self.metrics.record(&row) {
+                self.stopped = true;
+                continue;
+            }
+            self.writer.write(&row)?;
+            self.rows += 1;
+        }
+        Ok(())
+    }
+
+    pub fn counters(&self) -> Counters {
+        Counters {
+            rejected_frames: self.plant_counters.rejected_frames
+                + self.controller_counters.rejected_frames,
+            lost_frames: self.plant_counters.lost_frames
+                + self.attacker_lost
+                + self.controller_counters.lost_frames,
+            deadline_misses: self.plant_counters.deadline_misses,
+        }
+    }
+
+    /// Flushes and renames the trajectory; returns its SHA-256.
+    pub fn finish(self) -> Result<(String, MetricsAccumulator, Latency)> {
+        let sha = self.writer.finish()?;
+        Ok((sha, self.metrics, self.latency))
+    }
+}

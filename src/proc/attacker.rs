@@ -1,0 +1,165 @@
+//! The attacker process, in the loop path: sensor channel plant → controller (x → x̌) and
+//! actuator channel controller → plant (v, plus the injection ϱ_u).
+//! Lockstep: one sensor frame, then the command answering it. Realtime: forwards every
+//! sensor frame at once with the held command, and each ETM event when it arrives.
+
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use cpsloop_common::frames::{
+    ActuatorFrame, AttackerTelemetry, CommandFrame, SensorFrame, FLAG_STOP,
+};
+use cpsloop_common::naming::Channel;
+
+use super::connect::wait_until;
+use super::{Mode, RoleArgs};
+use crate::ipc::clock::now_ns;
+use crate::ipc::shutdown::Shutdown;
+use crate::ipc::{create_node, Rx, Tx, WaitError, WaitStrategy, Waiter};
+use crate::roles::AttackerRole;
+
+pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
+    let loaded = args.scenario.load()?;
+    let s = &loaded.scenario;
+    let n = s.plant.order;
+    let mut attacker = AttackerRole::new(loaded.compiled_profile()?, n);
+    let node = create_node(&args.loop_id, "attacker")?;
+    let ev = args.wait.uses_events();
+    let id = &args.loop_id;
+    let rx_true = Rx::<SensorFrame>::new(&node, id, Channel::SensorTrue, ev)?;
+    let tx_att = Tx::<SensorFrame>::new(&node, id, Channel::SensorAttacked, ev)?;
+    let rx_cmd = Rx::<CommandFrame>::new(&node, id, Channel::Command, ev)?;
+    let tx_act = Tx::<ActuatorFrame>::new(&node, id, Channel::Actuator, ev)?;
+    let tel = Tx::<AttackerTelemetry>::new(&node, id, Channel::TelemetryAttacker, false)?;
+    wait_until(
+        "the plant and the controller (all four data channels)",
+        args.timeout(),
+        &shutdown,
+        || {
+            rx_true.publishers() == 1
+                && tx_att.subscribers() >= 1
+                && rx_cmd.publishers() == 1
+                && tx_act.subscribers() >= 1
+                && (!args.record || tel.subscribers() >= 1)
+        },
+    )?;
+    rx_true.update_connections()?;
+    tx_att.update_connections()?;
+    rx_cmd.update_connections()?;
+    tx_act.update_connections()?;
+    tel.update_connections()?;
+    let waiter = Waiter::new(args.wait, shutdown.clone());
+    let mut t = AttackerTelemetry::default();
+    let mut expected = 0u64;
+    let mut held_v = 0.0;
+    loop {
+        let f = match waiter.recv(&rx_true, "true-state frames from the plant", args.timeout()) {
+            Ok(f) => f,
+            Err(WaitError::Shutdown) => bail!("termination requested"),
+            Err(e) => return Err(e).context(format!("attacker after step {expected}")),
+        };
+        if f.flags & FLAG_STOP != 0 {
+            tx_att.send(f)?;
+            return Ok(());
+        }
+        if f.seq != expected {
+            t.lost_frames += f.seq.saturating_sub(expected);
+            if args.mode == Mode::Lockstep {
+                bail!(
+                    "true-state frame out of sequence: expected {expected}, got {}",
+                    f.seq
+                );
+            }
+        }
+        expected = f.seq + 1;
+        let xa = attacker.on_sensor(f.step, f.t, &f.x[..n]);
+        let mut out = f;
+        out.x = xa;
+        out.stamps.attacker_sensor = now_ns();
+        tx_att.send(out)?;
+        match args.mode {
+            Mode::Lockstep => {
+                let c = match waiter.recv(&rx_cmd, "commands from the controller", args.timeout()) {
+                    Ok(c) => c,
+                    Err(WaitError::Shutdown) => bail!("termination requested"),
+                    Err(e) => return Err(e).context(format!("attacker at step {}", f.seq)),
+                };
+                if c.seq != f.seq {
+                    bail!("command out of sequence: expected {}, got {}", f.seq, c.seq);
+                }
+                let (v, rho, rec) = attacker.on_command(xa, c.v);
+                let mut stamps = c.stamps;
+                stamps.attacker_actuator = now_ns();
+                tx_act.send(ActuatorFrame {
+                    seq: c.seq,
+                    step: c.step,
+                    v,
+                    rho_u: rho,
+                    event: c.event,
+                    _pad: 0,
+                    stamps,
+                })?;
+                t.record = rec;
+            }
+            Mode::Realtime => {
+                // Commands that arrived since the last sample (ETM events) update the held v.
+                while let Some(c) = rx_cmd.try_recv()? {
+                    held_v = c.v;
+                }
+                let (v, rho, rec) = attacker.on_command(xa, held_v);
+                let mut stamps = out.stamps;
+                stamps.attacker_actuator = now_ns();
+                tx_act.send(ActuatorFrame {
+                    seq: f.seq,
+                    step: f.step,
+                    v,
+                    rho_u: rho,
+                    event: 0,
+                    _pad: 0,
+                    stamps,
+                })?;
+                t.record = rec;
+                // Forward an event answering this sample if it comes within the period.
+                let until = Instant::now() + std::time::Duration::from_secs_f64(s.dt * 0.8);
+                if let Some(c) = wait_event(&rx_cmd, &rx_true, until, args.wait)? {
+                    held_v = c.v;
+                    let (v, rho, rec) = attacker.on_command(xa, c.v);
+                    let mut stamps = c.stamps;
+                    stamps.attacker_actuator = now_ns();
+                    tx_act.send(ActuatorFrame {
+                        seq: c.seq,
+                        step: c.step,
+                        v,
+                        rho_u: rho,
+                        event: 1,
+                        _pad: 0,
+                        stamps,
+                    })?;
+                    t.record = rec;
+                }
+            }
+        }
+        tel.send(t)?;
+    }
+}
+
+/// Realtime: waits for a command until `until`, or until the next sensor frame is queued.
+fn wait_event(
+    rx_cmd: &Rx<CommandFrame>,
+    rx_true: &Rx<SensorFrame>,
+    until: Instant,
+    wait: WaitStrategy,
+) -> Result<Option<CommandFrame>> {
+    loop {
+        if let Some(c) = rx_cmd.try_recv()? {
+            return Ok(Some(c));
+        }
+        if Instant::now() >= until || rx_true.has_pending()? {
+            return Ok(None);
+        }
+        match wait {
+            WaitStrategy::Spin => std::hint::spin_loop(),
+            _ => std::thread::yield_now(),
+        }
+    }
+}

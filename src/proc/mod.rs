@@ -1,0 +1,61 @@
+//! The role processes (`cpsloop plant|attacker|controller`): thin wrappers that own iceoryx2
+//! ports around the same role adapters the in-process sim uses.
+
+pub mod attacker;
+pub mod connect;
+pub mod controller;
+pub mod plant;
+
+use std::time::Duration;
+
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+
+use crate::ipc::WaitStrategy;
+use crate::load::ScenarioOpts;
+
+/// Lockstep (deterministic, one frame per hop per step) or realtime (wall-clock plant).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    Lockstep,
+    Realtime,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Lockstep => "lockstep",
+            Self::Realtime => "realtime",
+        }
+    }
+}
+
+/// Wait strategy used when none is given (measured fastest that does not starve on 2 cores).
+pub const DEFAULT_WAIT: WaitStrategy = WaitStrategy::Hybrid;
+
+/// Options of one role process.
+#[derive(Debug, Clone, Args)]
+pub struct RoleArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioOpts,
+    /// Loop id: names the loop's iceoryx2 services (cpsloop/<ID>/...).
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: String,
+    #[arg(long, value_enum, default_value = "lockstep")]
+    pub mode: Mode,
+    #[arg(long, value_enum, default_value = "hybrid")]
+    pub wait: WaitStrategy,
+    /// Publish telemetry and wait for its subscriber (the launcher) before step 0.
+    #[arg(long)]
+    pub record: bool,
+    /// Longest wait for any one frame or connection, in seconds.
+    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    pub timeout: f64,
+}
+
+impl RoleArgs {
+    pub fn timeout(&self) -> Duration {
+        Duration::from_secs_f64(self.timeout.clamp(0.001, 86_400.0))
+    }
+}

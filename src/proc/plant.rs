@@ -1,0 +1,165 @@
+//! The plant process: publishes the true state each step, applies the actuator frame.
+//! Lockstep: waits for the answer to each sample. Realtime: advances on the wall clock at the
+//! sample period and applies the newest actuator frame that arrived in time.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use cpsloop_common::frames::{
+    ActuatorFrame, HopStamps, PlantTelemetry, SensorFrame, FLAG_STOP, TELEMETRY_DIVERGED,
+    TELEMETRY_LAST,
+};
+use cpsloop_common::metrics::beyond_bound;
+use cpsloop_common::naming::Channel;
+
+use super::connect::wait_until;
+use super::{Mode, RoleArgs};
+use crate::ipc::clock::now_ns;
+use crate::ipc::shutdown::Shutdown;
+use crate::ipc::{create_node, Rx, Tx, WaitError, WaitStrategy, Waiter};
+use crate::roles::PlantRole;
+
+pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
+    let loaded = args.scenario.load()?;
+    let s = &loaded.scenario;
+    let mut plant = PlantRole::new(s)?;
+    let n = plant.order();
+    let node = create_node(&args.loop_id, "plant")?;
+    let ev = args.wait.uses_events();
+    let tx = Tx::<SensorFrame>::new(&node, &args.loop_id, Channel::SensorTrue, ev)?;
+    let rx = Rx::<ActuatorFrame>::new(&node, &args.loop_id, Channel::Actuator, ev)?;
+    let tel = Tx::<PlantTelemetry>::new(&node, &args.loop_id, Channel::TelemetryPlant, false)?;
+    wait_until(
+        "the attacker (sensor/true subscriber, actuator publisher)",
+        args.timeout(),
+        &shutdown,
+        || {
+            tx.subscribers() >= 1
+                && rx.publishers() == 1
+                && (!args.record || tel.subscribers() >= 1)
+        },
+    )?;
+    tx.update_connections()?;
+    rx.update_connections()?;
+    tel.update_connections()?;
+    let waiter = Waiter::new(args.wait, shutdown.clone());
+    let mut t = PlantTelemetry::default();
+    let stop = |t: &mut PlantTelemetry, step: u64, time: f64, flags: u32| -> Result<()> {
+        tx.send(SensorFrame {
+            seq: step,
+            step,
+            t: time,
+            n: n as u32,
+            flags: FLAG_STOP,
+            ..Default::default()
+        })?;
+        t.flags = flags;
+        t.record.step = step;
+        t.record.t = time;
+        tel.send(*t)
+    };
+    let period = Duration::from_secs_f64(s.dt);
+    let started = Instant::now();
+    for k in 0..s.steps {
+        let (time, x) = plant.sample();
+        if beyond_bound(&x[..n], s.divergence_bound) {
+            return stop(&mut t, k, time, TELEMETRY_DIVERGED | TELEMETRY_LAST);
+        }
+        let frame = SensorFrame {
+            seq: k,
+            step: k,
+            t: time,
+            n: n as u32,
+            x,
+            stamps: HopStamps {
+                plant_send: now_ns(),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        tx.send(frame)?;
+        let answer = match args.mode {
+            Mode::Lockstep => {
+                let a = match waiter.recv(&rx, "actuator frames from the attacker", args.timeout())
+                {
+                    Ok(a) => a,
+                    Err(WaitError::Shutdown) => {
+                        stop(&mut t, k, time, TELEMETRY_LAST)?;
+                        bail!("termination requested at step {k}");
+                    }
+                    Err(e) => return Err(e).context(format!("plant at step {k}")),
+                };
+                if a.seq != k {
+                    bail!(
+                        "actuator frame out of sequence: expected {k}, got {}",
+                        a.seq
+                    );
+                }
+                Some((a, now_ns()))
+            }
+            Mode::Realtime => {
+                let deadline = started + period * (k as u32 + 1).max(1);
+                let got = collect_until(&rx, deadline, k, args.wait, &shutdown)?;
+                if got.is_none() {
+                    t.deadline_misses += 1;
+                }
+                got
+            }
+        };
+        let (v, rho, stamps, recv) = match answer {
+            Some((a, recv)) => (a.v, a.rho_u, a.stamps, recv),
+            None => (f64::NAN, f64::NAN, HopStamps::default(), 0),
+        };
+        // A missing realtime answer is a NaN command: PlantRole rejects it and holds the last.
+        let rejected_before = plant.rejected_frames;
+        let rec = match plant.apply(v, rho) {
+            Ok(rec) => rec,
+            Err(_) => return stop(&mut t, k, time, TELEMETRY_DIVERGED | TELEMETRY_LAST),
+        };
+        if answer.is_none() {
+            plant.rejected_frames = rejected_before;
+        }
+        t.record = rec;
+        t.stamps = stamps;
+        t.plant_recv = recv;
+        t.rejected_frames = plant.rejected_frames;
+        t.flags = 0;
+        tel.send(t)?;
+    }
+    let (time, _) = plant.sample();
+    stop(&mut t, s.steps, time, TELEMETRY_LAST)
+}
+
+/// Realtime: gathers actuator frames until `deadline`; returns the newest answering sample
+/// `k` (an ETM event frame wins over the attacker's plain forward of the held command).
+fn collect_until(
+    rx: &Rx<ActuatorFrame>,
+    deadline: Instant,
+    k: u64,
+    wait: WaitStrategy,
+    shutdown: &Shutdown,
+) -> Result<Option<(ActuatorFrame, u64)>> {
+    let mut best: Option<(ActuatorFrame, u64)> = None;
+    loop {
+        while let Some(a) = rx.try_recv()? {
+            if a.seq == k {
+                best = Some((a, now_ns()));
+            }
+        }
+        let now = Instant::now();
+        if now >= deadline || shutdown.requested() {
+            return Ok(best);
+        }
+        match wait {
+            WaitStrategy::Spin => std::hint::spin_loop(),
+            WaitStrategy::Hybrid => std::thread::yield_now(),
+            WaitStrategy::Event => {
+                if let Some(l) = rx.listener.as_ref() {
+                    let _ = l.timed_wait(|_| {}, (deadline - now).min(Duration::from_millis(1)));
+                } else {
+                    std::thread::yield_now();
+                }
+            }
+        }
+    }
+}
