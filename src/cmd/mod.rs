@@ -1,8 +1,11 @@
 //! Subcommands of `cpsloop`.
 
 mod attack;
+mod bench;
+mod report;
 mod run;
 mod sim;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -30,6 +33,12 @@ pub enum Command {
     Attacker(cpsloop::proc::RoleArgs),
     /// Run the controller role alone (what `run` spawns).
     Controller(cpsloop::proc::RoleArgs),
+    /// Draw the paper's figures (PNG and SVG) from a run's outputs.
+    Report(report::ReportArgs),
+    /// Run a grid of scenarios in-process and tabulate their metrics.
+    Sweep(sweep::SweepArgs),
+    /// Measure loop latency against the transport floor and a socket baseline.
+    Bench(bench::BenchArgs),
     /// Attack profiles: list the built-ins, show one as TOML.
     Attack {
         #[command(subcommand)]
@@ -52,6 +61,9 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::Attacker(a)) => run::role("attacker", &a),
         Some(Command::Controller(a)) => run::role("controller", &a),
         Some(Command::Sim(a)) => sim::run(a),
+        Some(Command::Report(a)) => report::run(a),
+        Some(Command::Sweep(a)) => sweep::run(a),
+        Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Attack { action }) => attack::run(action),
     }
 }
