@@ -4,11 +4,14 @@
 //! This library holds what the `cpsloop` binary's commands share: loading a scenario from the
 //! command line, the in-process loop, the role adapters both loops use, and atomic outputs.
 
+pub mod bench;
 pub mod ipc;
 pub mod launcher;
 pub mod load;
 pub mod output;
 pub mod proc;
+pub mod report;
 pub mod roles;
 pub mod sim;
 pub mod summary;
+pub mod sweep;

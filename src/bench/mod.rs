@@ -1,0 +1,1 @@
+//! `cpsloop bench` library side (being built).

@@ -1,0 +1,1 @@
+//! `cpsloop report` library side (being built).

@@ -1,0 +1,1 @@
+//! `cpsloop sweep` library side (being built).
