@@ -145,10 +145,25 @@ impl ControllerParams {
         }
     }
 
-    /// This project's tuning of the free choices for the paper example (n = 2); see
-    /// docs/REPRODUCTION.md for how it was found.
+    /// This project's tuning of the free choices for the paper example (n = 2), found by the
+    /// sweeps of `scenarios/tune.sh` (see scenarios/tuned-params.toml and
+    /// docs/REPRODUCTION.md): small first-step gains with Φ(0) where N(Φ) < 0 (no long
+    /// positive-feedback search), a fast command filter, a narrow robust band γ_1 and small
+    /// event thresholds μ_1 (the steady relay-like oscillation has width ≈ γ_1/μ_1 in ž_n).
     pub fn tuned() -> Self {
-        Self::paper()
+        let mut p = Self::paper();
+        p.c = vec![0.75, 0.25];
+        p.big_phi0 = vec![2.5, 3.1];
+        p.gamma1 = 0.001;
+        p.phi0 = 2.0;
+        p.eta0 = vec![30.0];
+        p.eta1 = vec![30.0];
+        p.etm.mu1 = 0.04;
+        p.etm.delta1 = 0.3;
+        p.etm.relative_delta = 0.3;
+        p.etm.relative_mu = 0.04;
+        p.etm.fixed_mu = 0.04;
+        p
     }
 
     /// A built-in preset by name.

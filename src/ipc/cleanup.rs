@@ -71,3 +71,22 @@ pub fn loop_services(loop_id: &str) -> Result<Vec<String>> {
     .map_err(|e| anyhow!("listing iceoryx2 services: {e:?}"))?;
     Ok(names)
 }
+
+/// Names of the dead nodes of a loop (resources not yet removed).
+pub fn dead_nodes(loop_id: &str) -> Result<Vec<String>> {
+    let prefix = format!("cpsloop/{loop_id}/");
+    let mut dead = Vec::new();
+    Node::<Ipc>::list(Config::global_config(), |state| {
+        if let NodeState::Dead(view) = &state {
+            if let Some(d) = view.details() {
+                let name = d.name().as_str().to_string();
+                if name.starts_with(&prefix) {
+                    dead.push(name);
+                }
+            }
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| anyhow!("listing iceoryx2 nodes: {e:?}"))?;
+    Ok(dead)
+}

@@ -1,0 +1,241 @@
+//! The three-process loop with real processes and real shared memory.
+
+mod support;
+
+use std::time::{Duration, Instant};
+
+use cpsloop_common::frames::CommandFrame;
+use cpsloop_common::naming::Channel;
+use support::*;
+
+fn run_and_sim(tag: &str, extra: &[&str]) -> (tempfile::TempDir, tempfile::TempDir) {
+    let run_dir = tempfile::tempdir().unwrap();
+    let sim_dir = tempfile::tempdir().unwrap();
+    let id = loop_id(tag);
+    let mut run_args = vec![
+        "run",
+        "--mode",
+        "lockstep",
+        "--loop",
+        &id,
+        "--out",
+        run_dir.path().to_str().unwrap(),
+    ];
+    run_args.extend_from_slice(extra);
+    let out = cpsloop(&run_args);
+    assert!(
+        out.status.success(),
+        "run failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut sim_args = vec!["sim", "--out", sim_dir.path().to_str().unwrap()];
+    sim_args.extend_from_slice(extra);
+    let out = cpsloop(&sim_args);
+    assert!(
+        out.status.success(),
+        "sim failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "resources left: {:?}",
+        loop_leftovers(&id)
+    );
+    (run_dir, sim_dir)
+}
+
+#[test]
+fn lockstep_trajectory_equals_sim_byte_for_byte() {
+    for (tag, extra) in [
+        ("short", vec!["--steps", "3000", "--attack", "none"]),
+        ("full", vec![]),
+        (
+            "baseline",
+            vec![
+                "--steps",
+                "5000",
+                "--controller",
+                "baseline",
+                "--etm",
+                "time",
+            ],
+        ),
+    ] {
+        let (run, sim) = run_and_sim(tag, &extra);
+        let a = read(&run.path().join("trajectory.csv"));
+        let b = read(&sim.path().join("trajectory.csv"));
+        assert!(a.len() > 1000);
+        assert!(a == b, "{tag}: lockstep trajectory differs from sim");
+        let (rs, ss) = (summary(run.path()), summary(sim.path()));
+        assert_eq!(rs["trajectory_sha256"], ss["trajectory_sha256"]);
+        assert_eq!(rs["transmissions"], ss["transmissions"]);
+        assert_eq!(rs["lost_frames"], 0);
+        assert_eq!(rs["complete"], true);
+        assert_eq!(rs["mode"], "lockstep");
+        let steps = rs["steps_run"].as_u64().unwrap();
+        assert!(steps > 0);
+        assert_eq!(
+            rs["latency_ns"]["count"].as_u64(),
+            Some(steps),
+            "{tag}: every step has a loop latency"
+        );
+        assert!(ss.get("latency_ns").is_none(), "sim has no latency");
+    }
+}
+
+#[test]
+fn two_loops_at_once_do_not_cross_talk() {
+    let dirs: Vec<_> = (0..2).map(|_| tempfile::tempdir().unwrap()).collect();
+    let ids = [loop_id("twin-a"), loop_id("twin-b")];
+    let attacks = ["none", "paper"];
+    let children: Vec<_> = (0..2)
+        .map(|i| {
+            spawn(&[
+                "run",
+                "--loop",
+                &ids[i],
+                "--steps",
+                "8000",
+                "--attack",
+                attacks[i],
+                "--out",
+                dirs[i].path().to_str().unwrap(),
+            ])
+        })
+        .collect();
+    for (i, c) in children.into_iter().enumerate() {
+        let out = c.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "loop {i}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    for i in 0..2 {
+        let sim = tempfile::tempdir().unwrap();
+        let out = cpsloop(&[
+            "sim",
+            "--steps",
+            "8000",
+            "--attack",
+            attacks[i],
+            "--out",
+            sim.path().to_str().unwrap(),
+        ]);
+        assert!(out.status.success());
+        assert!(
+            read(&dirs[i].path().join("trajectory.csv"))
+                == read(&sim.path().join("trajectory.csv")),
+            "loop {i} differs from its own sim: cross-talk"
+        );
+        assert!(loop_leftovers(&ids[i]).is_empty());
+    }
+    assert_ne!(
+        read(&dirs[0].path().join("trajectory.csv")),
+        read(&dirs[1].path().join("trajectory.csv"))
+    );
+}
+
+#[test]
+fn a_second_publisher_on_the_command_service_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let id = loop_id("rogue");
+    let mut child = spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "100000000",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        wait_for(Duration::from_secs(20), || {
+            cpsloop::ipc::cleanup::alive_nodes(&id)
+                .map(|n| n.len() >= 4)
+                .unwrap_or(false)
+        }),
+        "loop did not start"
+    );
+    assert!(
+        wait_for(Duration::from_secs(20), || rows_started(dir.path())),
+        "no rows recorded"
+    );
+    let node = cpsloop::ipc::create_node(&id, "rogue").unwrap();
+    let rogue = cpsloop::ipc::Tx::<CommandFrame>::new(&node, &id, Channel::Command, false);
+    let err = rogue
+        .err()
+        .expect("a second publisher must be refused")
+        .to_string();
+    assert!(err.contains("ExceedsMaxSupportedPublishers"), "{err}");
+    drop(node);
+    let pid = child.id() as i32;
+    kill(pid, libc::SIGINT);
+    let started = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        started.elapsed() < Duration::from_secs(5),
+        "Ctrl-C took {:?}",
+        started.elapsed()
+    );
+    assert!(!out.status.success(), "an interrupted run exits non-zero");
+    let s = summary(dir.path());
+    assert_eq!(s["complete"], false);
+    assert!(s["steps_run"].as_u64().unwrap() > 0);
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "Ctrl-C left {:?}",
+        loop_leftovers(&id)
+    );
+}
+
+#[test]
+fn sigkill_of_the_attacker_is_named_and_cleaned_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let id = loop_id("kill");
+    let child = spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "100000000",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    let found = wait_for(Duration::from_secs(20), || {
+        !pids_with(&["attacker", &id]).is_empty()
+    });
+    assert!(found, "attacker process not found");
+    // Let it record some rows, then kill it.
+    assert!(
+        wait_for(Duration::from_secs(20), || rows_started(dir.path())),
+        "no rows recorded"
+    );
+    let killed_at = Instant::now();
+    for pid in pids_with(&["attacker", &id]) {
+        kill(pid, libc::SIGKILL);
+    }
+    let out = child.wait_with_output().unwrap();
+    let took = killed_at.elapsed();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains("attacker"),
+        "stderr must name the attacker: {stderr}"
+    );
+    assert!(stderr.contains("SIGKILL"), "and why: {stderr}");
+    assert!(took < Duration::from_secs(5), "supervisor took {took:?}");
+    let s = summary(dir.path());
+    assert_eq!(s["complete"], false);
+    assert!(s["failure"].as_str().unwrap().contains("attacker"));
+    let csv = read(&dir.path().join("trajectory.csv"));
+    assert!(
+        csv.split(|b| *b == b'\n').count() > 2,
+        "rows recorded before the crash are kept"
+    );
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "stale resources left: {:?}",
+        loop_leftovers(&id)
+    );
+}

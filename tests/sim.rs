@@ -1,0 +1,120 @@
+//! The in-process loop: determinism, the n = 3 expression example, the tuned preset's targets.
+
+use cpsloop::load::ScenarioOpts;
+use cpsloop::sim::simulate;
+use cpsloop_common::telemetry::{csv_header, write_csv_row};
+
+fn csv_of(opts: &ScenarioOpts) -> (String, cpsloop_common::metrics::RunMetrics) {
+    let loaded = opts.load().expect("scenario loads");
+    let n = loaded.scenario.plant.order;
+    let mut csv = csv_header(n);
+    csv.push('\n');
+    let res = simulate(&loaded, |row| {
+        write_csv_row(&mut csv, n, row);
+        Ok(())
+    })
+    .expect("sim runs");
+    (csv, res.metrics)
+}
+
+fn scenario_file(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.toml");
+    std::fs::write(&path, text).unwrap();
+    (dir, path)
+}
+
+#[test]
+fn same_seed_gives_identical_trajectory_bytes() {
+    // Random switching makes the seed matter.
+    let (_d, path) = scenario_file(
+        "steps = 6000\n[plant.switching]\nkind = \"random\"\nmin_dwell = 0.2\nmax_dwell = 1.0\n",
+    );
+    let opts = |seed| ScenarioOpts {
+        scenario: Some(path.clone()),
+        seed: Some(seed),
+        ..Default::default()
+    };
+    let (a, ma) = csv_of(&opts(11));
+    let (b, mb) = csv_of(&opts(11));
+    let (c, _) = csv_of(&opts(12));
+    assert_eq!(a.lines().count(), 6001);
+    assert!(a == b, "same seed, different bytes");
+    assert_eq!(ma, mb);
+    assert!(
+        a != c,
+        "a different seed must give a different switching signal"
+    );
+}
+
+#[test]
+fn order3_expression_example_stays_bounded_under_attack() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/order3.toml");
+    let opts = ScenarioOpts {
+        scenario: Some(path),
+        ..Default::default()
+    };
+    let loaded = opts.load().unwrap();
+    assert_eq!(loaded.scenario.plant.order, 3);
+    assert!(
+        !loaded.profile.components.is_empty(),
+        "runs under a sensor and actuator attack"
+    );
+    let (csv, m) = csv_of(&opts);
+    assert!(!m.diverged, "n = 3 example diverged at {:?}", m.diverged_t);
+    assert_eq!(m.steps_run, loaded.scenario.steps);
+    assert!(
+        m.max_abs_x_last_half < 0.05,
+        "max |x| over the last half = {}",
+        m.max_abs_x_last_half
+    );
+    assert!(
+        csv.lines().next().unwrap().contains("x3"),
+        "three states recorded"
+    );
+    assert!(
+        m.transmissions < loaded.scenario.steps / 10,
+        "the event trigger saves transmissions"
+    );
+}
+
+#[test]
+fn tuned_preset_meets_the_issue_targets_on_the_paper_example() {
+    let (_, m) = csv_of(&ScenarioOpts {
+        preset: Some("tuned".into()),
+        attack: Some("paper".into()),
+        ..Default::default()
+    });
+    assert!(!m.diverged);
+    assert!(
+        m.max_abs_x_last_half <= 0.02,
+        "max |x| = {}",
+        m.max_abs_x_last_half
+    );
+    assert!(
+        m.transmissions <= 800,
+        "transmissions = {}",
+        m.transmissions
+    );
+}
+
+#[test]
+fn time_triggered_transmits_every_step_and_baseline_suffers_under_attack() {
+    let (_, time) = csv_of(&ScenarioOpts {
+        etm: Some(cpsloop::load::EtmArg::Time),
+        steps: Some(5000),
+        ..Default::default()
+    });
+    assert_eq!(time.transmissions, 5000);
+    let (_, resilient) = csv_of(&ScenarioOpts::default());
+    let (_, baseline) = csv_of(&ScenarioOpts {
+        controller: Some(cpsloop::load::ControllerArg::Baseline),
+        ..Default::default()
+    });
+    assert!(
+        baseline.diverged || baseline.max_abs_x_last_half > 10.0 * resilient.max_abs_x_last_half,
+        "baseline {} vs resilient {}",
+        baseline.max_abs_x_last_half,
+        resilient.max_abs_x_last_half
+    );
+}

@@ -1,0 +1,100 @@
+//! Helpers shared by the integration tests that start the real processes.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+pub fn exe() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_cpsloop"))
+}
+
+/// A loop id unique to this test process and `tag`.
+pub fn loop_id(tag: &str) -> String {
+    format!("t{}-{tag}", std::process::id())
+}
+
+pub fn cpsloop(args: &[&str]) -> Output {
+    Command::new(exe())
+        .args(args)
+        .output()
+        .expect("cpsloop runs")
+}
+
+pub fn spawn(args: &[&str]) -> Child {
+    Command::new(exe())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("cpsloop starts")
+}
+
+pub fn read(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()))
+}
+
+pub fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&read(&dir.join("summary.json"))).expect("summary.json is JSON")
+}
+
+/// Pids of live processes whose command line contains every one of `needles`.
+pub fn pids_with(needles: &[&str]) -> Vec<i32> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<i32>() else {
+            continue;
+        };
+        let Ok(cmd) = std::fs::read(entry.path().join("cmdline")) else {
+            continue;
+        };
+        let args: Vec<String> = cmd
+            .split(|b| *b == 0)
+            .map(|a| String::from_utf8_lossy(a).into_owned())
+            .collect();
+        if needles.iter().all(|n| args.iter().any(|a| a == n)) {
+            out.push(pid);
+        }
+    }
+    out
+}
+
+/// Waits until `cond` holds or `timeout` passes.
+pub fn wait_for(timeout: Duration, mut cond: impl FnMut() -> bool) -> bool {
+    let until = Instant::now() + timeout;
+    while Instant::now() < until {
+        if cond() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    false
+}
+
+/// Files of iceoryx2 whose names mention this loop id (services are hashed, so also check the
+/// iceoryx2 view through the library).
+pub fn loop_leftovers(loop_id: &str) -> Vec<String> {
+    let mut left = cpsloop::ipc::cleanup::loop_services(loop_id).unwrap_or_default();
+    left.extend(cpsloop::ipc::cleanup::alive_nodes(loop_id).unwrap_or_default());
+    left.extend(cpsloop::ipc::cleanup::dead_nodes(loop_id).unwrap_or_default());
+    left
+}
+
+pub fn kill(pid: i32, sig: i32) {
+    // SAFETY: sending a signal to a pid we just found; at worst it is gone (ESRCH).
+    unsafe { libc::kill(pid, sig) };
+}
+
+/// True once the launcher's trajectory temp file in `dir` holds data (rows are being written).
+pub fn rows_started(dir: &Path) -> bool {
+    std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .any(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with("trajectory.csv")
+                && name.ends_with(".tmp")
+                && e.metadata().map(|m| m.len() > 0).unwrap_or(false)
+        })
+}
