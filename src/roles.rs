@@ -103,6 +103,13 @@ impl PlantRole {
         (self.plant.time(), x)
     }
 
+    /// Realtime, no answer in time: one sample period with the held command (not a rejection).
+    pub fn apply_held(&mut self) -> Result<PlantRecord, PlantStop> {
+        self.plant
+            .step(self.held_v, self.held_rho, self.dt)
+            .map_err(|_| PlantStop::Diverged)
+    }
+
     /// Applies (v, ϱ_u) over one sample period; returns the record of this step.
     pub fn apply(&mut self, v: f64, rho_u: f64) -> Result<PlantRecord, PlantStop> {
         if v.is_finite() && rho_u.is_finite() {

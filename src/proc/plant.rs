@@ -106,19 +106,13 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
                 got
             }
         };
-        let (v, rho, stamps, recv) = match answer {
-            Some((a, recv)) => (a.v, a.rho_u, a.stamps, recv),
-            None => (f64::NAN, f64::NAN, HopStamps::default(), 0),
+        let (applied, stamps, recv) = match answer {
+            Some((a, recv)) => (plant.apply(a.v, a.rho_u), a.stamps, recv),
+            None => (plant.apply_held(), HopStamps::default(), 0),
         };
-        // A missing realtime answer is a NaN command: PlantRole rejects it and holds the last.
-        let rejected_before = plant.rejected_frames;
-        let rec = match plant.apply(v, rho) {
-            Ok(rec) => rec,
-            Err(_) => return stop(&mut t, k, time, TELEMETRY_DIVERGED | TELEMETRY_LAST),
+        let Ok(rec) = applied else {
+            return stop(&mut t, k, time, TELEMETRY_DIVERGED | TELEMETRY_LAST);
         };
-        if answer.is_none() {
-            plant.rejected_frames = rejected_before;
-        }
         t.record = rec;
         t.stamps = stamps;
         t.plant_recv = recv;
@@ -127,7 +121,20 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
         tel.send(t)?;
     }
     let (time, _) = plant.sample();
-    stop(&mut t, s.steps, time, TELEMETRY_LAST)
+    stop(&mut t, s.steps, time, TELEMETRY_LAST)?;
+    tracing::info!(
+        steps = s.steps,
+        rejected = t.rejected_frames,
+        deadline_misses = t.deadline_misses,
+        "plant finished"
+    );
+    if !args.record {
+        println!(
+            "plant: {} steps done (loop {}), {} deadline misses",
+            s.steps, args.loop_id, t.deadline_misses
+        );
+    }
+    Ok(())
 }
 
 /// Realtime: gathers actuator frames until `deadline`; returns the newest answering sample
