@@ -27,6 +27,24 @@ pub struct HopsNs {
     pub attacker_to_plant: LatencyStats,
 }
 
+/// One attacker-profile swap: from `step` (time `t`) on, `profile` was in force.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Swap {
+    pub step: u64,
+    pub t: f64,
+    pub profile: String,
+}
+
+/// One outage of a role (e.g. the attacker restarted in realtime mode).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Outage {
+    pub role: String,
+    /// Wall-clock seconds the role was down.
+    pub duration_s: f64,
+    /// Plant steps taken without fresh data meanwhile.
+    pub steps_without_fresh_data: u64,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     pub mode: String,
@@ -61,6 +79,10 @@ pub struct Summary {
     pub hops_ns: Option<HopsNs>,
     pub trajectory_sha256: String,
     pub wall_s: f64,
+    /// Attacker-profile swaps (empty when the profile never changed).
+    pub swaps: Vec<Swap>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub outages: Vec<Outage>,
     /// Wait strategy and loop id of a multi-process run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wait: Option<String>,
@@ -104,6 +126,8 @@ impl Summary {
             hops_ns: None,
             trajectory_sha256: String::new(),
             wall_s: 0.0,
+            swaps: Vec::new(),
+            outages: Vec::new(),
             wait: None,
             loop_id: None,
             failure: None,

@@ -1,0 +1,75 @@
+//! The plant role: the switched plant plus the reject-non-finite-command policy.
+
+use anyhow::{Context, Result};
+use cpsloop_common::scenario::Scenario;
+use cpsloop_common::telemetry::PlantRecord;
+use cpsloop_common::MAX_ORDER;
+use cpsloop_plant::Plant;
+
+/// Plant plus its policy: a non-finite command is rejected (the held command stays).
+pub struct PlantRole {
+    plant: Plant,
+    dt: f64,
+    held_v: f64,
+    held_rho: f64,
+    pub rejected_frames: u64,
+}
+
+/// Why the plant could not take a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlantStop {
+    /// The integrated state would not be finite (the run has diverged).
+    Diverged,
+}
+
+impl PlantRole {
+    pub fn new(s: &Scenario) -> Result<Self> {
+        let plant = Plant::new(&s.plant, s.seed).context("building the plant")?;
+        Ok(Self {
+            plant,
+            dt: s.dt,
+            held_v: 0.0,
+            held_rho: 0.0,
+            rejected_frames: 0,
+        })
+    }
+
+    pub fn order(&self) -> usize {
+        self.plant.order()
+    }
+
+    /// Time t_k, σ(t_k) and x(t_k) to publish on the sensor channel at step k.
+    pub fn sample(&self) -> (f64, [f64; MAX_ORDER]) {
+        let mut x = [0.0; MAX_ORDER];
+        let st = self.plant.state();
+        x[..st.len()].copy_from_slice(st);
+        (self.plant.time(), x)
+    }
+
+    /// Realtime, no answer in time: one sample period with the held command (not a rejection).
+    pub fn apply_held(&mut self) -> Result<PlantRecord, PlantStop> {
+        self.plant
+            .step(self.held_v, self.held_rho, self.dt)
+            .map_err(|_| PlantStop::Diverged)
+    }
+
+    /// Applies (v, ϱ_u) over one sample period; returns the record of this step.
+    pub fn apply(&mut self, v: f64, rho_u: f64) -> Result<PlantRecord, PlantStop> {
+        if v.is_finite() && rho_u.is_finite() {
+            self.held_v = v;
+            self.held_rho = rho_u;
+        } else {
+            if self.rejected_frames == 0 {
+                tracing::warn!(
+                    v,
+                    rho_u,
+                    "plant rejected a non-finite command; holding the last one"
+                );
+            }
+            self.rejected_frames += 1;
+        }
+        self.plant
+            .step(self.held_v, self.held_rho, self.dt)
+            .map_err(|_| PlantStop::Diverged)
+    }
+}
