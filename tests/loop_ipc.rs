@@ -140,7 +140,7 @@ fn two_loops_at_once_do_not_cross_talk() {
 fn a_second_publisher_on_the_command_service_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let id = loop_id("rogue");
-    let mut child = spawn(&[
+    let child = spawn(&[
         "run",
         "--loop",
         &id,
