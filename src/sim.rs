@@ -38,8 +38,14 @@ pub fn simulate(
         }
         let xa = attacker.on_sensor(k, t, &x[..n]);
         let crec = controller.on_attacked(k, &xa[..n]);
-        let (v, rho, arec) = attacker.on_command(xa, crec.v);
-        let Ok(prec) = plant.apply(v, rho) else {
+        let out = attacker.on_command(xa, crec.v);
+        let applied = if out.dropped {
+            plant.apply_dropped(out.rho_u)
+        } else {
+            plant.apply(out.v, out.rho_u)
+        };
+        let arec = out.record;
+        let Ok(prec) = applied else {
             metrics.mark_diverged(k, t);
             break;
         };

@@ -114,10 +114,17 @@ pub struct ActuatorFrame {
     pub step: u64,
     pub v: f64,
     pub rho_u: f64,
+    /// Bit flags: [`ACTUATOR_EVENT`] (carries a fresh ETM event), [`ACTUATOR_DROPPED`] (the
+    /// attacker dropped the command: the plant keeps its held v, ϱ_u still applies).
     pub event: u32,
     pub _pad: u32,
     pub stamps: HopStamps,
 }
+
+/// Actuator-frame flag: this frame carries a fresh ETM event.
+pub const ACTUATOR_EVENT: u32 = 1;
+/// Actuator-frame flag: the command was dropped on the way (denial of service).
+pub const ACTUATOR_DROPPED: u32 = 2;
 
 /// True when every value a frame would carry is finite (never publish NaN or ±inf).
 pub fn all_finite(values: &[f64]) -> bool {

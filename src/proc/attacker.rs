@@ -7,7 +7,8 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use cpsloop_common::frames::{
-    ActuatorFrame, AttackerTelemetry, CommandFrame, SensorFrame, FLAG_STOP,
+    ActuatorFrame, AttackerTelemetry, CommandFrame, HopStamps, SensorFrame, ACTUATOR_DROPPED,
+    ACTUATOR_EVENT, FLAG_STOP,
 };
 use cpsloop_common::naming::Channel;
 
@@ -16,7 +17,7 @@ use super::{Mode, RoleArgs};
 use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::{create_node, Rx, Tx, WaitError, WaitStrategy, Waiter};
-use crate::roles::AttackerRole;
+use crate::roles::{ActuatorOut, AttackerRole};
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
     let loaded = args.scenario.load()?;
@@ -87,59 +88,51 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
                 if c.seq != f.seq {
                     bail!("command out of sequence: expected {}, got {}", f.seq, c.seq);
                 }
-                let (v, rho, rec) = attacker.on_command(xa, c.v);
-                let mut stamps = c.stamps;
-                stamps.attacker_actuator = now_ns();
-                tx_act.send(ActuatorFrame {
-                    seq: c.seq,
-                    step: c.step,
-                    v,
-                    rho_u: rho,
-                    event: c.event,
-                    _pad: 0,
-                    stamps,
-                })?;
-                t.record = rec;
+                let out = attacker.on_command(xa, c.v);
+                tx_act.send(actuator_frame(c.seq, c.step, &out, c.event != 0, c.stamps))?;
+                t.record = out.record;
             }
             Mode::Realtime => {
                 // Commands that arrived since the last sample (ETM events) update the held v.
                 while let Some(c) = rx_cmd.try_recv()? {
                     held_v = c.v;
                 }
-                let (v, rho, rec) = attacker.on_command(xa, held_v);
-                let mut stamps = out.stamps;
-                stamps.attacker_actuator = now_ns();
-                tx_act.send(ActuatorFrame {
-                    seq: f.seq,
-                    step: f.step,
-                    v,
-                    rho_u: rho,
-                    event: 0,
-                    _pad: 0,
-                    stamps,
-                })?;
-                t.record = rec;
+                let out_now = attacker.on_command(xa, held_v);
+                tx_act.send(actuator_frame(f.seq, f.step, &out_now, false, out.stamps))?;
+                t.record = out_now.record;
                 // Forward an event answering this sample if it comes within the period.
                 let until = Instant::now() + std::time::Duration::from_secs_f64(s.dt * 0.8);
                 if let Some(c) = wait_event(&rx_cmd, &rx_true, until, args.wait)? {
                     held_v = c.v;
-                    let (v, rho, rec) = attacker.on_command(xa, c.v);
-                    let mut stamps = c.stamps;
-                    stamps.attacker_actuator = now_ns();
-                    tx_act.send(ActuatorFrame {
-                        seq: c.seq,
-                        step: c.step,
-                        v,
-                        rho_u: rho,
-                        event: 1,
-                        _pad: 0,
-                        stamps,
-                    })?;
-                    t.record = rec;
+                    let ev = attacker.on_command(xa, c.v);
+                    tx_act.send(actuator_frame(c.seq, c.step, &ev, true, c.stamps))?;
+                    t.record = ev.record;
                 }
             }
         }
         tel.send(t)?;
+    }
+}
+
+/// The actuator frame of one step, stamped now.
+fn actuator_frame(
+    seq: u64,
+    step: u64,
+    out: &ActuatorOut,
+    event: bool,
+    mut stamps: HopStamps,
+) -> ActuatorFrame {
+    stamps.attacker_actuator = now_ns();
+    let flags =
+        if event { ACTUATOR_EVENT } else { 0 } | if out.dropped { ACTUATOR_DROPPED } else { 0 };
+    ActuatorFrame {
+        seq,
+        step,
+        v: out.v,
+        rho_u: out.rho_u,
+        event: flags,
+        _pad: 0,
+        stamps,
     }
 }
 

@@ -6,8 +6,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
 use cpsloop_common::frames::{
-    ActuatorFrame, HopStamps, PlantTelemetry, SensorFrame, FLAG_STOP, TELEMETRY_DIVERGED,
-    TELEMETRY_LAST,
+    ActuatorFrame, HopStamps, PlantTelemetry, SensorFrame, ACTUATOR_DROPPED, FLAG_STOP,
+    TELEMETRY_DIVERGED, TELEMETRY_LAST,
 };
 use cpsloop_common::metrics::beyond_bound;
 use cpsloop_common::naming::Channel;
@@ -107,6 +107,9 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
             }
         };
         let (applied, stamps, recv) = match answer {
+            Some((a, recv)) if a.event & ACTUATOR_DROPPED != 0 => {
+                (plant.apply_dropped(a.rho_u), a.stamps, recv)
+            }
             Some((a, recv)) => (plant.apply(a.v, a.rho_u), a.stamps, recv),
             None => (plant.apply_held(), HopStamps::default(), 0),
         };

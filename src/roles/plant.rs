@@ -53,6 +53,12 @@ impl PlantRole {
             .map_err(|_| PlantStop::Diverged)
     }
 
+    /// The attacker dropped the command (DoS): the held v stays, the injection ϱ_u applies.
+    pub fn apply_dropped(&mut self, rho_u: f64) -> Result<PlantRecord, PlantStop> {
+        let v = self.held_v;
+        self.apply(v, rho_u)
+    }
+
     /// Applies (v, ϱ_u) over one sample period; returns the record of this step.
     pub fn apply(&mut self, v: f64, rho_u: f64) -> Result<PlantRecord, PlantStop> {
         if v.is_finite() && rho_u.is_finite() {
