@@ -203,7 +203,7 @@ fn sigkill_of_the_attacker_is_named_and_cleaned_up() {
         dir.path().to_str().unwrap(),
     ]);
     let found = wait_for(Duration::from_secs(20), || {
-        !pids_with(&["attacker", &id]).is_empty()
+        !role_pids("attacker", &id).is_empty()
     });
     assert!(found, "attacker process not found");
     // Let it record some rows, then kill it.
@@ -212,7 +212,7 @@ fn sigkill_of_the_attacker_is_named_and_cleaned_up() {
         "no rows recorded"
     );
     let killed_at = Instant::now();
-    for pid in pids_with(&["attacker", &id]) {
+    for pid in role_pids("attacker", &id) {
         kill(pid, libc::SIGKILL);
     }
     let out = child.wait_with_output().unwrap();

@@ -139,6 +139,15 @@ impl PlantSpec {
     }
 }
 
+/// One entry of a scenario's attack timeline: from time `t` on (the first step with
+/// t_k ≥ t), profile `attack` (a built-in name or a profile file) is in force.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimelineEntry {
+    pub t: f64,
+    pub attack: String,
+}
+
 /// A complete, validated scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -150,11 +159,17 @@ pub struct Scenario {
     pub seed: u64,
     /// Attack profile: a built-in name or a profile file path.
     pub attack: String,
+    /// Profile swaps at known times (applied identically by `sim` and `run`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub timeline: Vec<TimelineEntry>,
     pub etm: EtmKind,
     pub controller: ControllerSpec,
     pub plant: PlantSpec,
     /// The run stops with `diverged: true` when some |x_i| exceeds this.
     pub divergence_bound: f64,
+    /// The controller rejects an attacked frame with some |x̌_i| above this (an absurd
+    /// magnitude), as it rejects NaN and ±inf: it keeps its last command and state.
+    pub input_bound: f64,
 }
 
 /// Preset the default scenario starts from.
@@ -170,6 +185,7 @@ impl Scenario {
             steps: 40_000,
             seed: 1,
             attack: "paper".into(),
+            timeline: Vec::new(),
             etm: EtmKind::Switching,
             controller: ControllerSpec {
                 kind: ControllerKind::Paper,
@@ -194,6 +210,7 @@ impl Scenario {
                 substeps: 1,
             },
             divergence_bound: 1e3,
+            input_bound: 1e6,
         }
     }
 
@@ -279,7 +296,9 @@ impl Scenario {
                 "a built-in profile name or a profile file path",
             ));
         }
+        validate_timeline(e, &self.timeline, self.horizon());
         positive(e, "divergence_bound", self.divergence_bound);
+        positive(e, "input_bound", self.input_bound);
         validate_plant(e, &self.plant);
         let n = self.plant.order;
         if (2..=MAX_ORDER).contains(&n) {
@@ -327,6 +346,33 @@ fn vec_len(e: &mut ConfigErrors, key: &str, v: &[f64], lens: &[usize]) -> bool {
 fn all_positive(e: &mut ConfigErrors, key: &str, v: &[f64]) {
     for (i, x) in v.iter().enumerate() {
         positive(e, &format!("{key}[{i}]"), *x);
+    }
+}
+
+fn validate_timeline(e: &mut ConfigErrors, timeline: &[TimelineEntry], horizon: f64) {
+    let mut last = f64::NEG_INFINITY;
+    for (j, entry) in timeline.iter().enumerate() {
+        if !(entry.t.is_finite() && entry.t >= 0.0 && entry.t < horizon) {
+            e.push(ConfigError::new(
+                format!("timeline[{j}].t"),
+                entry.t,
+                format!("a time in [0, {horizon}) (steps · dt)"),
+            ));
+        } else if entry.t <= last {
+            e.push(ConfigError::new(
+                format!("timeline[{j}].t"),
+                entry.t,
+                "strictly increasing times",
+            ));
+        }
+        last = last.max(entry.t);
+        if entry.attack.trim().is_empty() {
+            e.push(ConfigError::new(
+                format!("timeline[{j}].attack"),
+                "\"\"",
+                "a built-in profile name or a profile file path",
+            ));
+        }
     }
 }
 
@@ -608,7 +654,14 @@ mod tests {
             ("dt = 0.5", "dt"),
             ("steps = 0", "steps"),
             ("attack = \"\"", "attack"),
+            (
+                "[[timeline]]\nt = 5.0\nattack = \"none\"\n[[timeline]]\nt = 5.0\nattack = \"paper\"",
+                "timeline[1].t",
+            ),
+            ("[[timeline]]\nt = 99.0\nattack = \"none\"", "timeline[0].t"),
+            ("[[timeline]]\nt = 1.0\nattack = \"\"", "timeline[0].attack"),
             ("divergence_bound = 0.0", "divergence_bound"),
+            ("input_bound = -1.0", "input_bound"),
             ("[plant]\norder = 1", "plant.order"),
             ("[plant]\nx0 = [1.0]", "plant.x0"),
             ("[plant]\nsubsteps = 0", "plant.substeps"),

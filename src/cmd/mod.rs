@@ -2,6 +2,7 @@
 
 mod attack;
 mod bench;
+mod clean;
 mod report;
 mod run;
 mod sim;
@@ -39,6 +40,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Measure loop latency against the transport floor and a socket baseline.
     Bench(bench::BenchArgs),
+    /// Remove the stale iceoryx2 resources that crashed runs left behind.
+    Clean(clean::CleanArgs),
     /// Attack profiles: list the built-ins, show one as TOML.
     Attack {
         #[command(subcommand)]
@@ -55,6 +58,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
             loop_id: None,
             out: None,
             timeout: 10.0,
+            restart: Vec::new(),
         }),
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Plant(a)) => run::role("plant", &a),
@@ -64,6 +68,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Clean(a)) => clean::run(a),
         Some(Command::Attack { action }) => attack::run(action),
     }
 }

@@ -16,13 +16,13 @@ use cpsloop_common::frames::{AttackerTelemetry, ControllerTelemetry, PlantTeleme
 use cpsloop_common::metrics::MetricsAccumulator;
 use cpsloop_common::naming::{validate_loop_id, Channel};
 
-use crate::ipc::cleanup::{alive_nodes, remove_dead_nodes};
+use crate::ipc::cleanup::{alive_nodes, dead_nodes, remove_dead_nodes};
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::{create_node, Rx, WaitStrategy};
 use crate::load::{Loaded, ScenarioOpts};
 use crate::output::{ensure_dir, write_atomic, TrajectoryWriter};
 use crate::proc::{Mode, DEFAULT_WAIT};
-use crate::summary::Summary;
+use crate::summary::{Outage, Summary};
 use recorder::{stats, Recorder};
 use supervisor::{describe, RoleChild};
 
@@ -44,6 +44,31 @@ pub struct RunArgs {
     /// Longest wait of any role for one frame, in seconds.
     #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
     pub timeout: f64,
+    /// Restart this role if it crashes (realtime mode; only `attacker`), up to 3 times.
+    #[arg(long, value_name = "ROLE", value_parser = ["attacker"])]
+    pub restart: Vec<String>,
+}
+
+/// Most restarts of a role in one run.
+const MAX_RESTARTS: u32 = 3;
+/// How often the launcher asks iceoryx2 for dead nodes of its loop.
+const DEAD_NODE_CHECK: Duration = Duration::from_millis(250);
+
+/// A role that is down and being restarted.
+struct PendingOutage {
+    role: &'static str,
+    since: Instant,
+    misses_at_start: u64,
+}
+
+impl PendingOutage {
+    fn close(&self, misses_now: u64) -> Outage {
+        Outage {
+            role: self.role.to_string(),
+            duration_s: self.since.elapsed().as_secs_f64(),
+            steps_without_fresh_data: misses_now.saturating_sub(self.misses_at_start),
+        }
+    }
 }
 
 /// What a finished `run` reports.
@@ -85,6 +110,12 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
         .unwrap_or_else(|| format!("run-{}", std::process::id()));
     validate_loop_id(&loop_id)?;
     let wait = args.wait.unwrap_or(DEFAULT_WAIT);
+    if !args.restart.is_empty() && args.mode != Mode::Realtime {
+        bail!(
+            "--restart {}: only in --mode realtime (a lockstep loop cannot skip steps)",
+            args.restart.join(",")
+        );
+    }
     let shutdown = Shutdown::install()?;
     let removed = remove_dead_nodes(Some(&loop_id))?;
     if !removed.is_empty() {
@@ -143,17 +174,23 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
 
     let progress_timeout = Duration::from_secs_f64(args.timeout.max(0.1)) + Duration::from_secs(2);
     let mut last_progress = Instant::now();
+    let mut last_dead_check = Instant::now();
     let mut failure: Option<String> = None;
     let mut finished_at: Option<Instant> = None;
+    let mut outage: Option<PendingOutage> = None;
+    let mut outages: Vec<Outage> = Vec::new();
+    let mut restarts = 0u32;
     loop {
         let mut got = false;
         while let Some(t) = rx_p.try_recv()? {
             rec.push_plant(t);
             got = true;
         }
+        let mut attacker_back = false;
         while let Some(t) = rx_a.try_recv()? {
             rec.push_attacker(t);
             got = true;
+            attacker_back = true;
         }
         while let Some(t) = rx_c.try_recv()? {
             rec.push_controller(t);
@@ -163,6 +200,12 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
         if got {
             last_progress = Instant::now();
         }
+        if let (true, Some(o)) = (attacker_back, outage.as_ref()) {
+            let misses = rec.counters().deadline_misses;
+            outages.push(o.close(misses));
+            tracing::info!(outage = ?outages.last(), "attacker is back");
+            outage = None;
+        }
         if shutdown.requested() {
             failure = Some("interrupted by a termination signal (Ctrl-C)".into());
             break;
@@ -170,13 +213,59 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
         for c in children.iter_mut() {
             c.poll();
         }
-        if let Some(c) = children
+        if let Some(idx) = children
             .iter()
-            .find(|c| c.status.is_some_and(|st| !st.success()))
+            .position(|c| c.status.is_some_and(|st| !st.success()))
         {
-            let st = c.status.map(|s| describe(&s)).unwrap_or_default();
-            failure = Some(format!("the {} process {st}", c.role));
+            let c = &children[idx];
+            let why = format!(
+                "the {} process {}",
+                c.role,
+                c.status.map(|s| describe(&s)).unwrap_or_default()
+            );
+            if args.restart.iter().any(|r| r == c.role) && !rec.finished && restarts < MAX_RESTARTS
+            {
+                restarts += 1;
+                tracing::warn!("{why}; restarting it ({restarts}/{MAX_RESTARTS})");
+                let removed = remove_dead_nodes(Some(&loop_id))?;
+                tracing::info!(?removed, "removed the dead role's resources");
+                outage.get_or_insert(PendingOutage {
+                    role: c.role,
+                    since: Instant::now(),
+                    misses_at_start: rec.counters().deadline_misses,
+                });
+                let role = c.role;
+                match RoleChild::spawn(role, &exe, &role_args) {
+                    Ok(new) => children[idx] = new,
+                    Err(e) => {
+                        failure = Some(format!("{why}; restarting it failed: {e:#}"));
+                        break;
+                    }
+                }
+                last_progress = Instant::now();
+                continue;
+            }
+            failure = Some(why);
             break;
+        }
+        if last_dead_check.elapsed() > DEAD_NODE_CHECK {
+            last_dead_check = Instant::now();
+            // A role whose node iceoryx2 reports dead (its process is gone without us seeing
+            // the exit, e.g. a grandchild) is a failure too.
+            let dead = dead_nodes(&loop_id)?;
+            if let Some(name) = dead
+                .iter()
+                .find(|n| outage.is_none() || !n.ends_with("/attacker"))
+            {
+                // Usually the role's process just exited: let the next round name it with
+                // its exit status; a node dead without its process having exited fails now.
+                std::thread::sleep(Duration::from_millis(20));
+                if !children.iter_mut().any(|c| c.poll().is_some()) {
+                    failure = Some(format!("iceoryx2 reports the node {name} dead"));
+                    break;
+                }
+                continue;
+            }
         }
         let all_done = children.iter_mut().all(|c| c.poll().is_some());
         if rec.finished && all_done {
@@ -209,6 +298,9 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
             std::thread::sleep(Duration::from_micros(200));
         }
     }
+    if let Some(o) = outage.take() {
+        outages.push(o.close(rec.counters().deadline_misses));
+    }
     for c in &mut children {
         c.stop(Duration::from_millis(1000));
     }
@@ -236,7 +328,13 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let mut summary = Summary::new(args.mode.name(), s, &m);
     summary.complete = failure.is_none();
     summary.failure = failure.clone();
-    summary.lost_frames = counters.lost_frames + gaps;
+    // Realtime runs skip samples by design (deadline misses, outages); only lockstep has a
+    // frame-per-step protocol in which a gap is a lost frame.
+    summary.lost_frames = match args.mode {
+        Mode::Lockstep => counters.lost_frames + gaps,
+        Mode::Realtime => counters.lost_frames,
+    };
+    summary.outages = outages;
     summary.rejected_frames = counters.rejected_frames;
     summary.deadline_misses = (args.mode == Mode::Realtime).then_some(counters.deadline_misses);
     summary.latency_ns = Some(stats(&latency.loop_rt));

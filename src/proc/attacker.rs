@@ -63,14 +63,14 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
             tx_att.send(f)?;
             return Ok(());
         }
-        if f.seq != expected {
-            t.lost_frames += f.seq.saturating_sub(expected);
-            if args.mode == Mode::Lockstep {
-                bail!(
-                    "true-state frame out of sequence: expected {expected}, got {}",
-                    f.seq
-                );
-            }
+        // Lockstep: a gap breaks the one-frame-per-step protocol. Realtime has no per-step
+        // delivery guarantee (a restarted attacker joins at whatever step the plant is at); its
+        // misses are the plant's deadline misses.
+        if f.seq != expected && args.mode == Mode::Lockstep {
+            bail!(
+                "true-state frame out of sequence: expected {expected}, got {}",
+                f.seq
+            );
         }
         expected = f.seq + 1;
         let xa = attacker.on_sensor(f.step, f.t, &f.x[..n]);

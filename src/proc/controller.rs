@@ -52,14 +52,13 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
         if f.flags & FLAG_STOP != 0 {
             return Ok(());
         }
-        if f.seq != expected {
-            t.lost_frames += f.seq.saturating_sub(expected);
-            if args.mode == Mode::Lockstep {
-                bail!(
-                    "attacked-state frame out of sequence: expected {expected}, got {}",
-                    f.seq
-                );
-            }
+        // Lockstep: a gap breaks the one-frame-per-step protocol (the launcher reports the
+        // failure). Realtime: samples missed during an outage are counted by the plant.
+        if f.seq != expected && args.mode == Mode::Lockstep {
+            bail!(
+                "attacked-state frame out of sequence: expected {expected}, got {}",
+                f.seq
+            );
         }
         expected = f.seq + 1;
         let mut stamps = f.stamps;

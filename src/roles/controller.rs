@@ -5,11 +5,14 @@ use cpsloop_common::scenario::Scenario;
 use cpsloop_common::telemetry::ControllerRecord;
 use cpsloop_controller::Controller;
 
-/// Controller plus the hold-on-reject policy: a non-finite attacked frame (or a step whose
-/// result would be non-finite) leaves the controller untouched and keeps the last command.
+/// Controller plus the hold-on-reject policy: an attacked frame carrying NaN, ±inf or an
+/// absurd magnitude (|x̌_i| > `input_bound`), or a step whose result would be non-finite,
+/// leaves the controller untouched and keeps the last command. Logged once per burst.
 pub struct ControllerRole {
     ctl: Controller,
     last: ControllerRecord,
+    input_bound: f64,
+    in_burst: bool,
     pub rejected_frames: u64,
 }
 
@@ -26,21 +29,44 @@ impl ControllerRole {
         Ok(Self {
             ctl,
             last: ControllerRecord::default(),
+            input_bound: s.input_bound,
+            in_burst: false,
             rejected_frames: 0,
         })
     }
 
     /// One step on the attacked state x̌ (len n).
     pub fn on_attacked(&mut self, step: u64, x_attacked: &[f64]) -> ControllerRecord {
-        match self.ctl.step(step, x_attacked) {
+        let absurd = x_attacked
+            .iter()
+            .position(|x| x.is_finite() && x.abs() > self.input_bound);
+        let result = match absurd {
+            Some(i) => Err(format!(
+                "|x̌_{}| = {:e} exceeds input_bound {:e}",
+                i + 1,
+                x_attacked[i].abs(),
+                self.input_bound
+            )),
+            None => self.ctl.step(step, x_attacked).map_err(|e| e.to_string()),
+        };
+        match result {
             Ok(rec) => {
+                if self.in_burst {
+                    tracing::info!(
+                        step,
+                        rejected_total = self.rejected_frames,
+                        "controller accepts frames again"
+                    );
+                }
+                self.in_burst = false;
                 self.last = rec;
                 rec
             }
             Err(e) => {
-                if self.rejected_frames == 0 {
-                    tracing::warn!(step, error = %e, "controller rejected its input; holding the last command");
+                if !self.in_burst {
+                    tracing::warn!(step, error = %e, "controller rejected an attacked frame; holding its last command and state");
                 }
+                self.in_burst = true;
                 self.rejected_frames += 1;
                 ControllerRecord {
                     step,

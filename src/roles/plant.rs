@@ -12,6 +12,7 @@ pub struct PlantRole {
     dt: f64,
     held_v: f64,
     held_rho: f64,
+    in_burst: bool,
     pub rejected_frames: u64,
 }
 
@@ -30,6 +31,7 @@ impl PlantRole {
             dt: s.dt,
             held_v: 0.0,
             held_rho: 0.0,
+            in_burst: false,
             rejected_frames: 0,
         })
     }
@@ -64,14 +66,16 @@ impl PlantRole {
         if v.is_finite() && rho_u.is_finite() {
             self.held_v = v;
             self.held_rho = rho_u;
+            self.in_burst = false;
         } else {
-            if self.rejected_frames == 0 {
+            if !self.in_burst {
                 tracing::warn!(
                     v,
                     rho_u,
                     "plant rejected a non-finite command; holding the last one"
                 );
             }
+            self.in_burst = true;
             self.rejected_frames += 1;
         }
         self.plant

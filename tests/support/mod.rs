@@ -98,3 +98,19 @@ pub fn rows_started(dir: &Path) -> bool {
                 && e.metadata().map(|m| m.len() > 0).unwrap_or(false)
         })
 }
+
+/// Pids of the role process `role` (its first argument) of loop `loop_id`.
+pub fn role_pids(role: &str, loop_id: &str) -> Vec<i32> {
+    pids_with(&[role, loop_id])
+        .into_iter()
+        .filter(|pid| {
+            std::fs::read(format!("/proc/{pid}/cmdline"))
+                .map(|c| {
+                    c.split(|b| *b == 0)
+                        .nth(1)
+                        .is_some_and(|a| a == role.as_bytes())
+                })
+                .unwrap_or(false)
+        })
+        .collect()
+}

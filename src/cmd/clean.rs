@@ -1,0 +1,41 @@
+//! `cpsloop clean [--loop ID]`: removes what earlier crashed runs left behind.
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::Args;
+use cpsloop::ipc::cleanup::{alive_nodes, loop_services, remove_dead_nodes};
+
+#[derive(Debug, Clone, Args)]
+pub struct CleanArgs {
+    /// Only this loop (default: every cpsloop loop).
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: Option<String>,
+}
+
+pub fn run(args: CleanArgs) -> Result<ExitCode> {
+    if let Some(id) = &args.loop_id {
+        cpsloop_common::naming::validate_loop_id(id)?;
+    }
+    let removed = remove_dead_nodes(args.loop_id.as_deref())?;
+    if removed.is_empty() {
+        println!("nothing to remove: no dead cpsloop nodes");
+    }
+    for name in &removed {
+        println!("removed the stale resources of dead node {name}");
+    }
+    if let Some(id) = &args.loop_id {
+        let alive = alive_nodes(id)?;
+        if !alive.is_empty() {
+            println!("still running (left alone): {}", alive.join(", "));
+        }
+        let services = loop_services(id)?;
+        if alive.is_empty() && !services.is_empty() {
+            println!(
+                "services without any node (iceoryx2 removes them with their last node): {}",
+                services.join(", ")
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,134 @@
+//! What the report needs from `summary.json`: which run it was (for titles and for re-running
+//! the baseline) and, for multi-process runs, the latency percentiles.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::Deserialize;
+
+/// Latency percentiles of one histogram (ns), as `summary.json` stores them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+pub struct Percentiles {
+    pub count: u64,
+    pub p50: u64,
+    pub p90: u64,
+    pub p99: u64,
+    pub p999: u64,
+    pub max: u64,
+}
+
+impl Percentiles {
+    /// (label, value in ns) in drawing order.
+    pub fn labelled(&self) -> [(&'static str, u64); 5] {
+        [
+            ("p50", self.p50),
+            ("p90", self.p90),
+            ("p99", self.p99),
+            ("p99.9", self.p999),
+            ("max", self.max),
+        ]
+    }
+}
+
+/// The four hops of a multi-process loop.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+pub struct Hops {
+    pub plant_to_attacker: Percentiles,
+    pub attacker_to_controller: Percentiles,
+    pub controller_to_attacker: Percentiles,
+    pub attacker_to_plant: Percentiles,
+}
+
+/// The fields of `summary.json` the report reads.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct RunInfo {
+    pub mode: String,
+    pub scenario: String,
+    pub preset: String,
+    pub controller: String,
+    pub etm: String,
+    pub attack: String,
+    pub n: usize,
+    pub steps: u64,
+    pub dt: f64,
+    pub seed: u64,
+    pub transmissions: u64,
+    pub diverged: bool,
+    #[serde(default)]
+    pub diverged_t: Option<f64>,
+    #[serde(default)]
+    pub latency_ns: Option<Percentiles>,
+    #[serde(default)]
+    pub hops_ns: Option<Hops>,
+}
+
+impl RunInfo {
+    /// Reads `path` (a `summary.json`).
+    pub fn read(path: &Path) -> Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+    }
+
+    /// One line naming the run, for figure subtitles.
+    pub fn describe(&self) -> String {
+        let ms = self.dt * 1e3;
+        format!(
+            "{} run · preset {} · attack {} · etm {} · controller {} · {} steps of {ms} ms · seed {}",
+            self.mode, self.preset, self.attack, self.etm, self.controller, self.steps, self.seed
+        )
+    }
+
+    /// The loop histogram and the hops, labelled, when the run recorded them.
+    pub fn latency_groups(&self) -> Option<Vec<(&'static str, Percentiles)>> {
+        let l = self.latency_ns?;
+        let mut groups = vec![("loop round trip", l)];
+        if let Some(h) = &self.hops_ns {
+            groups.extend([
+                ("plant → attacker", h.plant_to_attacker),
+                ("attacker → controller", h.attacker_to_controller),
+                ("controller → attacker", h.controller_to_attacker),
+                ("attacker → plant", h.attacker_to_plant),
+            ]);
+        }
+        Some(groups)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SIM: &str = r#"{"mode":"sim","scenario":"paper-example","preset":"paper",
+        "controller":"paper","etm":"switching","attack":"paper","n":2,"steps":40000,
+        "steps_run":40000,"dt":0.001,"seed":1,"transmissions":264,"diverged":false,
+        "diverged_step":null,"diverged_t":null,"iae":1.0}"#;
+
+    #[test]
+    fn reads_a_sim_summary_without_latency() {
+        let r: RunInfo = serde_json::from_str(SIM).unwrap();
+        assert_eq!(r.transmissions, 264);
+        assert!(r.latency_groups().is_none());
+        assert!(r
+            .describe()
+            .contains("preset paper · attack paper · etm switching"));
+        assert!(r.describe().contains("40000 steps of 1 ms"));
+    }
+
+    #[test]
+    fn latency_groups_list_the_loop_then_the_hops() {
+        let p = r#"{"count":9,"p50":1,"p90":2,"p99":3,"p999":4,"max":5}"#;
+        let text = SIM.replace(
+            r#""iae":1.0"#,
+            &format!(
+                r#""latency_ns":{p},"hops_ns":{{"plant_to_attacker":{p},
+                "attacker_to_controller":{p},"controller_to_attacker":{p},"attacker_to_plant":{p}}}"#
+            ),
+        );
+        let r: RunInfo = serde_json::from_str(&text).unwrap();
+        let g = r.latency_groups().unwrap();
+        assert_eq!(g.len(), 5);
+        assert_eq!(g[0].0, "loop round trip");
+        assert_eq!(g[4].1.labelled()[3], ("p99.9", 4));
+    }
+}

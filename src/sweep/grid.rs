@@ -1,0 +1,213 @@
+//! The sweep grid: comma-separated lists of presets, attacks, ETM strategies and seeds, and
+//! their expansion into grid points in a fixed order.
+
+use clap::ValueEnum;
+use thiserror::Error;
+
+use crate::load::{EtmArg, ScenarioOpts};
+
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum GridError {
+    #[error("--{option}: empty item in `{list}`")]
+    EmptyItem { option: &'static str, list: String },
+    #[error("--{option}: `{item}` is not one of {allowed}")]
+    BadItem {
+        option: &'static str,
+        item: String,
+        allowed: String,
+    },
+    #[error("--{option}: `{item}` listed twice")]
+    Duplicate { option: &'static str, item: String },
+}
+
+/// The lists of a sweep; an absent list keeps the scenario's own value (one grid value).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Grid {
+    pub presets: Vec<String>,
+    pub attacks: Vec<String>,
+    pub etms: Vec<EtmArg>,
+    pub seeds: Vec<u64>,
+}
+
+/// One grid point: the overrides of one run (None: the scenario's value).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GridPoint {
+    pub preset: Option<String>,
+    pub attack: Option<String>,
+    pub etm: Option<EtmArg>,
+    pub seed: Option<u64>,
+}
+
+impl GridPoint {
+    /// The options of this point's run: `base` with the point's overrides.
+    pub fn opts(&self, base: &ScenarioOpts) -> ScenarioOpts {
+        let mut o = base.clone();
+        if let Some(p) = &self.preset {
+            o.preset = Some(p.clone());
+        }
+        if let Some(a) = &self.attack {
+            o.attack = Some(a.clone());
+        }
+        if let Some(e) = self.etm {
+            o.etm = Some(e);
+        }
+        if let Some(s) = self.seed {
+            o.seed = Some(s);
+        }
+        o
+    }
+}
+
+/// Splits `a,b,c` (spaces around items ignored); an item may not be empty or repeated.
+pub fn split_list(option: &'static str, list: &str) -> Result<Vec<String>, GridError> {
+    let mut out: Vec<String> = Vec::new();
+    for item in list.split(',').map(str::trim) {
+        if item.is_empty() {
+            return Err(GridError::EmptyItem {
+                option,
+                list: list.to_string(),
+            });
+        }
+        if out.iter().any(|o| o == item) {
+            return Err(GridError::Duplicate {
+                option,
+                item: item.to_string(),
+            });
+        }
+        out.push(item.to_string());
+    }
+    Ok(out)
+}
+
+/// `--etm` list: switching, relative, fixed, time.
+pub fn parse_etms(list: &str) -> Result<Vec<EtmArg>, GridError> {
+    split_list("etm", list)?
+        .into_iter()
+        .map(|item| {
+            EtmArg::from_str(&item, true).map_err(|_| GridError::BadItem {
+                option: "etm",
+                allowed: "switching, relative, fixed, time".into(),
+                item,
+            })
+        })
+        .collect()
+}
+
+/// `--seeds` list of non-negative integers.
+pub fn parse_seeds(list: &str) -> Result<Vec<u64>, GridError> {
+    split_list("seeds", list)?
+        .into_iter()
+        .map(|item| {
+            item.parse::<u64>().map_err(|_| GridError::BadItem {
+                option: "seeds",
+                allowed: "non-negative integers".into(),
+                item,
+            })
+        })
+        .collect()
+}
+
+fn or_keep<T: Clone>(v: &[T]) -> Vec<Option<T>> {
+    if v.is_empty() {
+        vec![None]
+    } else {
+        v.iter().cloned().map(Some).collect()
+    }
+}
+
+impl Grid {
+    /// All points, in grid order: preset (outermost), then attack, then ETM, then seed
+    /// (innermost) — the order of the table's columns.
+    pub fn points(&self) -> Vec<GridPoint> {
+        let mut out = Vec::new();
+        for preset in or_keep(&self.presets) {
+            for attack in or_keep(&self.attacks) {
+                for etm in or_keep(&self.etms) {
+                    for seed in or_keep(&self.seeds) {
+                        out.push(GridPoint {
+                            preset: preset.clone(),
+                            attack: attack.clone(),
+                            etm,
+                            seed,
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn expansion_is_the_product_in_column_order() {
+        let g = Grid {
+            presets: split_list("preset", "paper,tuned").unwrap(),
+            attacks: split_list("attack", "none, paper").unwrap(),
+            etms: parse_etms("switching,time").unwrap(),
+            seeds: parse_seeds("1,2").unwrap(),
+        };
+        let p = g.points();
+        assert_eq!(p.len(), 16);
+        let key = |q: &GridPoint| {
+            (
+                q.preset.clone().unwrap(),
+                q.attack.clone().unwrap(),
+                q.etm.unwrap(),
+                q.seed.unwrap(),
+            )
+        };
+        assert_eq!(
+            key(&p[0]),
+            ("paper".into(), "none".into(), EtmArg::Switching, 1)
+        );
+        assert_eq!(
+            key(&p[1]),
+            ("paper".into(), "none".into(), EtmArg::Switching, 2)
+        );
+        assert_eq!(key(&p[2]), ("paper".into(), "none".into(), EtmArg::Time, 1));
+        assert_eq!(
+            key(&p[4]),
+            ("paper".into(), "paper".into(), EtmArg::Switching, 1)
+        );
+        assert_eq!(
+            key(&p[15]),
+            ("tuned".into(), "paper".into(), EtmArg::Time, 2)
+        );
+    }
+
+    #[test]
+    fn absent_lists_keep_the_scenario_value() {
+        let g = Grid {
+            etms: vec![EtmArg::Fixed],
+            ..Grid::default()
+        };
+        let p = g.points();
+        assert_eq!(p.len(), 1);
+        assert_eq!(p[0].preset, None);
+        let base = ScenarioOpts {
+            steps: Some(10),
+            preset: Some("tuned".into()),
+            ..ScenarioOpts::default()
+        };
+        let o = p[0].opts(&base);
+        assert_eq!(o.etm, Some(EtmArg::Fixed));
+        assert_eq!(o.preset.as_deref(), Some("tuned"));
+        assert_eq!(o.steps, Some(10));
+    }
+
+    #[test]
+    fn bad_lists_are_refused_with_the_option_named() {
+        let e = parse_etms("switching,,time").unwrap_err();
+        assert!(e.to_string().starts_with("--etm: empty item"), "{e}");
+        let e = parse_etms("switching,sometimes").unwrap_err();
+        assert!(e.to_string().contains("`sometimes` is not one of"), "{e}");
+        let e = parse_seeds("1,x").unwrap_err();
+        assert!(e.to_string().contains("--seeds: `x`"), "{e}");
+        let e = parse_seeds("1,1").unwrap_err();
+        assert!(matches!(e, GridError::Duplicate { .. }));
+    }
+}

@@ -1,0 +1,160 @@
+//! Running the grid points in-process, on `jobs` std threads; rows come back in grid order
+//! whatever order the runs finish in.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use anyhow::{anyhow, Context, Result};
+
+use super::grid::GridPoint;
+use super::table::SweepRow;
+use crate::load::{Loaded, ScenarioOpts};
+use crate::sim::simulate;
+
+/// A grid point named for messages.
+pub fn describe(p: &GridPoint) -> String {
+    let keep = |v: Option<String>| v.unwrap_or_else(|| "(scenario)".into());
+    format!(
+        "preset={} attack={} etm={} seed={}",
+        keep(p.preset.clone()),
+        keep(p.attack.clone()),
+        keep(p.etm.map(|e| {
+            cpsloop_common::scenario::EtmKind::from(e)
+                .name()
+                .to_string()
+        })),
+        keep(p.seed.map(|s| s.to_string()))
+    )
+}
+
+fn load(p: &GridPoint, base: &ScenarioOpts) -> Result<Loaded> {
+    p.opts(base)
+        .load()
+        .with_context(|| format!("grid point {}", describe(p)))
+}
+
+/// Runs one point (no trajectory is kept) and returns its row.
+pub fn run_point(p: &GridPoint, base: &ScenarioOpts) -> Result<SweepRow> {
+    let loaded = load(p, base)?;
+    let res = simulate(&loaded, |_| Ok(()))
+        .with_context(|| format!("running grid point {}", describe(p)))?;
+    let s = &loaded.scenario;
+    Ok(SweepRow {
+        preset: s.controller.preset.clone(),
+        attack: s.attack.clone(),
+        etm: s.etm.name().to_string(),
+        seed: s.seed,
+        metrics: res.metrics,
+    })
+}
+
+/// Runs every point on up to `jobs` threads, calling `done` as each finishes (from the
+/// worker threads). Every point is validated before any runs; the first failure stops the
+/// sweep. Rows are in the order of `points`.
+pub fn run_grid(
+    points: &[GridPoint],
+    base: &ScenarioOpts,
+    jobs: usize,
+    done: &(dyn Fn(&SweepRow) + Sync),
+) -> Result<Vec<SweepRow>> {
+    for p in points {
+        load(p, base)?;
+    }
+    let next = AtomicUsize::new(0);
+    let abort = AtomicBool::new(false);
+    let results: Mutex<Vec<Option<Result<SweepRow>>>> =
+        Mutex::new((0..points.len()).map(|_| None).collect());
+    let workers = jobs.clamp(1, points.len().max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| loop {
+                if abort.load(Ordering::Relaxed) {
+                    break;
+                }
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(p) = points.get(i) else { break };
+                let r = run_point(p, base);
+                match &r {
+                    Ok(row) => done(row),
+                    Err(_) => abort.store(true, Ordering::Relaxed),
+                }
+                if let Ok(mut slots) = results.lock() {
+                    slots[i] = Some(r);
+                }
+            });
+        }
+    });
+    let slots = results
+        .into_inner()
+        .map_err(|_| anyhow!("a sweep worker panicked"))?;
+    let mut rows = Vec::with_capacity(points.len());
+    let mut missing = None;
+    for (i, slot) in slots.into_iter().enumerate() {
+        match slot {
+            Some(r) => rows.push(r?),
+            None => missing = missing.or(Some(i)),
+        }
+    }
+    if let Some(i) = missing {
+        return Err(anyhow!(
+            "grid point {} did not run (a worker stopped)",
+            describe(&points[i])
+        ));
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::EtmArg;
+
+    fn point(etm: EtmArg, seed: u64) -> GridPoint {
+        GridPoint {
+            preset: Some("paper".into()),
+            attack: Some("paper".into()),
+            etm: Some(etm),
+            seed: Some(seed),
+        }
+    }
+
+    #[test]
+    fn rows_come_in_grid_order_whatever_the_jobs() {
+        let base = ScenarioOpts {
+            steps: Some(200),
+            ..ScenarioOpts::default()
+        };
+        let pts = [
+            point(EtmArg::Time, 1),
+            point(EtmArg::Switching, 1),
+            point(EtmArg::Fixed, 2),
+        ];
+        let count = AtomicUsize::new(0);
+        let rows = run_grid(&pts, &base, 3, &|_| {
+            count.fetch_add(1, Ordering::Relaxed);
+        })
+        .unwrap();
+        assert_eq!(count.load(Ordering::Relaxed), 3);
+        assert_eq!(
+            rows.iter().map(|r| r.etm.as_str()).collect::<Vec<_>>(),
+            ["time", "switching", "fixed"]
+        );
+        assert_eq!(rows[0].metrics.transmissions, 200);
+        assert_eq!(rows, run_grid(&pts, &base, 1, &|_| {}).unwrap());
+    }
+
+    #[test]
+    fn a_bad_point_is_refused_before_anything_runs() {
+        let mut bad = point(EtmArg::Time, 1);
+        bad.attack = Some("no-such-attack".into());
+        let e = run_grid(
+            &[point(EtmArg::Time, 1), bad],
+            &ScenarioOpts::default(),
+            2,
+            &|_| panic!("nothing may run"),
+        )
+        .unwrap_err();
+        let msg = format!("{e:#}");
+        assert!(msg.contains("attack=no-such-attack"), "{msg}");
+    }
+}

@@ -1,0 +1,283 @@
+//! Reliability with the real processes: crashes of each role, `clean`, restart, bad frames,
+//! divergence, isolation between loops.
+
+mod support;
+
+use std::time::{Duration, Instant};
+
+use support::*;
+
+fn long_run(tag: &str, extra: &[&str]) -> (tempfile::TempDir, String, std::process::Child) {
+    let dir = tempfile::tempdir().unwrap();
+    let id = loop_id(tag);
+    let mut args = vec!["run", "--loop", &id, "--out", dir.path().to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let child = spawn(&args);
+    (dir, id, child)
+}
+
+#[test]
+fn sigkill_of_plant_or_controller_is_detected_named_and_cleaned() {
+    for role in ["plant", "controller"] {
+        let (dir, id, child) = long_run(&format!("kill-{role}"), &["--steps", "100000000"]);
+        assert!(
+            wait_for(Duration::from_secs(20), || rows_started(dir.path())),
+            "{role}: no rows"
+        );
+        let pids = role_pids(role, &id);
+        assert_eq!(pids.len(), 1, "{role} process");
+        let killed = Instant::now();
+        kill(pids[0], libc::SIGKILL);
+        let out = child.wait_with_output().unwrap();
+        let took = killed.elapsed();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success());
+        assert!(
+            stderr.contains(&format!("the {role} process was killed by signal 9")),
+            "{stderr}"
+        );
+        assert!(
+            took < Duration::from_secs(5),
+            "{role}: supervisor took {took:?}"
+        );
+        let s = summary(dir.path());
+        assert_eq!(s["complete"], false);
+        assert!(s["steps_run"].as_u64().unwrap() > 0);
+        assert_eq!(
+            s["lost_frames"], 0,
+            "rows recorded before the crash are whole"
+        );
+        assert!(
+            loop_leftovers(&id).is_empty(),
+            "{role}: left {:?}",
+            loop_leftovers(&id)
+        );
+    }
+}
+
+#[test]
+fn clean_removes_what_a_crashed_role_left() {
+    let id = loop_id("clean");
+    let mut role = std::process::Command::new(exe())
+        .args(["controller", "--loop", &id, "--timeout", "30"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    assert!(wait_for(Duration::from_secs(20), || {
+        !cpsloop::ipc::cleanup::alive_nodes(&id)
+            .unwrap_or_default()
+            .is_empty()
+    }));
+    kill(role.id() as i32, libc::SIGKILL);
+    role.wait().unwrap();
+    let out = cpsloop(&["clean", "--loop", &id]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    // iceoryx2 may already have cleaned the dead node when another test created a node, so
+    // accept both, but nothing may be left afterwards.
+    assert!(
+        stdout.contains(&format!("cpsloop/{id}/controller"))
+            || stdout.contains("nothing to remove"),
+        "{stdout}"
+    );
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "left {:?}",
+        loop_leftovers(&id)
+    );
+}
+
+#[test]
+fn attacker_restart_in_realtime_reports_the_outage() {
+    let (dir, id, child) = long_run(
+        "restart",
+        &[
+            "--mode",
+            "realtime",
+            "--restart",
+            "attacker",
+            "--steps",
+            "6000",
+        ],
+    );
+    assert!(wait_for(Duration::from_secs(20), || rows_started(
+        dir.path()
+    ) || !role_pids(
+        "attacker", &id
+    )
+    .is_empty()));
+    std::thread::sleep(Duration::from_millis(1500));
+    for pid in role_pids("attacker", &id) {
+        kill(pid, libc::SIGKILL);
+    }
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "a restarted attacker lets the run finish: {stderr}"
+    );
+    let s = summary(dir.path());
+    assert_eq!(s["complete"], true);
+    let outages = s["outages"].as_array().expect("outages reported");
+    assert_eq!(outages.len(), 1, "{outages:?}");
+    assert_eq!(outages[0]["role"], "attacker");
+    assert!(outages[0]["duration_s"].as_f64().unwrap() > 0.0);
+    assert!(outages[0]["steps_without_fresh_data"].as_u64().unwrap() > 0);
+    assert_eq!(s["lost_frames"], 0);
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "left {:?}",
+        loop_leftovers(&id)
+    );
+}
+
+#[test]
+fn restart_is_refused_in_lockstep() {
+    let out = cpsloop(&["run", "--restart", "attacker", "--steps", "10"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("only in --mode realtime"));
+}
+
+const NAN_PROFILE: &str = r#"
+name = "nan-burst"
+description = "NaN, then an absurd magnitude, on the sensor channel in two windows"
+[[component]]
+kind = "sensor_bias"
+b = ["0/0", "0"]
+window = { start = 1.0, end = 1.25 }
+[[component]]
+kind = "sensor_bias"
+b = ["0", "1000000000000"]
+window = { start = 2.0, end = 2.1 }
+"#;
+
+#[test]
+fn bad_frames_are_rejected_and_nothing_non_finite_gets_through() {
+    let pdir = tempfile::tempdir().unwrap();
+    let profile = pdir.path().join("nan.toml");
+    std::fs::write(&profile, NAN_PROFILE).unwrap();
+    let profile = profile.to_str().unwrap();
+    let run = tempfile::tempdir().unwrap();
+    let sim = tempfile::tempdir().unwrap();
+    let id = loop_id("nan");
+    let out = cpsloop(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "4000",
+        "--attack",
+        profile,
+        "--out",
+        run.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = cpsloop(&[
+        "sim",
+        "--steps",
+        "4000",
+        "--attack",
+        profile,
+        "--out",
+        sim.path().to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    for dir in [run.path(), sim.path()] {
+        let s = summary(dir);
+        assert_eq!(
+            s["rejected_frames"],
+            250 + 100,
+            "every bad frame rejected, no more"
+        );
+        assert_eq!(s["diverged"], false);
+        assert_eq!(s["complete"], true);
+        let csv = String::from_utf8(read(&dir.join("trajectory.csv"))).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        for line in csv.lines().skip(1) {
+            for (name, value) in header.iter().zip(line.split(',')) {
+                let v: f64 = value.parse().unwrap();
+                if name.starts_with("xa") {
+                    continue; // what the attacker sent, recorded as it was
+                }
+                assert!(
+                    v.is_finite(),
+                    "{name} = {value} in a row: non-finite value got through"
+                );
+            }
+        }
+    }
+    assert_eq!(
+        read(&run.path().join("trajectory.csv")),
+        read(&sim.path().join("trajectory.csv"))
+    );
+}
+
+#[test]
+fn divergence_stops_cleanly_with_step_and_time() {
+    let scen = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/order3.toml");
+    let scen = scen.to_str().unwrap();
+    let run = tempfile::tempdir().unwrap();
+    let sim = tempfile::tempdir().unwrap();
+    let id = loop_id("diverge");
+    let common = [
+        "--scenario",
+        scen,
+        "--controller",
+        "baseline",
+        "--steps",
+        "20000",
+    ];
+    let mut a = vec!["run", "--loop", &id, "--out", run.path().to_str().unwrap()];
+    a.extend_from_slice(&common);
+    let out = cpsloop(&a);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut b = vec!["sim", "--out", sim.path().to_str().unwrap()];
+    b.extend_from_slice(&common);
+    assert!(cpsloop(&b).status.success());
+    let (rs, ss) = (summary(run.path()), summary(sim.path()));
+    assert_eq!(rs["diverged"], true);
+    assert_eq!(rs["diverged_step"], ss["diverged_step"]);
+    assert_eq!(rs["diverged_t"], ss["diverged_t"]);
+    assert!(rs["steps_run"].as_u64().unwrap() < 20000);
+    let csv = String::from_utf8(read(&run.path().join("trajectory.csv"))).unwrap();
+    assert!(
+        !csv.contains("inf") && !csv.contains("NaN"),
+        "no inf/NaN rows"
+    );
+    assert_eq!(
+        csv.lines().count() as u64 - 1,
+        rs["steps_run"].as_u64().unwrap()
+    );
+    assert!(loop_leftovers(&id).is_empty());
+}
+
+#[test]
+fn a_role_of_another_loop_cannot_join_by_accident() {
+    let (dir, id, child) = long_run("iso-a", &["--steps", "100000000"]);
+    assert!(wait_for(Duration::from_secs(20), || rows_started(
+        dir.path()
+    )));
+    let other = loop_id("iso-b");
+    let out = cpsloop(&["controller", "--loop", &other, "--timeout", "1"]);
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("did not connect"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!role_pids("plant", &id).is_empty(), "loop A unaffected");
+    kill(child.id() as i32, libc::SIGINT);
+    let out = child.wait_with_output().unwrap();
+    assert!(!out.status.success());
+    assert_eq!(summary(dir.path())["lost_frames"], 0);
+    assert!(loop_leftovers(&id).is_empty());
+    assert!(loop_leftovers(&other).is_empty());
+}
