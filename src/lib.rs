@@ -14,4 +14,5 @@ pub mod report;
 pub mod roles;
 pub mod sim;
 pub mod summary;
+pub mod swap;
 pub mod sweep;

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
-use cpsloop_attacker::{builtin, builtin_profile, parse_profile, CompiledProfile};
+use cpsloop_attacker::{builtin, builtin_profile, parse_profile, CompileContext, CompiledProfile};
 use cpsloop_common::profile::AttackProfileSpec;
 use cpsloop_common::scenario::{ControllerKind, EtmKind, Scenario};
 use toml::Value;
@@ -77,17 +77,42 @@ pub struct ScenarioOpts {
 pub struct Loaded {
     pub scenario: Scenario,
     pub profile: AttackProfileSpec,
+    /// The profiles of `scenario.timeline`, in its order.
+    pub timeline: Vec<AttackProfileSpec>,
 }
 
 impl Loaded {
+    /// What this scenario's profiles are compiled for.
+    pub fn compile_context(&self) -> CompileContext {
+        let s = &self.scenario;
+        CompileContext {
+            n: s.plant.order,
+            dt: s.dt,
+            horizon: s.horizon(),
+            seed: s.seed,
+        }
+    }
+
     /// Compiles the attack profile for this scenario's plant.
     pub fn compiled_profile(&self) -> Result<CompiledProfile> {
-        CompiledProfile::compile(
-            &self.profile,
-            self.scenario.plant.order,
-            self.scenario.horizon(),
-        )
-        .with_context(|| format!("attack profile `{}`", self.scenario.attack))
+        CompiledProfile::compile(&self.profile, &self.compile_context())
+            .with_context(|| format!("attack profile `{}`", self.scenario.attack))
+    }
+
+    /// Compiles the timeline: (step from which it is in force, profile) per entry.
+    pub fn compiled_timeline(&self) -> Result<Vec<(u64, CompiledProfile)>> {
+        let ctx = self.compile_context();
+        self.scenario
+            .timeline
+            .iter()
+            .zip(&self.timeline)
+            .enumerate()
+            .map(|(j, (entry, spec))| {
+                let p = CompiledProfile::compile(spec, &ctx)
+                    .with_context(|| format!("timeline[{j}]: attack profile `{}`", entry.attack))?;
+                Ok((crate::swap::step_at_time(entry.t, ctx.dt), p))
+            })
+            .collect()
     }
 }
 
@@ -139,8 +164,27 @@ impl ScenarioOpts {
         };
         let base = self.scenario.as_deref().and_then(Path::parent);
         let profile = load_profile(&scenario.attack, base)?;
-        let loaded = Loaded { scenario, profile };
+        let mut scenario = scenario;
+        let mut timeline = Vec::with_capacity(scenario.timeline.len());
+        for (j, entry) in scenario.timeline.iter_mut().enumerate() {
+            let (spec, path) =
+                load_profile_at(&entry.attack, base).with_context(|| format!("timeline[{j}]"))?;
+            // Roles load the scenario from another folder: name files absolutely.
+            if let Some(path) = path {
+                entry.attack = std::fs::canonicalize(&path)
+                    .with_context(|| format!("resolving {}", path.display()))?
+                    .display()
+                    .to_string();
+            }
+            timeline.push(spec);
+        }
+        let loaded = Loaded {
+            scenario,
+            profile,
+            timeline,
+        };
         loaded.compiled_profile()?;
+        loaded.compiled_timeline()?;
         Ok(loaded)
     }
 }
@@ -148,9 +192,35 @@ impl ScenarioOpts {
 /// A built-in profile by name, or a profile file (relative paths are tried as given, then
 /// relative to the scenario file's folder).
 pub fn load_profile(attack: &str, base: Option<&Path>) -> Result<AttackProfileSpec> {
-    if builtin::builtin_toml(attack).is_some() {
-        return Ok(builtin_profile(attack)?);
+    Ok(load_profile_at(attack, base)?.0)
+}
+
+/// The TOML text of a built-in profile or a profile file, and the file's path (None for a
+/// built-in): what `attack set` sends to a running attacker.
+pub fn profile_text(attack: &str, base: Option<&Path>) -> Result<(String, Option<PathBuf>)> {
+    if let Some(text) = builtin::builtin_toml(attack) {
+        return Ok((text.to_string(), None));
     }
+    let path = resolve_profile_path(attack, base)?;
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("reading attack profile {}", path.display()))?;
+    Ok((text, Some(path)))
+}
+
+/// [`load_profile`], also returning the file's path (None for a built-in).
+pub fn load_profile_at(
+    attack: &str,
+    base: Option<&Path>,
+) -> Result<(AttackProfileSpec, Option<PathBuf>)> {
+    let (text, path) = profile_text(attack, base)?;
+    let spec = match &path {
+        None => builtin_profile(attack)?,
+        Some(p) => parse_profile(&text, &p.display().to_string())?,
+    };
+    Ok((spec, path))
+}
+
+fn resolve_profile_path(attack: &str, base: Option<&Path>) -> Result<PathBuf> {
     let given = PathBuf::from(attack);
     let path = if given.exists() {
         given
@@ -162,7 +232,5 @@ pub fn load_profile(attack: &str, base: Option<&Path>) -> Result<AttackProfileSp
             builtin::builtin_names().join(", ")
         );
     };
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("reading attack profile {}", path.display()))?;
-    Ok(parse_profile(&text, &path.display().to_string())?)
+    Ok(path)
 }

@@ -17,6 +17,8 @@ use crate::summary::Summary;
 pub struct SimResult {
     pub metrics: RunMetrics,
     pub rejected_frames: u64,
+    /// Attack-profile swaps (from the scenario's timeline).
+    pub swaps: Vec<crate::summary::Swap>,
 }
 
 /// Runs the loop in-process, handing each row to `sink` (return false to stop early).
@@ -26,7 +28,8 @@ pub fn simulate(
 ) -> Result<SimResult> {
     let s = &loaded.scenario;
     let mut plant = PlantRole::new(s)?;
-    let mut attacker = AttackerRole::new(loaded.compiled_profile()?, s.plant.order);
+    let mut attacker = AttackerRole::from_loaded(loaded)?;
+    let mut swaps = crate::swap::SwapTracker::default();
     let mut controller = ControllerRole::new(s)?;
     let n = s.plant.order;
     let mut metrics = MetricsAccumulator::new(n, s.dt, s.steps, s.divergence_bound);
@@ -58,10 +61,14 @@ pub fn simulate(
             break;
         }
         sink(&row)?;
+        swaps.observe(row.plant.step, row.plant.t, arec.profile, || {
+            attacker.attacker.profile_name().to_string()
+        });
     }
     Ok(SimResult {
         metrics: metrics.finish(),
         rejected_frames: controller.rejected_frames + plant.rejected_frames,
+        swaps: swaps.swaps,
     })
 }
 
@@ -75,6 +82,7 @@ pub fn run_sim(loaded: &Loaded, dir: &Path) -> Result<Summary> {
     let sha = writer.finish()?;
     let mut summary = Summary::new("sim", &loaded.scenario, &res.metrics);
     summary.rejected_frames = res.rejected_frames;
+    summary.swaps = res.swaps.clone();
     summary.trajectory_sha256 = sha;
     summary.wall_s = started.elapsed().as_secs_f64();
     summary.write(dir)?;

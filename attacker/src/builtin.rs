@@ -5,6 +5,16 @@
 pub const BUILTINS: &[(&str, &str)] = &[
     ("none", include_str!("../profiles/none.toml")),
     ("paper", include_str!("../profiles/paper.toml")),
+    (
+        "paper-strong",
+        include_str!("../profiles/paper-strong.toml"),
+    ),
+    ("bias", include_str!("../profiles/bias.toml")),
+    ("replay", include_str!("../profiles/replay.toml")),
+    ("dos", include_str!("../profiles/dos.toml")),
+    ("delay", include_str!("../profiles/delay.toml")),
+    ("sign-flip", include_str!("../profiles/sign-flip.toml")),
+    ("random", include_str!("../profiles/random.toml")),
 ];
 
 /// TOML text of the built-in profile `name`.

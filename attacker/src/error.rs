@@ -1,4 +1,4 @@
-//! Why a profile was refused.
+//! Why a profile (or a swap) was refused.
 
 use cpsloop_common::expr::ExprError;
 
@@ -8,6 +8,8 @@ pub enum AttackError {
     Parse { profile: String, message: String },
     #[error("unknown attack profile `{0}`; built-ins: {1}")]
     UnknownProfile(String, String),
+    #[error("profile `{profile}`: name {message}")]
+    BadName { profile: String, message: String },
     #[error("profile `{profile}`, component {component} ({kind}): {source}")]
     Expression {
         profile: String,
@@ -23,6 +25,13 @@ pub enum AttackError {
         got: usize,
         n: usize,
     },
+    #[error("profile `{profile}`, component {component} ({kind}): {message}")]
+    Invalid {
+        profile: String,
+        component: usize,
+        kind: &'static str,
+        message: String,
+    },
     #[error(
         "profile `{profile}`: 1 + a_{state} = {value} ≤ 0 at t = {t} (Assumption 1 requires 1 + a_i > 0); \
          set outside_assumption1 = true to run it anyway"
@@ -33,4 +42,6 @@ pub enum AttackError {
         t: f64,
         value: f64,
     },
+    #[error("swap at step {requested} refused: the attacker is already at step {next}")]
+    SwapInPast { requested: u64, next: u64 },
 }

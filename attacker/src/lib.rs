@@ -1,26 +1,34 @@
-//! The attacker: a man in the middle of the sensor and actuator channels (Assumption 1).
+//! The attacker: a man in the middle of the sensor and actuator channels.
 //!
-//! Sensor channel: x̌_i = (1 + a_i(t, x)) x_i + b_i(t, x) (components applied in order).
-//! Actuator channel: ϱ_u(t, x, v) added to the plant's last equation; computed from the true
-//! state the attacker saw on the sensor channel at the same step.
+//! Sensor channel: the profile's sensor components (scale (1 + a_i) x_i, bias, random scale,
+//! replay, delay) transform x into x̌ in the order written. Actuator channel: injection ϱ_u
+//! (computed from the true state the attacker saw at the same step), command delay, and DoS
+//! (drop: the plant keeps its held command). Profiles can be swapped at a definite step: a
+//! swap due at step K takes effect before sensor frame K is processed, so no frame is dropped
+//! or duplicated by it.
 
 pub mod builtin;
+mod check;
+pub mod component;
 pub mod error;
 pub mod profile;
+pub mod ring;
+pub mod schedule;
 
 use cpsloop_common::profile::AttackProfileSpec;
 use cpsloop_common::telemetry::AttackRecord;
 use cpsloop_common::MAX_ORDER;
 
 pub use error::AttackError;
-pub use profile::CompiledProfile;
-use profile::{fill_values, Component};
+use profile::fill_values;
+pub use profile::{CompileContext, CompiledProfile, MAX_NAME_BYTES};
+use schedule::Schedule;
 
 /// Parses a profile's TOML text.
 pub fn parse_profile(text: &str, origin: &str) -> Result<AttackProfileSpec, AttackError> {
     AttackProfileSpec::from_toml(text).map_err(|e| AttackError::Parse {
         profile: origin.to_string(),
-        message: e.to_string(),
+        message: e.to_string().trim_end().to_string(),
     })
 }
 
@@ -32,65 +40,158 @@ pub fn builtin_profile(name: &str) -> Result<AttackProfileSpec, AttackError> {
     parse_profile(text, name)
 }
 
+/// Parses and compiles a profile's text: what a hot swap validates.
+pub fn compile_text(
+    text: &str,
+    origin: &str,
+    ctx: &CompileContext,
+) -> Result<CompiledProfile, AttackError> {
+    CompiledProfile::compile(&parse_profile(text, origin)?, ctx)
+}
+
+/// What the actuator channel carries on at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandOut {
+    /// Command forwarded.
+    pub v: f64,
+    /// Injection ϱ_u.
+    pub rho_u: f64,
+    /// The command frame is dropped: the plant keeps its held v (ϱ_u still applies).
+    pub dropped: bool,
+}
+
+/// A swap that took effect.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AppliedSwap {
+    pub step: u64,
+    pub t: f64,
+    /// Index of the profile (in [`Attacker::profile_names`]).
+    pub index: u32,
+}
+
 /// The attacker of one loop.
 #[derive(Debug, Clone)]
 pub struct Attacker {
     n: usize,
     profile: CompiledProfile,
+    /// Every profile put in force, in order (index 0: the launch profile); a swap always
+    /// appends, so the index in the records changes exactly at swaps.
+    names: Vec<String>,
     profile_index: u32,
+    schedule: Schedule,
     /// True state seen on the sensor channel at the current step.
     seen_x: [f64; MAX_ORDER],
     seen_t: f64,
     seen_step: u64,
+    /// Step the next sensor frame is expected to have (swaps before it are refused).
+    next_step: u64,
     values: [f64; 3 + MAX_ORDER],
+    last_swap: Option<AppliedSwap>,
 }
 
 impl Attacker {
     pub fn new(profile: CompiledProfile, n: usize) -> Self {
         Self {
             n,
+            names: vec![profile.name.clone()],
             profile,
             profile_index: 0,
+            schedule: Schedule::default(),
             seen_x: [0.0; MAX_ORDER],
             seen_t: 0.0,
             seen_step: 0,
+            next_step: 0,
             values: [0.0; 3 + MAX_ORDER],
+            last_swap: None,
         }
     }
 
+    /// Name of the profile in force.
     pub fn profile_name(&self) -> &str {
         &self.profile.name
     }
 
+    pub fn profile_index(&self) -> u32 {
+        self.profile_index
+    }
+
+    /// Every profile put in force so far (the index of the records points here).
+    pub fn profile_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// What the profile in force was compiled for (hot swaps compile for the same).
+    pub fn context(&self) -> CompileContext {
+        self.profile.context
+    }
+
+    /// The first step a swap can still take effect at.
+    pub fn next_step(&self) -> u64 {
+        self.next_step
+    }
+
+    /// Swaps waiting for their step.
+    pub fn pending_swaps(&self) -> usize {
+        self.schedule.len()
+    }
+
+    /// The profile index a swap scheduled at `step` will have (if no earlier one is added).
+    pub fn index_at(&self, step: u64) -> u32 {
+        (self.names.len() - 1 + self.schedule.due_by(step)) as u32
+    }
+
+    /// The swap applied by the last [`Attacker::on_sensor`], if it applied one.
+    pub fn last_swap(&self) -> Option<&AppliedSwap> {
+        self.last_swap.as_ref()
+    }
+
+    /// Puts `profile` in force from step `step` on (before that step's sensor frame).
+    pub fn schedule(&mut self, step: u64, profile: CompiledProfile) -> Result<(), AttackError> {
+        if step < self.next_step {
+            return Err(AttackError::SwapInPast {
+                requested: step,
+                next: self.next_step,
+            });
+        }
+        self.schedule.insert(step, profile);
+        Ok(())
+    }
+
+    fn apply_due_swaps(&mut self, step: u64, t: f64) {
+        self.last_swap = None;
+        while let Some(s) = self.schedule.pop_due(step) {
+            self.profile = s.profile;
+            self.names.push(self.profile.name.clone());
+            self.profile_index = (self.names.len() - 1) as u32;
+            self.last_swap = Some(AppliedSwap {
+                step,
+                t,
+                index: self.profile_index,
+            });
+        }
+    }
+
     /// Sensor channel at step k: returns x̌ (entries past n are zero).
     pub fn on_sensor(&mut self, step: u64, t: f64, x: &[f64]) -> [f64; MAX_ORDER] {
+        self.apply_due_swaps(step, t);
         let n = self.n;
         self.seen_x[..n].copy_from_slice(&x[..n]);
         self.seen_t = t;
         self.seen_step = step;
+        self.next_step = step + 1;
         let mut out = [0.0; MAX_ORDER];
         out[..n].copy_from_slice(&x[..n]);
         fill_values(&mut self.values, t, step, 0.0, &x[..n]);
-        for c in &self.profile.components {
-            match c {
-                Component::SensorScale { a, window } if window.is_none_or(|w| w.contains(t)) => {
-                    for (o, e) in out.iter_mut().zip(a) {
-                        *o *= 1.0 + e.eval(&self.values);
-                    }
-                }
-                Component::SensorBias { b, window } if window.is_none_or(|w| w.contains(t)) => {
-                    for (o, e) in out.iter_mut().zip(b) {
-                        *o += e.eval(&self.values);
-                    }
-                }
-                _ => {}
-            }
+        for c in self.profile.components.iter_mut() {
+            c.begin_step(n, t);
+            c.on_sensor(n, t, &self.values, &mut out);
         }
         out
     }
 
-    /// Actuator channel at the current step: returns (command forwarded, ϱ_u).
-    pub fn on_command(&mut self, v: f64) -> (f64, f64) {
+    /// Actuator channel at the current step (may be called more than once per step in
+    /// realtime mode: the step's random draws and delays do not advance twice).
+    pub fn on_command(&mut self, v: f64) -> CommandOut {
         fill_values(
             &mut self.values,
             self.seen_t,
@@ -98,15 +199,22 @@ impl Attacker {
             v,
             &self.seen_x[..self.n],
         );
-        let mut rho = 0.0;
-        for c in &self.profile.components {
-            if let Component::ActuatorInject { rho: e, window } = c {
-                if window.is_none_or(|w| w.contains(self.seen_t)) {
-                    rho += e.eval(&self.values);
-                }
-            }
+        let mut out = CommandOut {
+            v,
+            rho_u: 0.0,
+            dropped: false,
+        };
+        for c in self.profile.components.iter_mut() {
+            c.on_command(
+                self.seen_step,
+                self.seen_t,
+                &self.values,
+                &mut out.v,
+                &mut out.rho_u,
+                &mut out.dropped,
+            );
         }
-        (v, rho)
+        out
     }
 
     /// The record of the current step.
@@ -122,93 +230,4 @@ impl Attacker {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn compiled(name: &str) -> CompiledProfile {
-        CompiledProfile::compile(&builtin_profile(name).unwrap(), 2, 40.0).unwrap()
-    }
-
-    #[test]
-    fn paper_profile_is_what_section_iv_says() {
-        let mut a = Attacker::new(compiled("paper"), 2);
-        for k in 0..2000u64 {
-            let t = k as f64 * 1e-3 * 7.0;
-            let x = [0.4 - 0.001 * k as f64, -0.3 + 0.0007 * k as f64];
-            let xa = a.on_sensor(k, t, &x);
-            assert!((xa[0] - (1.0 + 0.3 * t.cos()) * x[0]).abs() < 1e-12);
-            assert!((xa[1] - (1.2 + 0.5 * t.sin()) * x[1]).abs() < 1e-12);
-            let (v, rho) = a.on_command(0.7);
-            assert_eq!(v, 0.7);
-            assert!((rho - t.cos() * x[0] * x[1].sin()).abs() < 1e-12);
-        }
-    }
-
-    #[test]
-    fn none_profile_is_transparent() {
-        let mut a = Attacker::new(compiled("none"), 2);
-        let xa = a.on_sensor(3, 0.003, &[0.25, -1.5]);
-        assert_eq!(&xa[..2], &[0.25, -1.5]);
-        assert_eq!(a.on_command(-2.0), (-2.0, 0.0));
-    }
-
-    #[test]
-    fn windows_limit_components() {
-        let spec = parse_profile(
-            "name = \"w\"\n[[component]]\nkind = \"sensor_bias\"\nb = [\"1\", \"0\"]\nwindow = { start = 1.0, end = 2.0 }\n",
-            "w",
-        )
-        .unwrap();
-        let mut a = Attacker::new(CompiledProfile::compile(&spec, 2, 5.0).unwrap(), 2);
-        assert_eq!(a.on_sensor(0, 0.5, &[0.0, 0.0])[0], 0.0);
-        assert_eq!(a.on_sensor(1, 1.5, &[0.0, 0.0])[0], 1.0);
-        assert_eq!(a.on_sensor(2, 2.0, &[0.0, 0.0])[0], 0.0);
-    }
-
-    #[test]
-    fn rejects_bad_profiles_clearly() {
-        let bad_count = parse_profile(
-            "name = \"b\"\n[[component]]\nkind = \"sensor_scale\"\na = [\"0.1\"]\n",
-            "b",
-        )
-        .unwrap();
-        assert!(matches!(
-            CompiledProfile::compile(&bad_count, 2, 1.0),
-            Err(AttackError::WrongStateCount { got: 1, n: 2, .. })
-        ));
-        let unknown = parse_profile(
-            "name = \"u\"\n[[component]]\nkind = \"actuator_inject\"\nrho = \"x3 + w\"\n",
-            "u",
-        )
-        .unwrap();
-        let err = CompiledProfile::compile(&unknown, 2, 1.0).unwrap_err();
-        assert!(err.to_string().contains("unknown variable"), "{err}");
-        let flip = parse_profile(
-            "name = \"f\"\n[[component]]\nkind = \"sensor_scale\"\na = [\"-1.5*sin(t)\", \"0\"]\n",
-            "f",
-        )
-        .unwrap();
-        assert!(matches!(
-            CompiledProfile::compile(&flip, 2, 10.0),
-            Err(AttackError::OutsideAssumption1 { state: 1, .. })
-        ));
-        let mut declared = flip.clone();
-        declared.outside_assumption1 = true;
-        assert!(CompiledProfile::compile(&declared, 2, 10.0).is_ok());
-        assert!(matches!(
-            parse_profile("name = 3", "x"),
-            Err(AttackError::Parse { .. })
-        ));
-        assert!(matches!(
-            builtin_profile("nope"),
-            Err(AttackError::UnknownProfile(..))
-        ));
-    }
-
-    #[test]
-    fn every_builtin_compiles() {
-        for name in builtin::builtin_names() {
-            compiled(name);
-        }
-    }
-}
+mod tests;

@@ -4,15 +4,18 @@
 use exmex::prelude::*;
 use exmex::FlatEx;
 
+mod check;
+
 /// Most distinct variables one expression may use (they are bound on the stack).
 pub const MAX_EXPR_VARS: usize = 24;
 
 /// Why an expression was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExprError {
-    #[error("syntax error in `{text}`{}: {message}", .position.map(|p| format!(" at character {p}")).unwrap_or_default())]
+    #[error("syntax error in `{text}`{}: {message}", .position.map(|p| format!(" at character {}", p + 1)).unwrap_or_default())]
     Syntax {
         text: String,
+        /// 0-based character index (shown 1-based).
         position: Option<usize>,
         message: String,
     },
@@ -39,14 +42,11 @@ impl Expr {
     /// Compiles `text`; every variable must be one of `vars` (whose order defines the value
     /// table passed to [`Expr::eval`]).
     pub fn compile(text: &str, vars: &[&str]) -> Result<Self, ExprError> {
-        if let Some(position) = first_invalid_char(text) {
+        if let Some((position, message)) = check::locate_syntax_error(text) {
             return Err(ExprError::Syntax {
                 text: text.to_string(),
                 position: Some(position),
-                message: format!(
-                    "unexpected character `{}`",
-                    &text[position..].chars().next().unwrap_or(' ')
-                ),
+                message,
             });
         }
         let flat = exmex::parse::<f64>(text).map_err(|e| ExprError::Syntax {
@@ -102,13 +102,6 @@ impl Expr {
     }
 }
 
-/// Position (in bytes) of the first character that can never appear in an expression.
-fn first_invalid_char(text: &str) -> Option<usize> {
-    text.char_indices()
-        .find(|(_, c)| !(c.is_alphanumeric() || c.is_whitespace() || "+-*/^()._,{}πτ".contains(*c)))
-        .map(|(i, _)| i)
-}
-
 /// Variable names `x1..xn`.
 pub fn state_var_names(n: usize) -> Vec<String> {
     (1..=n).map(|i| format!("x{i}")).collect()
@@ -146,13 +139,25 @@ mod tests {
             Err(ExprError::UnknownVariable { name, .. }) => assert_eq!(name, "y"),
             other => panic!("{other:?}"),
         }
-        match Expr::compile("x1 + $", &["x1"]) {
-            Err(ExprError::Syntax { position, .. }) => assert_eq!(position, Some(5)),
-            other => panic!("{other:?}"),
+        for (text, at) in [
+            ("x1 + $", 5),
+            ("sin(x1", 3),
+            ("x1 + (t))", 8),
+            ("x1 * * t", 5),
+            ("x1 +", 3),
+            ("2*()", 2),
+            ("", 0),
+            ("π + $", 4),
+        ] {
+            match Expr::compile(text, &["x1", "t"]) {
+                Err(ExprError::Syntax { position, .. }) => {
+                    assert_eq!(position, Some(at), "{text}")
+                }
+                other => panic!("{text}: {other:?}"),
+            }
         }
-        assert!(matches!(
-            Expr::compile("sin(x1", &["x1"]),
-            Err(ExprError::Syntax { .. })
-        ));
+        let msg = Expr::compile("sin(x1", &["x1"]).unwrap_err().to_string();
+        assert!(msg.contains("at character 4"), "{msg}");
+        assert!(Expr::compile("x1^-2 + -t*(+x1)", &["x1", "t"]).is_ok());
     }
 }

@@ -78,6 +78,143 @@ pub const TELEMETRY_DIVERGED: u32 = 2;
 pub struct AttackerTelemetry {
     pub record: crate::telemetry::AttackRecord,
     pub lost_frames: u64,
+    /// Name of the profile in force (`record.profile` is its index), for `summary.swaps`.
+    pub profile_name: NameBytes,
+}
+
+/// Longest profile name a frame carries, in bytes.
+pub const NAME_BYTES: usize = 64;
+
+/// A short UTF-8 text in a fixed buffer (zero-padded).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+pub struct NameBytes {
+    pub bytes: [u8; NAME_BYTES],
+}
+
+impl Default for NameBytes {
+    fn default() -> Self {
+        Self {
+            bytes: [0; NAME_BYTES],
+        }
+    }
+}
+
+impl NameBytes {
+    /// `name` cut to the longest prefix of whole characters that fits.
+    pub fn new(name: &str) -> Self {
+        let mut out = Self::default();
+        let len = fit(name, NAME_BYTES);
+        out.bytes[..len].copy_from_slice(&name.as_bytes()[..len]);
+        out
+    }
+
+    pub fn as_str(&self) -> &str {
+        let len = self
+            .bytes
+            .iter()
+            .position(|b| *b == 0)
+            .unwrap_or(NAME_BYTES);
+        std::str::from_utf8(&self.bytes[..len]).unwrap_or("")
+    }
+}
+
+/// Longest prefix of `s` of at most `max` bytes that ends on a character boundary.
+fn fit(s: &str, max: usize) -> usize {
+    let mut len = s.len().min(max);
+    while !s.is_char_boundary(len) {
+        len -= 1;
+    }
+    len
+}
+
+/// Largest profile text a hot-swap request carries, in bytes.
+pub const PROFILE_TEXT_BYTES: usize = 16384;
+/// Largest answer text of a hot-swap response, in bytes.
+pub const SWAP_MESSAGE_BYTES: usize = 1024;
+
+/// When a requested swap takes effect: [`SWAP_AT_NEXT`] (the next step the attacker
+/// processes), [`SWAP_AT_STEP`] (`at_step`), [`SWAP_AT_TIME`] (first step with t ≥ `at_t`).
+pub const SWAP_AT_NEXT: u32 = 0;
+pub const SWAP_AT_STEP: u32 = 1;
+pub const SWAP_AT_TIME: u32 = 2;
+
+/// Hot-swap request (`cpsloop attack set` → attacker): the profile's TOML text itself, so the
+/// attacker validates exactly what the client read.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+pub struct ProfileRequest {
+    pub at_step: u64,
+    pub at_t: f64,
+    pub at_kind: u32,
+    pub len: u32,
+    pub text: [u8; PROFILE_TEXT_BYTES],
+}
+
+impl ProfileRequest {
+    /// None when `text` is longer than [`PROFILE_TEXT_BYTES`].
+    pub fn new(text: &str, at_kind: u32, at_step: u64, at_t: f64) -> Option<Self> {
+        if text.len() > PROFILE_TEXT_BYTES {
+            return None;
+        }
+        let mut r = Self {
+            at_step,
+            at_t,
+            at_kind,
+            len: text.len() as u32,
+            text: [0; PROFILE_TEXT_BYTES],
+        };
+        r.text[..text.len()].copy_from_slice(text.as_bytes());
+        Some(r)
+    }
+
+    /// The profile text (an error when it is not UTF-8 or its length is out of range).
+    pub fn text(&self) -> Result<&str, std::str::Utf8Error> {
+        let len = (self.len as usize).min(PROFILE_TEXT_BYTES);
+        std::str::from_utf8(&self.text[..len])
+    }
+}
+
+/// Hot-swap answer (attacker → client).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+pub struct ProfileResponse {
+    /// The step from which the new profile is in force (when accepted).
+    pub step: u64,
+    /// Its time t = step · dt.
+    pub t: f64,
+    /// 1 accepted, 0 refused (then `message` says why).
+    pub accepted: u32,
+    /// Index the profile will have in the trajectory's `profile` column.
+    pub index: u32,
+    pub len: u32,
+    pub _pad: u32,
+    pub message: [u8; SWAP_MESSAGE_BYTES],
+}
+
+impl ProfileResponse {
+    pub fn new(accepted: bool, step: u64, t: f64, index: u32, message: &str) -> Self {
+        let len = fit(message, SWAP_MESSAGE_BYTES);
+        let mut r = Self {
+            step,
+            t,
+            accepted: accepted as u32,
+            index,
+            len: len as u32,
+            _pad: 0,
+            message: [0; SWAP_MESSAGE_BYTES],
+        };
+        r.message[..len].copy_from_slice(&message.as_bytes()[..len]);
+        r
+    }
+
+    pub fn message(&self) -> &str {
+        let len = (self.len as usize).min(SWAP_MESSAGE_BYTES);
+        std::str::from_utf8(&self.message[..len]).unwrap_or("(not UTF-8)")
+    }
 }
 
 /// Telemetry of the controller.

@@ -1,9 +1,10 @@
 //! Attack-profile specification (what a profile file says); the attacker crate compiles it.
 //!
 //! A profile is a list of components, each optionally limited to a time window, combined in
-//! order: sensor components act on the sensor channel x → x̌, actuator components add to ϱ_u.
+//! order: sensor components act on the sensor channel x → x̌ one after the other (each sees
+//! what the previous ones made of x̌), actuator components act on the command channel.
 //! Expression variables: `t`, `step`, `x1..xn` (the true state the attacker sees), `v` (the
-//! command last forwarded).
+//! command on its way to the plant).
 
 use serde::{Deserialize, Serialize};
 
@@ -22,29 +23,97 @@ impl Window {
     }
 }
 
+/// One expression per state (`["0.3*cos(t)", "0"]`), or one expression for every state
+/// (`"0.05"`), so a profile can be written once for any order n.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PerState {
+    All(String),
+    Each(Vec<String>),
+}
+
+/// Which channel a delay holds back.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DelayChannel {
+    /// Sensor frames: the controller sees x̌ of k − steps.
+    #[default]
+    Sensor,
+    /// Command frames: the plant gets the command of k − steps.
+    Command,
+}
+
 /// One attack component.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum AttackComponent {
     /// Sensor deception x̌_i = (1 + a_i(t, x)) x_i (Assumption 1 requires 1 + a_i > 0).
     SensorScale {
-        /// a_i, one expression per state.
-        a: Vec<String>,
+        /// a_i, one expression per state (or one for all).
+        a: PerState,
         #[serde(default)]
         window: Option<Window>,
     },
     /// Additive false-data injection x̌_i += b_i(t, x).
     SensorBias {
-        b: Vec<String>,
+        b: PerState,
         #[serde(default)]
         window: Option<Window>,
     },
-    /// Actuator injection ϱ_u(t, x), added on the actuator channel.
+    /// Seeded random scale x̌_i = (1 + a_i) x_i, a_i uniform in [lo, hi], drawn anew every
+    /// `period` seconds (default: every step), independently per state.
+    RandomScale {
+        lo: f64,
+        hi: f64,
+        #[serde(default)]
+        period: Option<f64>,
+        #[serde(default)]
+        window: Option<Window>,
+    },
+    /// Replay: records the sensor frames (as the earlier components left them) during
+    /// `record`, and sends them again, in a loop, during `play`, whatever the true state does.
+    Replay { record: Window, play: Window },
+    /// Holds frames back by `steps` sample steps (sensor or command channel).
+    Delay {
+        steps: u64,
+        #[serde(default)]
+        channel: DelayChannel,
+        #[serde(default)]
+        window: Option<Window>,
+    },
+    /// Denial of service on the command channel: each command frame is dropped with the
+    /// seeded `probability` (default 1: all) inside the window; the plant keeps its held v.
+    Dos {
+        #[serde(default = "one")]
+        probability: f64,
+        #[serde(default)]
+        window: Option<Window>,
+    },
+    /// Actuator injection ϱ_u(t, x, v), added on the actuator channel.
     ActuatorInject {
         rho: String,
         #[serde(default)]
         window: Option<Window>,
     },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl AttackComponent {
+    /// The `kind` as written in a profile file.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::SensorScale { .. } => "sensor_scale",
+            Self::SensorBias { .. } => "sensor_bias",
+            Self::RandomScale { .. } => "random_scale",
+            Self::Replay { .. } => "replay",
+            Self::Delay { .. } => "delay",
+            Self::Dos { .. } => "dos",
+            Self::ActuatorInject { .. } => "actuator_inject",
+        }
+    }
 }
 
 /// A whole attack profile, as written in a profile TOML file.
@@ -62,12 +131,68 @@ pub struct AttackProfileSpec {
 }
 
 impl AttackProfileSpec {
-    /// Parses a profile file's text.
+    /// Parses a profile file's text (errors carry the line and column).
     pub fn from_toml(text: &str) -> Result<Self, toml::de::Error> {
         toml::from_str(text)
     }
 
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).unwrap_or_default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_kind_parses_and_round_trips() {
+        let text = r#"
+name = "all"
+[[component]]
+kind = "sensor_scale"
+a = ["0.1", "0"]
+[[component]]
+kind = "sensor_bias"
+b = "0.05"
+window = { start = 1.0, end = 2.0 }
+[[component]]
+kind = "random_scale"
+lo = -0.2
+hi = 0.2
+period = 0.05
+[[component]]
+kind = "replay"
+record = { start = 1.0, end = 2.0 }
+play = { start = 3.0 }
+[[component]]
+kind = "delay"
+steps = 5
+channel = "command"
+[[component]]
+kind = "dos"
+probability = 0.5
+[[component]]
+kind = "actuator_inject"
+rho = "v"
+"#;
+        let spec = AttackProfileSpec::from_toml(text).unwrap();
+        assert_eq!(spec.components.len(), 7);
+        assert_eq!(spec.components[1].kind(), "sensor_bias");
+        assert!(matches!(
+            &spec.components[1],
+            AttackComponent::SensorBias {
+                b: PerState::All(_),
+                ..
+            }
+        ));
+        let back = AttackProfileSpec::from_toml(&spec.to_toml()).unwrap();
+        assert_eq!(back, spec);
+    }
+
+    #[test]
+    fn toml_errors_say_where() {
+        let err = AttackProfileSpec::from_toml("name = \"x\"\n[[component]\n").unwrap_err();
+        assert!(err.to_string().contains("line 2"), "{err}");
     }
 }

@@ -1,1 +1,419 @@
-//! `cpsloop bench` library side (being built).
+//! `cpsloop bench`: the real three-process loop against its transport floor, measured side by
+//! side in one run.
+//!
+//! Per wait strategy (lockstep): the real loop (`launcher::run`), the bare 4-hop loop over
+//! iceoryx2 through three `cpsloop bench-child` processes ([`floor`]), and the same loop over
+//! Unix datagram sockets ([`uds`]). Then the realtime loop at 1 kHz, `sim` throughput against
+//! lockstep throughput, and the memory of one loop ([`memory`]). Writes DIR/bench.json and
+//! DIR/bench.md atomically.
+
+pub mod children;
+pub mod floor;
+pub mod hops;
+pub mod memory;
+pub mod real;
+pub mod report;
+pub mod table;
+pub mod uds;
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use cpsloop_common::frames::{ActuatorFrame, CommandFrame, SensorFrame};
+use cpsloop_common::naming::validate_loop_id;
+
+use crate::ipc::shutdown::Shutdown;
+use crate::ipc::WaitStrategy;
+use crate::output::{ensure_dir, write_atomic};
+use children::FloorSpec;
+use report::{
+    ratio, BenchReport, ChildReport, FrameSizes, LoopResult, Machine, RealtimeRow, StrategyRow,
+    Throughput,
+};
+
+/// Options of `cpsloop bench`.
+#[derive(Debug, Clone, Args)]
+pub struct BenchArgs {
+    /// Output folder for bench.json, bench.md and the runs' own outputs.
+    #[arg(long, value_name = "DIR", default_value = "out/bench")]
+    pub out: PathBuf,
+    /// Lockstep steps per measurement (the default scenario's 40000).
+    #[arg(long, default_value_t = 40_000)]
+    pub steps: u64,
+    /// Wait strategies to measure in lockstep.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "event,spin,hybrid"
+    )]
+    pub strategies: Vec<WaitStrategy>,
+    /// Step cap for pure spin (three spinning processes on two cores cost ~4 ms per hop).
+    #[arg(long, default_value_t = 2000)]
+    pub spin_steps: u64,
+    /// Wait strategies of the realtime loop.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "event,hybrid"
+    )]
+    pub realtime_strategies: Vec<WaitStrategy>,
+    /// Steps of the realtime loop at --realtime-dt each (0: skip it).
+    #[arg(long, default_value_t = 3000)]
+    pub realtime_steps: u64,
+    /// Sample period of the realtime loop, seconds.
+    #[arg(long, default_value_t = 0.001)]
+    pub realtime_dt: f64,
+    /// Repetitions of the timed in-process sim.
+    #[arg(long, default_value_t = 3)]
+    pub sim_repeats: u32,
+    /// Steps of the lockstep run watched for memory (0: skip).
+    #[arg(long, default_value_t = 5000)]
+    pub memory_steps: u64,
+}
+
+impl Default for BenchArgs {
+    fn default() -> Self {
+        Self {
+            out: PathBuf::from("out/bench"),
+            steps: 40_000,
+            strategies: vec![
+                WaitStrategy::Event,
+                WaitStrategy::Spin,
+                WaitStrategy::Hybrid,
+            ],
+            spin_steps: 2000,
+            realtime_strategies: vec![WaitStrategy::Event, WaitStrategy::Hybrid],
+            realtime_steps: 3000,
+            realtime_dt: 0.001,
+            sim_repeats: 3,
+            memory_steps: 5000,
+        }
+    }
+}
+
+/// The transport of a floor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Transport {
+    Iceoryx2,
+    Uds,
+}
+
+impl Transport {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Iceoryx2 => "iceoryx2",
+            Self::Uds => "uds",
+        }
+    }
+}
+
+/// A role of the floor loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Role {
+    Plant,
+    Attacker,
+    Controller,
+}
+
+impl Role {
+    pub const ALL: [Role; 3] = [Role::Plant, Role::Attacker, Role::Controller];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Plant => "plant",
+            Self::Attacker => "attacker",
+            Self::Controller => "controller",
+        }
+    }
+}
+
+/// Options of one floor process (`cpsloop bench-child`, spawned by the bench).
+#[derive(Debug, Clone, Args)]
+pub struct BenchChildArgs {
+    #[arg(long, value_enum)]
+    pub transport: Transport,
+    #[arg(long, value_enum)]
+    pub role: Role,
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: String,
+    #[arg(long, value_enum)]
+    pub wait: WaitStrategy,
+    #[arg(long)]
+    pub steps: u64,
+    /// Longest wait for one frame, seconds.
+    #[arg(long, default_value_t = 10.0)]
+    pub timeout: f64,
+    /// Socket folder (uds).
+    #[arg(long, value_name = "DIR")]
+    pub sockets: Option<PathBuf>,
+    /// Where to write this process's report (JSON).
+    #[arg(long, value_name = "FILE")]
+    pub report: PathBuf,
+}
+
+/// Body of `cpsloop bench-child`: runs one floor role, then reports its peak RSS (and, for the
+/// plant, the latency).
+pub fn child(args: &BenchChildArgs) -> Result<()> {
+    validate_loop_id(&args.loop_id)?;
+    let shutdown = Shutdown::install()?;
+    let timeout = Duration::from_secs_f64(args.timeout.clamp(0.001, 3600.0));
+    let outcome = match args.transport {
+        Transport::Iceoryx2 => floor::run_role(
+            args.role,
+            &args.loop_id,
+            args.wait,
+            args.steps,
+            timeout,
+            shutdown,
+        )?,
+        Transport::Uds => {
+            let dir = args
+                .sockets
+                .as_deref()
+                .context("--sockets DIR is required with --transport uds")?;
+            uds::run_role(args.role, dir, args.wait, args.steps, timeout, shutdown)?
+        }
+    };
+    let report = ChildReport {
+        role: args.role.name().into(),
+        vm_hwm_kib: memory::status_kib(None, "VmHWM")?,
+        latency: outcome.as_ref().map(|o| o.latency),
+        hops: outcome.as_ref().map(|o| o.hops),
+        wall_s: outcome.as_ref().map(|o| o.wall_s),
+    };
+    let json = serde_json::to_string_pretty(&report).context("serialising the child report")?;
+    write_atomic(&args.report, json.as_bytes())
+}
+
+fn first_line_with(path: &str, key: &str) -> String {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with(key))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
+}
+
+fn loadavg() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|t| t.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|_| "unknown".into())
+}
+
+fn machine(loadavg_before: String) -> Machine {
+    Machine {
+        cpu_model: first_line_with("/proc/cpuinfo", "model name"),
+        cpus: std::thread::available_parallelism().map_or(0, |n| n.get()),
+        kernel: std::fs::read_to_string("/proc/sys/kernel/osrelease")
+            .map(|s| format!("Linux {}", s.trim()))
+            .unwrap_or_else(|_| "unknown".into()),
+        loadavg_before,
+        loadavg_after: loadavg(),
+    }
+}
+
+fn or_failed(steps: u64, r: Result<LoopResult>) -> LoopResult {
+    r.unwrap_or_else(|e| LoopResult::failed(steps, format!("{e:#}")))
+}
+
+fn p50(r: &LoopResult) -> Option<u64> {
+    r.latency.map(|s| s.p50)
+}
+
+fn p99(r: &LoopResult) -> Option<u64> {
+    r.latency.map(|s| s.p99)
+}
+
+/// Runs every measurement, writes DIR/bench.json and DIR/bench.md, returns the report.
+/// `progress` receives one line per measurement as it starts and ends.
+pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchReport> {
+    let started = Instant::now();
+    let load_before = loadavg();
+    ensure_dir(&args.out)?;
+    let out = std::fs::canonicalize(&args.out)
+        .with_context(|| format!("resolving {}", args.out.display()))?;
+    let exe = std::env::current_exe().context("locating the cpsloop executable")?;
+    let shutdown = Shutdown::install()?;
+    let pid = std::process::id();
+
+    let mut lockstep = Vec::new();
+    for &w in &args.strategies {
+        if shutdown.requested() {
+            break;
+        }
+        let capped = w == WaitStrategy::Spin && args.steps > args.spin_steps;
+        let steps = if capped { args.spin_steps } else { args.steps };
+        let name = w.name();
+        progress(&format!("lockstep {name}: real loop, {steps} steps"));
+        let real_loop = or_failed(
+            steps,
+            real::lockstep(
+                w,
+                steps,
+                &format!("bench-{pid}-{name}"),
+                &out.join(format!("loop-{name}")),
+            ),
+        );
+        progress(&format!("lockstep {name}: iceoryx2 floor"));
+        let floor_iceoryx2 = or_failed(
+            steps,
+            children::run_floor(
+                &FloorSpec {
+                    exe: &exe,
+                    transport: Transport::Iceoryx2,
+                    wait: w,
+                    steps,
+                    loop_id: format!("bench-{pid}-floor-{name}"),
+                    dir: out.join(format!("floor-iceoryx2-{name}")),
+                    sockets: None,
+                    timeout: 10.0,
+                },
+                &shutdown,
+            ),
+        );
+        progress(&format!("lockstep {name}: Unix datagram floor"));
+        let sockets = std::env::temp_dir().join(format!("cpsloop-bench-{pid}-{name}"));
+        let floor_uds = or_failed(
+            steps,
+            ensure_dir(&sockets).and_then(|()| {
+                children::run_floor(
+                    &FloorSpec {
+                        exe: &exe,
+                        transport: Transport::Uds,
+                        wait: w,
+                        steps,
+                        loop_id: format!("bench-{pid}-uds-{name}"),
+                        dir: out.join(format!("floor-uds-{name}")),
+                        sockets: Some(sockets.clone()),
+                        timeout: 10.0,
+                    },
+                    &shutdown,
+                )
+            }),
+        );
+        let _ = std::fs::remove_dir_all(&sockets);
+        lockstep.push(StrategyRow {
+            strategy: name.into(),
+            steps,
+            capped,
+            loop_over_floor_p50: ratio(p50(&real_loop), p50(&floor_iceoryx2)),
+            loop_over_floor_p99: ratio(p99(&real_loop), p99(&floor_iceoryx2)),
+            uds_over_iceoryx2_p50: ratio(p50(&floor_uds), p50(&floor_iceoryx2)),
+            uds_over_iceoryx2_p99: ratio(p99(&floor_uds), p99(&floor_iceoryx2)),
+            real_loop,
+            floor_iceoryx2,
+            floor_uds,
+        });
+    }
+
+    let mut realtime = Vec::new();
+    for &w in &args.realtime_strategies {
+        if shutdown.requested() || args.realtime_steps == 0 {
+            break;
+        }
+        let name = w.name();
+        progress(&format!(
+            "realtime {name}: {} steps of {} s",
+            args.realtime_steps, args.realtime_dt
+        ));
+        let row = real::realtime(
+            w,
+            args.realtime_steps,
+            args.realtime_dt,
+            &format!("bench-{pid}-rt-{name}"),
+            &out.join(format!("realtime-{name}")),
+        )
+        .unwrap_or_else(|e| RealtimeRow {
+            strategy: name.into(),
+            dt: args.realtime_dt,
+            steps: args.realtime_steps,
+            steps_run: 0,
+            complete: false,
+            diverged: false,
+            deadline_misses: None,
+            lost_frames: 0,
+            rejected_frames: 0,
+            latency: None,
+            failure: Some(format!("{e:#}")),
+        });
+        realtime.push(row);
+    }
+
+    progress("throughput: in-process sim");
+    let throughput = throughput(args, &lockstep)?;
+
+    let memory = if args.memory_steps > 0 && !shutdown.requested() {
+        progress("memory: watching a lockstep run from /proc");
+        match real::memory(
+            crate::proc::DEFAULT_WAIT,
+            args.memory_steps,
+            &format!("bench-{pid}-mem"),
+            &out.join("memory"),
+        ) {
+            Ok(m) => Some(m),
+            Err(e) => {
+                progress(&format!("memory measurement failed: {e:#}"));
+                None
+            }
+        }
+    } else {
+        None
+    };
+
+    let report = BenchReport {
+        machine: machine(load_before),
+        frame_bytes: FrameSizes {
+            sensor: std::mem::size_of::<SensorFrame>(),
+            command: std::mem::size_of::<CommandFrame>(),
+            actuator: std::mem::size_of::<ActuatorFrame>(),
+        },
+        steps: args.steps,
+        spin_steps: args.spin_steps,
+        lockstep,
+        realtime,
+        throughput,
+        memory,
+        wall_s: started.elapsed().as_secs_f64(),
+    };
+    let json = serde_json::to_string_pretty(&report).context("serialising bench.json")?;
+    write_atomic(&out.join("bench.json"), format!("{json}\n").as_bytes())?;
+    write_atomic(&out.join("bench.md"), table::markdown(&report).as_bytes())?;
+    Ok(report)
+}
+
+/// Sim steps/s (best of the repetitions) against the default strategy's lockstep run.
+fn throughput(args: &BenchArgs, lockstep: &[StrategyRow]) -> Result<Option<Throughput>> {
+    let default = crate::proc::DEFAULT_WAIT.name();
+    let Some(row) = lockstep
+        .iter()
+        .find(|r| r.strategy == default && r.real_loop.failure.is_none())
+        .or_else(|| lockstep.iter().find(|r| r.real_loop.failure.is_none()))
+    else {
+        return Ok(None);
+    };
+    let mut walls = Vec::new();
+    let mut sim_steps = 0;
+    for _ in 0..args.sim_repeats.max(1) {
+        let (steps, wall) = real::sim_once()?;
+        sim_steps = steps;
+        walls.push(wall);
+    }
+    let best = walls.iter().copied().fold(f64::INFINITY, f64::min);
+    let l = &row.real_loop;
+    Ok(Some(Throughput {
+        sim_steps,
+        sim_wall_s: walls,
+        sim_steps_per_s: sim_steps as f64 / best.max(1e-12),
+        lockstep_strategy: row.strategy.clone(),
+        lockstep_steps: l.steps,
+        lockstep_wall_s: l.wall_s,
+        lockstep_steps_per_s: l.steps as f64 / l.wall_s.max(1e-12),
+    }))
+}

@@ -1,9 +1,13 @@
-//! `cpsloop attack list|show`.
+//! `cpsloop attack list|show|set`.
 
 use std::process::ExitCode;
+use std::time::Duration;
 
 use anyhow::Result;
-use clap::Subcommand;
+use clap::{Args, Subcommand};
+use cpsloop::load::profile_text;
+use cpsloop::swap::client::{request_swap, SwapReply};
+use cpsloop::swap::SwapAt;
 use cpsloop_attacker::{builtin, builtin_profile};
 
 #[derive(Debug, Subcommand)]
@@ -12,6 +16,27 @@ pub enum AttackAction {
     List,
     /// Print a built-in profile's TOML (a starting point for your own profile files).
     Show { name: String },
+    /// Swap the attack profile of a running loop (hot swap; the attacker validates it).
+    Set(SetArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SetArgs {
+    /// A built-in name (see `cpsloop attack list`) or a profile file.
+    #[arg(value_name = "NAME|FILE")]
+    pub profile: String,
+    /// Loop id of the running loop (`cpsloop run --loop ID`).
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: String,
+    /// Take effect exactly at step K (refused if the loop is already past it).
+    #[arg(long, value_name = "K", conflicts_with = "at_time")]
+    pub at_step: Option<u64>,
+    /// Take effect at the first step with t ≥ T seconds.
+    #[arg(long, value_name = "T")]
+    pub at_time: Option<f64>,
+    /// Longest wait for the attacker's answer, in seconds.
+    #[arg(long, default_value_t = 5.0, value_name = "SECONDS")]
+    pub timeout: f64,
 }
 
 pub fn run(action: AttackAction) -> Result<ExitCode> {
@@ -26,6 +51,35 @@ pub fn run(action: AttackAction) -> Result<ExitCode> {
             builtin_profile(&name)?;
             print!("{}", builtin::builtin_toml(&name).unwrap_or_default());
         }
+        AttackAction::Set(a) => return set(&a),
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn set(a: &SetArgs) -> Result<ExitCode> {
+    let (text, _) = profile_text(&a.profile, None)?;
+    let at = match (a.at_step, a.at_time) {
+        (Some(k), _) => SwapAt::Step(k),
+        (None, Some(t)) => SwapAt::Time(t),
+        (None, None) => SwapAt::Next,
+    };
+    let timeout = Duration::from_secs_f64(a.timeout.clamp(0.01, 3600.0));
+    match request_swap(&a.loop_id, &text, at, timeout)? {
+        SwapReply::Accepted {
+            step,
+            t,
+            index,
+            profile,
+        } => {
+            println!(
+                "accepted: profile `{profile}` in force from step {step} (t = {t} s), \
+                 profile index {index} in trajectory.csv"
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        SwapReply::Refused(reason) => {
+            eprintln!("refused: {reason}\nthe running profile stays in force");
+            Ok(ExitCode::FAILURE)
+        }
+    }
 }

@@ -1,13 +1,20 @@
-//! `cpsloop bench` (being built).
+//! `cpsloop bench` and its hidden floor processes (`cpsloop bench-child`).
 
 use std::process::ExitCode;
 
-use anyhow::{bail, Result};
-use clap::Args;
+use anyhow::Result;
 
-#[derive(Debug, Clone, Args)]
-pub struct BenchArgs {}
+pub use cpsloop::bench::{BenchArgs, BenchChildArgs};
 
-pub fn run(_args: BenchArgs) -> Result<ExitCode> {
-    bail!("cpsloop bench is not implemented yet")
+pub fn run(args: BenchArgs) -> Result<ExitCode> {
+    let report = cpsloop::bench::run(&args, &mut |line| eprintln!("bench: {line}"))?;
+    println!("{}", cpsloop::bench::table::markdown(&report));
+    println!("wrote {0}/bench.json and {0}/bench.md", args.out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn child(args: BenchChildArgs) -> Result<ExitCode> {
+    let role = args.role.name();
+    cpsloop::bench::child(&args).map_err(|e| e.context(format!("bench-child {role}")))?;
+    Ok(ExitCode::SUCCESS)
 }

@@ -40,6 +40,9 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Measure loop latency against the transport floor and a socket baseline.
     Bench(bench::BenchArgs),
+    /// One process of the bench's transport floor (spawned by `cpsloop bench`).
+    #[command(hide = true)]
+    BenchChild(bench::BenchChildArgs),
     /// Remove the stale iceoryx2 resources that crashed runs left behind.
     Clean(clean::CleanArgs),
     /// Attack profiles: list the built-ins, show one as TOML.
@@ -68,6 +71,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::BenchChild(a)) => bench::child(a),
         Some(Command::Clean(a)) => clean::run(a),
         Some(Command::Attack { action }) => attack::run(action),
     }

@@ -99,7 +99,7 @@ impl Waiter {
             (WaitStrategy::Event, Some(listener)) => loop {
                 let slice = EVENT_SLICE
                     .min(timeout.saturating_sub(started.elapsed()))
-                    .max(Duration::from_micros(1));
+                    .max(Duration::from_micros(100));
                 listener
                     .timed_wait(|_| {}, slice)
                     .map_err(|e| anyhow::anyhow!("waiting on {what}: {e:?}"))?;

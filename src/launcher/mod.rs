@@ -323,6 +323,7 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
 
     let counters = rec.counters();
     let gaps = rec.telemetry_gaps;
+    let swaps = std::mem::take(&mut rec.swaps.swaps);
     let (sha, metrics, latency) = rec.finish()?;
     let m = metrics.finish();
     let mut summary = Summary::new(args.mode.name(), s, &m);
@@ -339,6 +340,7 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     summary.deadline_misses = (args.mode == Mode::Realtime).then_some(counters.deadline_misses);
     summary.latency_ns = Some(stats(&latency.loop_rt));
     summary.hops_ns = Some(latency.hops_ns());
+    summary.swaps = swaps;
     summary.trajectory_sha256 = sha;
     summary.wall_s = started.elapsed().as_secs_f64();
     summary.wait = Some(wait.name().into());

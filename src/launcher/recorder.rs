@@ -13,6 +13,7 @@ use hdrhistogram::Histogram;
 
 use crate::output::TrajectoryWriter;
 use crate::summary::{HopsNs, LatencyStats};
+use crate::swap::SwapTracker;
 
 /// Latency histograms of the loop and its four hops (ns).
 pub struct Latency {
@@ -101,6 +102,8 @@ pub struct Recorder {
     controller_counters: Counters,
     /// Gaps in the steps of some role's telemetry (telemetry frames lost).
     pub telemetry_gaps: u64,
+    /// Attack-profile swaps seen in the recorded rows (`summary.swaps`).
+    pub swaps: SwapTracker,
 }
 
 impl Recorder {
@@ -119,6 +122,7 @@ impl Recorder {
             attacker_lost: 0,
             controller_counters: Counters::default(),
             telemetry_gaps: 0,
+            swaps: SwapTracker::default(),
         }
     }
 
@@ -178,6 +182,7 @@ impl Recorder {
                 attack: a.record,
                 controller: c.record,
             };
+            let profile_name = a.profile_name;
             self.plant.pop_front();
             self.attacker.pop_front();
             self.controller.pop_front();
@@ -190,6 +195,10 @@ impl Recorder {
             }
             self.writer.write(&row)?;
             self.rows += 1;
+            self.swaps
+                .observe(row.plant.step, row.plant.t, row.attack.profile, || {
+                    profile_name.as_str().to_string()
+                });
         }
         Ok(())
     }

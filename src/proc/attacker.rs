@@ -2,6 +2,8 @@
 //! actuator channel controller → plant (v, plus the injection ϱ_u).
 //! Lockstep: one sensor frame, then the command answering it. Realtime: forwards every
 //! sensor frame at once with the held command, and each ETM event when it arrives.
+//! Between two steps (sensor frame k received, not yet processed) it answers hot-swap
+//! requests (`cpsloop attack set`), see [`crate::swap`].
 
 use std::time::Instant;
 
@@ -18,13 +20,15 @@ use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::{create_node, Rx, Tx, WaitError, WaitStrategy, Waiter};
 use crate::roles::{ActuatorOut, AttackerRole};
+use crate::swap::server::SwapServer;
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
     let loaded = args.scenario.load()?;
     let s = &loaded.scenario;
     let n = s.plant.order;
-    let mut attacker = AttackerRole::new(loaded.compiled_profile()?, n);
+    let mut attacker = AttackerRole::from_loaded(&loaded)?;
     let node = create_node(&args.loop_id, "attacker")?;
+    let swaps = SwapServer::new(&node, &args.loop_id)?;
     let ev = args.wait.uses_events();
     let id = &args.loop_id;
     let rx_true = Rx::<SensorFrame>::new(&node, id, Channel::SensorTrue, ev)?;
@@ -73,7 +77,9 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
             );
         }
         expected = f.seq + 1;
+        swaps.poll(&mut attacker)?;
         let xa = attacker.on_sensor(f.step, f.t, &f.x[..n]);
+        t.profile_name = attacker.profile_name();
         let mut out = f;
         out.x = xa;
         out.stamps.attacker_sensor = now_ns();

@@ -164,10 +164,14 @@ fn collect_until(
             WaitStrategy::Spin => std::hint::spin_loop(),
             WaitStrategy::Hybrid => std::thread::yield_now(),
             WaitStrategy::Event => {
-                if let Some(l) = rx.listener.as_ref() {
-                    let _ = l.timed_wait(|_| {}, (deadline - now).min(Duration::from_millis(1)));
-                } else {
-                    std::thread::yield_now();
+                // A receive timeout that rounds to zero would block forever: below 10 µs
+                // of remaining period, yield instead.
+                let slice = (deadline - now).min(Duration::from_millis(1));
+                match rx.listener.as_ref() {
+                    Some(l) if slice >= Duration::from_micros(10) => {
+                        let _ = l.timed_wait(|_| {}, slice);
+                    }
+                    _ => std::thread::yield_now(),
                 }
             }
         }

@@ -1,8 +1,14 @@
-//! The attacker role.
+//! The attacker role: the attacker library plus the loop policy around profile swaps (the
+//! scenario's timeline, hot-swap requests), shared by `sim` and the attacker process.
 
-use cpsloop_attacker::{Attacker, CompiledProfile};
+use anyhow::Result;
+use cpsloop_attacker::{compile_text, Attacker, CompiledProfile};
+use cpsloop_common::frames::NameBytes;
 use cpsloop_common::telemetry::AttackRecord;
 use cpsloop_common::MAX_ORDER;
+
+use crate::load::Loaded;
+use crate::swap::{step_at_time, SwapAt};
 
 /// What the attacker sends on to the plant at one step.
 #[derive(Debug, Clone, Copy)]
@@ -16,30 +22,106 @@ pub struct ActuatorOut {
     pub record: AttackRecord,
 }
 
+/// A swap the attacker accepted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwapAccepted {
+    /// From this step on the new profile is in force.
+    pub step: u64,
+    /// t = step · dt.
+    pub t: f64,
+    pub profile: String,
+    /// Its index in the trajectory's `profile` column (unless an earlier swap is added).
+    pub index: u32,
+}
+
 /// Attacker adapter (the attack itself is the profile's business).
 pub struct AttackerRole {
     pub attacker: Attacker,
+    /// Name of the profile in force, as telemetry carries it (updated at swaps only).
+    name: NameBytes,
 }
 
 impl AttackerRole {
+    /// The attacker with `profile` and no timeline.
     pub fn new(profile: CompiledProfile, n: usize) -> Self {
+        let name = NameBytes::new(&profile.name);
         Self {
             attacker: Attacker::new(profile, n),
+            name,
         }
     }
 
+    /// The attacker of a scenario: its profile, and its timeline scheduled.
+    pub fn from_loaded(loaded: &Loaded) -> Result<Self> {
+        let mut role = Self::new(loaded.compiled_profile()?, loaded.scenario.plant.order);
+        for (step, profile) in loaded.compiled_timeline()? {
+            role.attacker.schedule(step, profile)?;
+        }
+        Ok(role)
+    }
+
     pub fn on_sensor(&mut self, step: u64, t: f64, x: &[f64]) -> [f64; MAX_ORDER] {
-        self.attacker.on_sensor(step, t, x)
+        let xa = self.attacker.on_sensor(step, t, x);
+        if self.attacker.last_swap().is_some() {
+            self.name = NameBytes::new(self.attacker.profile_name());
+            tracing::info!(
+                step,
+                t,
+                profile = self.attacker.profile_name(),
+                "attack profile swapped"
+            );
+        }
+        xa
     }
 
     /// The actuator channel at this step: what goes on to the plant.
     pub fn on_command(&mut self, x_attacked: [f64; MAX_ORDER], v: f64) -> ActuatorOut {
-        let (v_fwd, rho) = self.attacker.on_command(v);
+        let out = self.attacker.on_command(v);
         ActuatorOut {
-            v: v_fwd,
-            rho_u: rho,
-            dropped: false,
-            record: self.attacker.record(x_attacked, v_fwd, rho),
+            v: out.v,
+            rho_u: out.rho_u,
+            dropped: out.dropped,
+            record: self.attacker.record(x_attacked, out.v, out.rho_u),
         }
+    }
+
+    /// Name of the profile in force.
+    pub fn profile_name(&self) -> NameBytes {
+        self.name
+    }
+
+    /// Validates a profile's text for this loop and schedules it; Err(reason) leaves the
+    /// running profile (and the schedule) as they were.
+    pub fn request_swap(&mut self, text: &str, at: SwapAt) -> Result<SwapAccepted, String> {
+        let ctx = self.attacker.context();
+        let steps = step_at_time(ctx.horizon, ctx.dt);
+        let next = self.attacker.next_step();
+        let step = match at {
+            SwapAt::Next => next,
+            SwapAt::Step(k) => k,
+            SwapAt::Time(t) if t.is_finite() && t >= 0.0 => step_at_time(t, ctx.dt),
+            SwapAt::Time(t) => return Err(format!("--at-time {t}: a finite time ≥ 0")),
+        };
+        if step < next {
+            return Err(format!(
+                "step {step} is already past: the attacker is at step {next}"
+            ));
+        }
+        if step >= steps {
+            return Err(format!(
+                "step {step} is past the end of the run ({steps} steps)"
+            ));
+        }
+        let profile = compile_text(text, "requested profile", &ctx).map_err(|e| e.to_string())?;
+        let name = profile.name.clone();
+        self.attacker
+            .schedule(step, profile)
+            .map_err(|e| e.to_string())?;
+        Ok(SwapAccepted {
+            step,
+            t: step as f64 * ctx.dt,
+            profile: name,
+            index: self.attacker.index_at(step),
+        })
     }
 }

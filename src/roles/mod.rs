@@ -6,6 +6,6 @@ mod attacker;
 mod controller;
 mod plant;
 
-pub use attacker::{ActuatorOut, AttackerRole};
+pub use attacker::{ActuatorOut, AttackerRole, SwapAccepted};
 pub use controller::ControllerRole;
 pub use plant::{PlantRole, PlantStop};

@@ -1,0 +1,196 @@
+//! The compiled components of a profile and what each does at one step. Components with a
+//! memory (replay, delay) or a random stream (random scale, DoS) own fixed-size state that
+//! was allocated when the profile was compiled.
+
+use cpsloop_common::expr::Expr;
+use cpsloop_common::profile::{DelayChannel, Window};
+use cpsloop_common::rng::SplitMix64;
+use cpsloop_common::MAX_ORDER;
+
+use crate::ring::{FrameLog, FrameRing};
+
+fn active(window: &Option<Window>, t: f64) -> bool {
+    window.is_none_or(|w| w.contains(t))
+}
+
+/// One compiled component.
+#[derive(Debug, Clone)]
+pub enum Component {
+    /// x̌_i = (1 + a_i) x_i (Assumption 1).
+    SensorScale {
+        a: Vec<Expr>,
+        window: Option<Window>,
+    },
+    /// x̌_i += b_i.
+    SensorBias {
+        b: Vec<Expr>,
+        window: Option<Window>,
+    },
+    /// x̌_i = (1 + a_i) x_i, a_i uniform in [lo, hi] drawn every `hold` steps.
+    RandomScale {
+        lo: f64,
+        hi: f64,
+        hold: u64,
+        window: Option<Window>,
+        rng: SplitMix64,
+        a: [f64; MAX_ORDER],
+        /// Steps since the last draw (None: nothing drawn yet).
+        age: Option<u64>,
+    },
+    /// Records during `record`, replays cyclically during `play`.
+    Replay {
+        record: Window,
+        play: Window,
+        log: FrameLog,
+        played: usize,
+    },
+    /// Holds frames back by `steps`.
+    Delay {
+        steps: usize,
+        channel: DelayChannel,
+        window: Option<Window>,
+        ring: FrameRing,
+        /// Step of the newest command in `ring` (command delays may see a step twice).
+        newest_step: Option<u64>,
+    },
+    /// Drops command frames with `probability` inside the window.
+    Dos {
+        probability: f64,
+        window: Option<Window>,
+        rng: SplitMix64,
+        drop_now: bool,
+    },
+    /// ϱ_u += rho.
+    ActuatorInject {
+        rho: Box<Expr>,
+        window: Option<Window>,
+    },
+}
+
+impl Component {
+    /// Start of step `step` at time t: draws this step's random numbers (exactly once per step).
+    pub fn begin_step(&mut self, n: usize, t: f64) {
+        match self {
+            Self::RandomScale {
+                lo,
+                hi,
+                hold,
+                rng,
+                a,
+                age,
+                ..
+            } => {
+                let due = age.is_none_or(|g| g + 1 >= *hold);
+                if due {
+                    for ai in a[..n].iter_mut() {
+                        *ai = rng.uniform(*lo, *hi);
+                    }
+                    *age = Some(0);
+                } else {
+                    *age = age.map(|g| g + 1);
+                }
+            }
+            Self::Dos {
+                probability,
+                window,
+                rng,
+                drop_now,
+            } => {
+                *drop_now =
+                    active(window, t) && (*probability >= 1.0 || rng.next_f64() < *probability);
+            }
+            _ => {}
+        }
+    }
+
+    /// The sensor channel: transforms `out` (x̌ so far) given the value table of this step.
+    pub fn on_sensor(&mut self, n: usize, t: f64, values: &[f64], out: &mut [f64; MAX_ORDER]) {
+        match self {
+            Self::SensorScale { a, window } if active(window, t) => {
+                for (o, e) in out.iter_mut().zip(a.iter()) {
+                    *o *= 1.0 + e.eval(values);
+                }
+            }
+            Self::SensorBias { b, window } if active(window, t) => {
+                for (o, e) in out.iter_mut().zip(b.iter()) {
+                    *o += e.eval(values);
+                }
+            }
+            Self::RandomScale { window, a, .. } if active(window, t) => {
+                for (o, ai) in out[..n].iter_mut().zip(a.iter()) {
+                    *o *= 1.0 + ai;
+                }
+            }
+            Self::Replay {
+                record,
+                play,
+                log,
+                played,
+            } => {
+                if record.contains(t) {
+                    log.append(&out[..n]);
+                }
+                if play.contains(t) {
+                    if let Some(f) = log.cyclic(*played) {
+                        out[..n].copy_from_slice(f);
+                        *played += 1;
+                    }
+                }
+            }
+            Self::Delay {
+                steps,
+                channel: DelayChannel::Sensor,
+                window,
+                ring,
+                ..
+            } => {
+                ring.push(&out[..n]);
+                if active(window, t) {
+                    if let Some(f) = ring.back(*steps) {
+                        out[..n].copy_from_slice(f);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// The command channel at step `step`: transforms the forwarded command `v`, adds to ϱ_u,
+    /// and says whether the frame is dropped. `values` holds v as sent by the controller.
+    pub fn on_command(
+        &mut self,
+        step: u64,
+        t: f64,
+        values: &[f64],
+        v: &mut f64,
+        rho: &mut f64,
+        dropped: &mut bool,
+    ) {
+        match self {
+            Self::ActuatorInject { rho: e, window } if active(window, t) => {
+                *rho += e.eval(values);
+            }
+            Self::Dos { drop_now, .. } => *dropped |= *drop_now,
+            Self::Delay {
+                steps,
+                channel: DelayChannel::Command,
+                window,
+                ring,
+                newest_step,
+            } => {
+                if *newest_step == Some(step) {
+                    ring.replace_newest(&[*v]);
+                } else {
+                    ring.push(&[*v]);
+                    *newest_step = Some(step);
+                }
+                if active(window, t) {
+                    if let Some(f) = ring.back(*steps) {
+                        *v = f[0];
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+}

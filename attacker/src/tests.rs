@@ -1,0 +1,300 @@
+//! Each built-in does what its profile says; bad profiles and swaps are refused.
+
+use super::*;
+
+const DT: f64 = 1e-3;
+
+fn ctx(n: usize) -> CompileContext {
+    CompileContext {
+        n,
+        dt: DT,
+        horizon: 40.0,
+        seed: 1,
+    }
+}
+
+fn compiled(name: &str) -> CompiledProfile {
+    CompiledProfile::compile(&builtin_profile(name).unwrap(), &ctx(2)).unwrap()
+}
+
+fn from_text(text: &str) -> Result<CompiledProfile, AttackError> {
+    compile_text(text, "test", &ctx(2))
+}
+
+/// A moving true state.
+fn x_at(k: u64) -> [f64; 2] {
+    let t = k as f64 * DT;
+    [0.4 * (0.7 * t).cos() + 0.01, -0.3 * (1.3 * t).sin() - 0.02]
+}
+
+/// Runs `steps` steps with command v_k = k (so delays are visible); returns (x̌, out) per step.
+fn drive(a: &mut Attacker, steps: u64) -> Vec<([f64; MAX_ORDER], CommandOut)> {
+    (0..steps)
+        .map(|k| {
+            let xa = a.on_sensor(k, k as f64 * DT, &x_at(k));
+            (xa, a.on_command(k as f64))
+        })
+        .collect()
+}
+
+#[test]
+fn paper_profile_is_what_section_iv_says() {
+    let mut a = Attacker::new(compiled("paper"), 2);
+    for k in 0..2000u64 {
+        let t = k as f64 * 1e-3 * 7.0;
+        let x = [0.4 - 0.001 * k as f64, -0.3 + 0.0007 * k as f64];
+        let xa = a.on_sensor(k, t, &x);
+        assert!((xa[0] - (1.0 + 0.3 * t.cos()) * x[0]).abs() < 1e-12);
+        assert!((xa[1] - (1.2 + 0.5 * t.sin()) * x[1]).abs() < 1e-12);
+        let out = a.on_command(0.7);
+        assert_eq!((out.v, out.dropped), (0.7, false));
+        assert!((out.rho_u - t.cos() * x[0] * x[1].sin()).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn paper_strong_is_the_amplified_paper_attack() {
+    let mut a = Attacker::new(compiled("paper-strong"), 2);
+    for (k, (xa, out)) in drive(&mut a, 5000).into_iter().enumerate() {
+        let t = k as f64 * DT;
+        let x = x_at(k as u64);
+        assert!((xa[0] - (1.0 + 0.8 * (3.0 * t).cos()) * x[0]).abs() < 1e-12);
+        assert!((xa[1] - (1.2 + 0.7 * (3.0 * t).sin()) * x[1]).abs() < 1e-12);
+        assert!((out.rho_u - 3.0 * t.cos() * x[0] * x[1].sin()).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn none_profile_is_transparent() {
+    let mut a = Attacker::new(compiled("none"), 2);
+    for (k, (xa, out)) in drive(&mut a, 100).into_iter().enumerate() {
+        assert_eq!(&xa[..2], &x_at(k as u64));
+        assert_eq!(
+            out,
+            CommandOut {
+                v: k as f64,
+                rho_u: 0.0,
+                dropped: false
+            }
+        );
+    }
+}
+
+#[test]
+fn bias_adds_from_five_seconds() {
+    let mut a = Attacker::new(compiled("bias"), 2);
+    for (k, (xa, _)) in drive(&mut a, 7000).into_iter().enumerate() {
+        let t = k as f64 * DT;
+        let x = x_at(k as u64);
+        let b = if t >= 5.0 {
+            0.05 + 0.02 * (2.0 * t).sin()
+        } else {
+            0.0
+        };
+        for i in 0..2 {
+            assert!((xa[i] - (x[i] + b)).abs() < 1e-12, "k {k}");
+        }
+    }
+}
+
+#[test]
+fn replay_sends_the_recorded_frames_again() {
+    let mut a = Attacker::new(compiled("replay"), 2);
+    let rows = drive(&mut a, 30_000);
+    let rec_start = 10_000usize;
+    let len = 4000usize;
+    for (k, (xa, _)) in rows.iter().enumerate() {
+        if k < 20_000 {
+            assert_eq!(&xa[..2], &x_at(k as u64), "k {k}: not yet replaying");
+        } else {
+            let src = rec_start + (k - 20_000) % len;
+            assert_eq!(&xa[..2], &x_at(src as u64), "k {k} replays frame {src}");
+        }
+    }
+}
+
+#[test]
+fn delay_holds_sensor_and_command_frames_back() {
+    let mut a = Attacker::new(compiled("delay"), 2);
+    for (k, (xa, out)) in drive(&mut a, 8000).into_iter().enumerate() {
+        if k < 5000 {
+            assert_eq!(&xa[..2], &x_at(k as u64));
+            assert_eq!(out.v, k as f64);
+        } else {
+            assert_eq!(&xa[..2], &x_at(k as u64 - 20), "k {k}");
+            assert_eq!(out.v, (k - 10) as f64, "k {k}");
+        }
+        assert!(!out.dropped);
+    }
+}
+
+#[test]
+fn dos_drops_about_half_and_all_inside_its_window() {
+    let mut a = Attacker::new(compiled("dos"), 2);
+    let rows = drive(&mut a, 25_000);
+    let dropped = |r: std::ops::Range<usize>| rows[r].iter().filter(|(_, o)| o.dropped).count();
+    let before = dropped(0..15_000);
+    assert!((6_500..8_500).contains(&before), "{before} of 15000");
+    assert_eq!(dropped(15_000..20_000), 5_000);
+    // The sensor channel is untouched; the same seed gives the same drops.
+    assert_eq!(&rows[123].0[..2], &x_at(123));
+    let mut b = Attacker::new(compiled("dos"), 2);
+    assert_eq!(rows, drive(&mut b, 25_000));
+}
+
+#[test]
+fn sign_flip_crosses_zero_and_declares_it() {
+    let spec = builtin_profile("sign-flip").unwrap();
+    assert!(spec.outside_assumption1);
+    let mut a = Attacker::new(compiled("sign-flip"), 2);
+    for (k, (xa, _)) in drive(&mut a, 8000).into_iter().enumerate() {
+        let t = k as f64 * DT;
+        let x = x_at(k as u64);
+        assert!((xa[0] - 1.2 * (0.5 * t).cos() * x[0]).abs() < 1e-12);
+        assert_eq!(xa[1], x[1]);
+    }
+    let mut strict = spec;
+    strict.outside_assumption1 = false;
+    assert!(matches!(
+        CompiledProfile::compile(&strict, &ctx(2)),
+        Err(AttackError::OutsideAssumption1 { state: 1, .. })
+    ));
+}
+
+#[test]
+fn random_scales_are_bounded_held_and_seeded() {
+    let mut a = Attacker::new(compiled("random"), 2);
+    let rows = drive(&mut a, 2000);
+    let factor = |k: usize, i: usize| rows[k].0[i] / x_at(k as u64)[i];
+    for k in 0..2000 {
+        for i in 0..2 {
+            let f = factor(k, i);
+            assert!((0.6 - 1e-12..1.6 + 1e-12).contains(&f), "k {k}: {f}");
+            if k % 50 != 0 {
+                assert!((f - factor(k - 1, i)).abs() < 1e-9, "held for 50 ms");
+            }
+        }
+    }
+    assert!((factor(0, 0) - factor(50, 0)).abs() > 1e-6, "redrawn");
+    let mut b = Attacker::new(compiled("random"), 2);
+    assert_eq!(rows, drive(&mut b, 2000));
+    let mut other = ctx(2);
+    other.seed = 2;
+    let p = CompiledProfile::compile(&builtin_profile("random").unwrap(), &other).unwrap();
+    let mut c = Attacker::new(p, 2);
+    assert_ne!(rows, drive(&mut c, 2000), "another seed, other draws");
+}
+
+#[test]
+fn windows_limit_components_and_components_combine() {
+    let p = from_text(
+        "name = \"w\"\n[[component]]\nkind = \"sensor_bias\"\nb = [\"1\", \"0\"]\nwindow = { start = 1.0, end = 2.0 }\n\
+         [[component]]\nkind = \"sensor_scale\"\na = \"1\"\n",
+    )
+    .unwrap();
+    let mut a = Attacker::new(p, 2);
+    assert_eq!(a.on_sensor(0, 0.5, &[0.0, 1.0])[..2], [0.0, 2.0]);
+    assert_eq!(a.on_sensor(1, 1.5, &[0.0, 1.0])[..2], [2.0, 2.0]);
+    assert_eq!(a.on_sensor(2, 2.0, &[0.0, 1.0])[..2], [0.0, 2.0]);
+}
+
+#[test]
+fn swaps_take_effect_exactly_at_their_step() {
+    let mut a = Attacker::new(compiled("none"), 2);
+    for k in 0..10 {
+        a.on_sensor(k, k as f64 * DT, &[1.0, 1.0]);
+    }
+    assert!(matches!(
+        a.schedule(5, compiled("bias")),
+        Err(AttackError::SwapInPast {
+            requested: 5,
+            next: 10
+        })
+    ));
+    a.schedule(12, compiled("paper")).unwrap();
+    a.schedule(10, compiled("bias")).unwrap();
+    assert_eq!(a.pending_swaps(), 2);
+    let mut seen = Vec::new();
+    for k in 10..14 {
+        a.on_sensor(k, k as f64 * DT, &[1.0, 1.0]);
+        seen.push((
+            a.profile_index(),
+            a.profile_name().to_string(),
+            a.last_swap().cloned(),
+        ));
+        assert_eq!(
+            a.record([0.0; MAX_ORDER], 0.0, 0.0).profile,
+            a.profile_index()
+        );
+    }
+    assert_eq!(seen[0].0, 1);
+    assert_eq!(seen[0].1, "bias");
+    assert_eq!(seen[0].2.as_ref().map(|s| s.step), Some(10));
+    assert_eq!(seen[1].2, None);
+    assert_eq!(seen[2].1, "paper");
+    assert_eq!(seen[2].2.as_ref().map(|s| s.index), Some(2));
+    assert_eq!(a.profile_names(), &["none", "bias", "paper"]);
+}
+
+#[test]
+fn rejects_bad_profiles_clearly() {
+    let bad_count =
+        from_text("name = \"b\"\n[[component]]\nkind = \"sensor_scale\"\na = [\"0.1\"]\n");
+    assert!(matches!(
+        bad_count,
+        Err(AttackError::WrongStateCount { got: 1, n: 2, .. })
+    ));
+    let unknown =
+        from_text("name = \"u\"\n[[component]]\nkind = \"actuator_inject\"\nrho = \"x3 + w\"\n")
+            .unwrap_err();
+    assert!(
+        unknown.to_string().contains("unknown variable"),
+        "{unknown}"
+    );
+    let syntax =
+        from_text("name = \"s\"\n[[component]]\nkind = \"actuator_inject\"\nrho = \"cos(t*x1\"\n")
+            .unwrap_err();
+    assert!(syntax.to_string().contains("at character 4"), "{syntax}");
+    let toml = from_text("name = \"s\"\n[[component]\n").unwrap_err();
+    assert!(toml.to_string().contains("line 2"), "{toml}");
+    let flip =
+        "name = \"f\"\n[[component]]\nkind = \"sensor_scale\"\na = [\"-1.5*sin(t)\", \"0\"]\n";
+    assert!(matches!(
+        from_text(flip),
+        Err(AttackError::OutsideAssumption1 { state: 1, .. })
+    ));
+    assert!(from_text(&format!("outside_assumption1 = true\n{flip}")).is_ok());
+    let rnd = "name = \"r\"\n[[component]]\nkind = \"random_scale\"\nlo = -1.2\nhi = 0.1\n";
+    assert!(matches!(
+        from_text(rnd),
+        Err(AttackError::OutsideAssumption1 { .. })
+    ));
+    for (text, needle) in [
+        ("kind = \"dos\"\nprobability = 1.5\n", "probability"),
+        ("kind = \"delay\"\nsteps = 0\n", "steps"),
+        ("kind = \"replay\"\nrecord = { start = 1.0 }\nplay = { start = 2.0 }\n", "end"),
+        ("kind = \"replay\"\nrecord = { start = 1.0, end = 3.0 }\nplay = { start = 2.0 }\n", "play"),
+        ("kind = \"replay\"\nrecord = { start = 0.0, end = 1000.0 }\nplay = { start = 2000.0 }\n", "at most"),
+        ("kind = \"dos\"\nwindow = { start = 2.0, end = 1.0 }\n", "window"),
+    ] {
+        let err = from_text(&format!("name = \"p\"\n[[component]]\n{text}")).unwrap_err();
+        assert!(matches!(err, AttackError::Invalid { .. }), "{err}");
+        assert!(err.to_string().contains(needle), "{err}");
+    }
+    let long = format!("name = \"{}\"\n", "n".repeat(65));
+    assert!(matches!(from_text(&long), Err(AttackError::BadName { .. })));
+    assert!(matches!(
+        builtin_profile("nope"),
+        Err(AttackError::UnknownProfile(..))
+    ));
+}
+
+#[test]
+fn every_builtin_compiles_and_describes_itself() {
+    for name in builtin::builtin_names() {
+        let spec = builtin_profile(name).unwrap();
+        assert_eq!(spec.name, name);
+        assert!(!spec.description.is_empty(), "{name}");
+        compiled(name);
+    }
+}

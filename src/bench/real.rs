@@ -1,0 +1,141 @@
+//! The real loop under measurement: `launcher::run` (three role processes plus the in-process
+//! recorder) in lockstep or realtime, and the in-process `sim` for throughput.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use clap::Parser;
+
+use super::memory::{status_kib, Sampler};
+use super::report::{Hops, LoopResult, Memory, RealtimeRow, Stats};
+use crate::ipc::WaitStrategy;
+use crate::launcher::{self, RunArgs, RunOutcome};
+use crate::load::ScenarioOpts;
+use crate::proc::Mode;
+
+/// `RunArgs` as `cpsloop run` would parse them (so fields added later keep their defaults).
+#[derive(Parser)]
+struct RunCli {
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+fn run_args(
+    mode: Mode,
+    wait: WaitStrategy,
+    steps: u64,
+    dt: Option<f64>,
+    loop_id: &str,
+    out: &Path,
+) -> Result<RunArgs> {
+    let mut argv: Vec<String> = [
+        "run",
+        "--mode",
+        mode.name(),
+        "--wait",
+        wait.name(),
+        "--loop",
+        loop_id,
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    argv.extend(["--steps".to_string(), steps.to_string()]);
+    if let Some(dt) = dt {
+        argv.extend(["--dt".to_string(), dt.to_string()]);
+    }
+    argv.extend(["--out".to_string(), out.display().to_string()]);
+    let cli = RunCli::try_parse_from(&argv).with_context(|| format!("run arguments {argv:?}"))?;
+    Ok(cli.run)
+}
+
+fn launch(args: &RunArgs) -> Result<RunOutcome> {
+    launcher::run(args).with_context(|| {
+        format!(
+            "running the loop {} ({} / {})",
+            args.loop_id.as_deref().unwrap_or("?"),
+            args.mode.name(),
+            args.wait.map_or("default", |w| w.name())
+        )
+    })
+}
+
+/// The three-process loop in lockstep.
+pub fn lockstep(wait: WaitStrategy, steps: u64, loop_id: &str, out: &Path) -> Result<LoopResult> {
+    let o = launch(&run_args(Mode::Lockstep, wait, steps, None, loop_id, out)?)?;
+    let s = &o.summary;
+    Ok(LoopResult {
+        steps: s.steps_run,
+        latency: s.latency_ns.map(Stats::from),
+        hops: s.hops_ns.as_ref().map(Hops::from),
+        wall_s: s.wall_s,
+        vm_hwm_kib: Vec::new(),
+        failure: o.failure,
+    })
+}
+
+/// The loop in realtime mode at sample period `dt`.
+pub fn realtime(
+    wait: WaitStrategy,
+    steps: u64,
+    dt: f64,
+    loop_id: &str,
+    out: &Path,
+) -> Result<RealtimeRow> {
+    let o = launch(&run_args(
+        Mode::Realtime,
+        wait,
+        steps,
+        Some(dt),
+        loop_id,
+        out,
+    )?)?;
+    let s = o.summary;
+    Ok(RealtimeRow {
+        strategy: wait.name().into(),
+        dt,
+        steps,
+        steps_run: s.steps_run,
+        complete: s.complete,
+        diverged: s.diverged,
+        deadline_misses: s.deadline_misses,
+        lost_frames: s.lost_frames,
+        rejected_frames: s.rejected_frames,
+        latency: s.latency_ns.map(Stats::from),
+        failure: o.failure,
+    })
+}
+
+/// A lockstep run watched from /proc: peak RSS of each role and the shm files the loop maps.
+pub fn memory(wait: WaitStrategy, steps: u64, loop_id: &str, out: &Path) -> Result<Memory> {
+    let sampler = Sampler::start(loop_id, 3, Duration::from_millis(20));
+    let run = run_args(Mode::Lockstep, wait, steps, None, loop_id, out).and_then(|a| launch(&a));
+    let seen = sampler.finish()?;
+    let o = run?;
+    if let Some(f) = o.failure {
+        anyhow::bail!("the memory run failed: {f}");
+    }
+    Ok(Memory {
+        method: "polling /proc/<pid>/status (VmHWM) and /proc/<pid>/maps of the processes with \
+                 `--loop <id>` on their command line every 20 ms during a lockstep run; shm = \
+                 the /dev/shm files mapped by the roles or the launcher"
+            .into(),
+        strategy: wait.name().into(),
+        roles_vm_hwm_kib: seen
+            .vm_hwm_kib
+            .iter()
+            .map(|(r, k)| (r.clone(), *k))
+            .collect(),
+        shm: seen.footprint(),
+        bench_process_vm_hwm_kib: status_kib(None, "VmHWM").unwrap_or_default(),
+    })
+}
+
+/// Wall time of `sim::simulate` (no outputs) on the default scenario; (steps run, seconds).
+pub fn sim_once() -> Result<(u64, f64)> {
+    let loaded = ScenarioOpts::default().load()?;
+    let started = Instant::now();
+    let res = crate::sim::simulate(&loaded, |_| Ok(()))?;
+    Ok((res.metrics.steps_run, started.elapsed().as_secs_f64()))
+}

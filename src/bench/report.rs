@@ -1,0 +1,211 @@
+//! What `cpsloop bench` measures, as written to `bench.json` (and read back from the floor
+//! children's own small reports).
+
+use serde::{Deserialize, Serialize};
+
+use crate::summary::{HopsNs, LatencyStats};
+
+/// Latency statistics in nanoseconds (count, p50, p90, p99, p99.9, max).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    pub count: u64,
+    pub p50: u64,
+    pub p90: u64,
+    pub p99: u64,
+    pub p999: u64,
+    pub max: u64,
+}
+
+impl From<LatencyStats> for Stats {
+    fn from(l: LatencyStats) -> Self {
+        Self {
+            count: l.count,
+            p50: l.p50,
+            p90: l.p90,
+            p99: l.p99,
+            p999: l.p999,
+            max: l.max,
+        }
+    }
+}
+
+/// The four hops of one loop iteration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Hops {
+    pub plant_to_attacker: Stats,
+    pub attacker_to_controller: Stats,
+    pub controller_to_attacker: Stats,
+    pub attacker_to_plant: Stats,
+}
+
+impl From<&HopsNs> for Hops {
+    fn from(h: &HopsNs) -> Self {
+        Self {
+            plant_to_attacker: h.plant_to_attacker.into(),
+            attacker_to_controller: h.attacker_to_controller.into(),
+            controller_to_attacker: h.controller_to_attacker.into(),
+            attacker_to_plant: h.attacker_to_plant.into(),
+        }
+    }
+}
+
+/// What one floor child reports when it exits.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct ChildReport {
+    pub role: String,
+    /// Peak resident set (VmHWM) of the child, KiB.
+    pub vm_hwm_kib: u64,
+    /// Plant only: loop round trip and hops over all steps, and the stepping wall time.
+    pub latency: Option<Stats>,
+    pub hops: Option<Hops>,
+    pub wall_s: Option<f64>,
+}
+
+/// One measured loop: the real one, or a floor over iceoryx2 or Unix datagram sockets.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct LoopResult {
+    pub steps: u64,
+    pub latency: Option<Stats>,
+    pub hops: Option<Hops>,
+    /// Wall time: for the real loop the launcher's (spawn + connect + steps + outputs), for a
+    /// floor the plant's stepping loop only.
+    pub wall_s: f64,
+    /// Peak RSS of each process (KiB), where known.
+    pub vm_hwm_kib: Vec<(String, u64)>,
+    /// Why there is no latency (the run failed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
+}
+
+impl LoopResult {
+    pub fn failed(steps: u64, why: String) -> Self {
+        Self {
+            steps,
+            failure: Some(why),
+            ..Default::default()
+        }
+    }
+}
+
+/// The three lockstep measurements of one wait strategy and their ratios (p50 and p99).
+#[derive(Debug, Clone, Serialize)]
+pub struct StrategyRow {
+    pub strategy: String,
+    /// Steps actually asked for (pure spin is capped).
+    pub steps: u64,
+    pub capped: bool,
+    #[serde(rename = "loop")]
+    pub real_loop: LoopResult,
+    pub floor_iceoryx2: LoopResult,
+    pub floor_uds: LoopResult,
+    pub loop_over_floor_p50: Option<f64>,
+    pub loop_over_floor_p99: Option<f64>,
+    pub uds_over_iceoryx2_p50: Option<f64>,
+    pub uds_over_iceoryx2_p99: Option<f64>,
+}
+
+/// The realtime loop at a fixed sample period.
+#[derive(Debug, Clone, Serialize)]
+pub struct RealtimeRow {
+    pub strategy: String,
+    pub dt: f64,
+    pub steps: u64,
+    pub steps_run: u64,
+    pub complete: bool,
+    pub diverged: bool,
+    pub deadline_misses: Option<u64>,
+    pub lost_frames: u64,
+    pub rejected_frames: u64,
+    pub latency: Option<Stats>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
+}
+
+/// In-process sim against the three-process lockstep loop.
+#[derive(Debug, Clone, Serialize)]
+pub struct Throughput {
+    pub sim_steps: u64,
+    /// Wall time of `sim::simulate` on the default scenario, each repetition.
+    pub sim_wall_s: Vec<f64>,
+    /// Steps per second of the best repetition.
+    pub sim_steps_per_s: f64,
+    pub lockstep_strategy: String,
+    pub lockstep_steps: u64,
+    pub lockstep_wall_s: f64,
+    pub lockstep_steps_per_s: f64,
+}
+
+/// Shared memory of one loop: the /dev/shm files its processes map.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ShmFootprint {
+    pub files: usize,
+    /// Sum of the files' sizes.
+    pub apparent_bytes: u64,
+    /// Sum of the pages actually allocated (tmpfs allocates a page when it is first touched).
+    pub allocated_bytes: u64,
+}
+
+/// Peak RSS of the real roles and the floors' children, and the loop's shared memory.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Memory {
+    /// How the role processes were measured.
+    pub method: String,
+    pub strategy: String,
+    pub roles_vm_hwm_kib: Vec<(String, u64)>,
+    pub shm: ShmFootprint,
+    /// The bench process itself (it runs the launcher in-process, so this is an upper bound of
+    /// the launcher's peak).
+    pub bench_process_vm_hwm_kib: u64,
+}
+
+/// The machine and its load while measuring.
+#[derive(Debug, Clone, Serialize)]
+pub struct Machine {
+    pub cpu_model: String,
+    pub cpus: usize,
+    pub kernel: String,
+    pub loadavg_before: String,
+    pub loadavg_after: String,
+}
+
+/// Sizes of the real frames each hop carries.
+#[derive(Debug, Clone, Serialize)]
+pub struct FrameSizes {
+    pub sensor: usize,
+    pub command: usize,
+    pub actuator: usize,
+}
+
+/// The whole `bench.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    pub machine: Machine,
+    pub frame_bytes: FrameSizes,
+    pub steps: u64,
+    pub spin_steps: u64,
+    pub lockstep: Vec<StrategyRow>,
+    pub realtime: Vec<RealtimeRow>,
+    pub throughput: Option<Throughput>,
+    pub memory: Option<Memory>,
+    pub wall_s: f64,
+}
+
+/// a / b of two p-values, when both exist and b > 0.
+pub fn ratio(a: Option<u64>, b: Option<u64>) -> Option<f64> {
+    match (a, b) {
+        (Some(a), Some(b)) if b > 0 => Some(a as f64 / b as f64),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ratios_need_both_values_and_a_positive_divisor() {
+        assert_eq!(ratio(Some(30), Some(10)), Some(3.0));
+        assert_eq!(ratio(Some(30), Some(0)), None);
+        assert_eq!(ratio(None, Some(10)), None);
+    }
+}

@@ -1,0 +1,25 @@
+//! `summary.swaps` from the recorded rows: a swap is where the row's profile index changes.
+//! Used alike by `sim` and by the launcher of `run`, so both list the same swaps.
+
+use crate::summary::Swap;
+
+#[derive(Debug, Clone, Default)]
+pub struct SwapTracker {
+    last: u32,
+    pub swaps: Vec<Swap>,
+}
+
+impl SwapTracker {
+    /// One recorded row: its step, time and profile index; `name` gives the profile's name
+    /// (only asked for when the index changed).
+    pub fn observe(&mut self, step: u64, t: f64, index: u32, name: impl FnOnce() -> String) {
+        if index != self.last {
+            self.last = index;
+            self.swaps.push(Swap {
+                step,
+                t,
+                profile: name(),
+            });
+        }
+    }
+}

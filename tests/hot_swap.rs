@@ -1,0 +1,190 @@
+//! Hot swap across real processes: `cpsloop attack set` talks to the attacker of a running
+//! loop through the request-response service cpsloop/<id>/control/profile.
+
+mod support;
+
+use std::path::Path;
+use std::process::Output;
+use std::time::{Duration, Instant};
+
+use support::*;
+
+/// `attack set` against loop `id`, retried until the attacker serves it (it starts with the
+/// loop). Returns the first answer (accepted or refused).
+fn attack_set(id: &str, args: &[&str]) -> Output {
+    let started = Instant::now();
+    loop {
+        let mut a = vec!["attack", "set", "--loop", id];
+        a.extend_from_slice(args);
+        let out = cpsloop(&a);
+        let err = String::from_utf8_lossy(&out.stderr);
+        if out.status.success() || err.contains("refused") {
+            return out;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(20),
+            "no attacker on loop {id}: {err}; loop processes: {:?}",
+            pids_with(&["--loop", id])
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// The `profile` column and the steps of a trajectory.
+fn profile_column(dir: &Path) -> Vec<(u64, u32)> {
+    let text = String::from_utf8(read(&dir.join("trajectory.csv"))).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|c| *c == "profile").unwrap();
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].parse().unwrap(), f[col].parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn swap_at_a_step_equals_the_timeline_sim_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let id = loop_id("at-step");
+    let steps = "60000";
+    let mut child = spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        steps,
+        "--attack",
+        "none",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    // Refused swaps leave the running profile in force (the byte comparison shows it).
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "name = \"bad\"\n[[component]]\nkind = \"sensor_scale\"\na = [\"-1.5\", \"0\"]\n",
+    )
+    .unwrap();
+    let out = attack_set(&id, &[bad.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("Assumption 1"), "{}", stderr(&out));
+    assert!(stderr(&out).contains("running profile stays in force"));
+    let syntax = dir.path().join("syntax.toml");
+    std::fs::write(
+        &syntax,
+        "name = \"s\"\n[[component]]\nkind = \"actuator_inject\"\nrho = \"x1 * * t\"\n",
+    )
+    .unwrap();
+    let out = attack_set(&id, &[syntax.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("at character 6"), "{}", stderr(&out));
+    let out = attack_set(&id, &["paper", "--at-step", "999999"]);
+    assert!(
+        stderr(&out).contains("past the end of the run"),
+        "{}",
+        stderr(&out)
+    );
+    // The swap itself, at a definite step.
+    let out = attack_set(&id, &["paper", "--at-step", "45000"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("from step 45000"), "{}", stdout(&out));
+    // Too late for step 10 by now.
+    let out = attack_set(&id, &["bias", "--at-step", "10"]);
+    assert!(stderr(&out).contains("already past"), "{}", stderr(&out));
+    let status = child.wait().unwrap();
+    assert!(status.success());
+
+    let scenario = dir.path().join("timeline.toml");
+    std::fs::write(
+        &scenario,
+        format!("steps = {steps}\nattack = \"none\"\n[[timeline]]\nt = 45.0\nattack = \"paper\"\n"),
+    )
+    .unwrap();
+    let sim_dir = dir.path().join("sim");
+    let out = cpsloop(&[
+        "sim",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        sim_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        read(&run_dir.join("trajectory.csv")) == read(&sim_dir.join("trajectory.csv")),
+        "the hot-swapped run differs from the sim with the same swap in its timeline"
+    );
+    let (rs, ss) = (summary(&run_dir), summary(&sim_dir));
+    let want = serde_json::json!([{"step": 45000, "t": 45.0, "profile": "paper"}]);
+    assert_eq!(rs["swaps"], want);
+    assert_eq!(ss["swaps"], want);
+    assert_eq!(rs["lost_frames"], 0);
+    assert_eq!(rs["steps_run"], 60000);
+    assert!(loop_leftovers(&id).is_empty(), "{:?}", loop_leftovers(&id));
+}
+
+#[test]
+fn swap_at_the_next_step_is_reported_and_loses_no_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let id = loop_id("next");
+    let mut child = spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "40000",
+        "--attack",
+        "none",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    let out = attack_set(&id, &["bias"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let said = stdout(&out);
+    let k: u64 = said
+        .split("from step ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no step in {said:?}"));
+    assert!(child.wait().unwrap().success());
+    let col = profile_column(&run_dir);
+    assert_eq!(col.len(), 40000);
+    for (i, (step, profile)) in col.iter().enumerate() {
+        assert_eq!(*step, i as u64, "no frame lost or duplicated");
+        assert_eq!(*profile, u32::from(*step >= k), "step {step} (swap at {k})");
+    }
+    let s = summary(&run_dir);
+    assert_eq!(s["swaps"][0]["step"], k);
+    assert_eq!(s["swaps"][0]["profile"], "bias");
+    assert_eq!(s["swaps"].as_array().map(Vec::len), Some(1));
+    assert_eq!(s["lost_frames"], 0);
+}
+
+#[test]
+fn attack_set_without_a_loop_says_so() {
+    let out = cpsloop(&["attack", "set", "paper", "--loop", &loop_id("absent")]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("no attacker serves loop"),
+        "{}",
+        stderr(&out)
+    );
+    let out = cpsloop(&["attack", "set", "nosuch", "--loop", &loop_id("absent")]);
+    assert!(
+        stderr(&out).contains("neither a built-in profile"),
+        "{}",
+        stderr(&out)
+    );
+}
