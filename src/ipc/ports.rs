@@ -93,12 +93,23 @@ pub struct Tx<T: Debug + ZeroCopySend + Copy + 'static> {
 impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
     pub fn new(node: &Node<Ipc>, loop_id: &str, channel: Channel, events: bool) -> Result<Self> {
         let service = open_pubsub::<T>(node, loop_id, channel)?;
-        let publisher = service.publisher_builder().create().map_err(|e| {
-            anyhow!(
-                "publisher on {}: {e:?} (another process already publishes there)",
-                service_name(loop_id, channel)
-            )
-        })?;
+        // Telemetry must never block a role (a stalled or killed launcher would hang the loop):
+        // a full queue drops, and the launcher reports the gap as lost frames.
+        let backpressure = if is_telemetry(channel) {
+            iceoryx2::port::backpressure_strategy::BackpressureStrategy::DiscardData
+        } else {
+            iceoryx2::port::backpressure_strategy::BackpressureStrategy::RetryUntilDelivered
+        };
+        let publisher = service
+            .publisher_builder()
+            .backpressure_strategy(backpressure)
+            .create()
+            .map_err(|e| {
+                anyhow!(
+                    "publisher on {}: {e:?} (another process already publishes there)",
+                    service_name(loop_id, channel)
+                )
+            })?;
         let (event, notifier) = if events && !is_telemetry(channel) {
             let ev = open_event(node, loop_id, channel)?;
             let n = ev

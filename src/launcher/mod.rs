@@ -49,6 +49,11 @@ pub struct RunArgs {
     pub restart: Vec<String>,
 }
 
+/// How long the launcher sleeps when no telemetry was queued: long enough that its wake-ups
+/// do not steal the loop's core, short enough that the telemetry queues (8192 frames) never
+/// fill.
+const IDLE_POLL: Duration = Duration::from_millis(2);
+
 /// Most restarts of a role in one run.
 const MAX_RESTARTS: u32 = 3;
 /// How often the launcher asks iceoryx2 for dead nodes of its loop.
@@ -295,7 +300,7 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
             break;
         }
         if !got {
-            std::thread::sleep(Duration::from_micros(200));
+            std::thread::sleep(IDLE_POLL);
         }
     }
     if let Some(o) = outage.take() {

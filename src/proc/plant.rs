@@ -164,14 +164,16 @@ fn collect_until(
             WaitStrategy::Spin => std::hint::spin_loop(),
             WaitStrategy::Hybrid => std::thread::yield_now(),
             WaitStrategy::Event => {
-                // A receive timeout that rounds to zero would block forever: below 10 µs
-                // of remaining period, yield instead.
-                let slice = (deadline - now).min(Duration::from_millis(1));
+                // Socket receive timeouts have scheduler-tick granularity (ms): blocking on the
+                // listener would overshoot the sample deadline, and a timeout that rounds to
+                // zero blocks forever. Keep the wall clock with short sleeps instead; the
+                // listener still wakes the plant for long remaining periods.
+                let remaining = deadline - now;
                 match rx.listener.as_ref() {
-                    Some(l) if slice >= Duration::from_micros(10) => {
-                        let _ = l.timed_wait(|_| {}, slice);
+                    Some(l) if remaining >= Duration::from_millis(20) => {
+                        let _ = l.timed_wait(|_| {}, remaining - Duration::from_millis(10));
                     }
-                    _ => std::thread::yield_now(),
+                    _ => std::thread::sleep(remaining.min(Duration::from_micros(50))),
                 }
             }
         }
