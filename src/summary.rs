@@ -5,10 +5,11 @@ use std::path::Path;
 use anyhow::Result;
 use cpsloop_common::metrics::RunMetrics;
 use cpsloop_common::scenario::Scenario;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-/// Latency statistics of one histogram, in nanoseconds.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+/// Latency statistics of one histogram, in nanoseconds (as `summary.json` and `bench.json`
+/// store them).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct LatencyStats {
     pub count: u64,
     pub p50: u64,
@@ -18,8 +19,21 @@ pub struct LatencyStats {
     pub max: u64,
 }
 
+impl LatencyStats {
+    /// (label, value in ns) of the percentiles, in drawing order.
+    pub fn labelled(&self) -> [(&'static str, u64); 5] {
+        [
+            ("p50", self.p50),
+            ("p90", self.p90),
+            ("p99", self.p99),
+            ("p99.9", self.p999),
+            ("max", self.max),
+        ]
+    }
+}
+
 /// The four hops of the loop.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct HopsNs {
     pub plant_to_attacker: LatencyStats,
     pub attacker_to_controller: LatencyStats,

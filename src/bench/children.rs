@@ -2,9 +2,8 @@
 //! reaped by the bench, each writing a small JSON report (its peak RSS; the plant also the
 //! latency) when it exits.
 
-use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
@@ -13,6 +12,10 @@ use super::report::{ChildReport, LoopResult};
 use super::{Role, Transport};
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::WaitStrategy;
+use crate::launcher::supervisor::{describe, RoleChild};
+
+/// SIGTERM-to-SIGKILL grace when stopping a floor child.
+const STOP_GRACE: Duration = Duration::from_secs(1);
 
 /// One floor measurement to run.
 pub struct FloorSpec<'a> {
@@ -29,51 +32,6 @@ pub struct FloorSpec<'a> {
     pub timeout: f64,
 }
 
-struct Running {
-    role: Role,
-    child: Child,
-    status: Option<ExitStatus>,
-}
-
-impl Running {
-    fn poll(&mut self) -> Option<ExitStatus> {
-        if self.status.is_none() {
-            if let Ok(Some(st)) = self.child.try_wait() {
-                self.status = Some(st);
-            }
-        }
-        self.status
-    }
-
-    /// SIGTERM, SIGKILL after a second; always reaps.
-    fn stop(&mut self) {
-        if self.poll().is_some() {
-            return;
-        }
-        // SAFETY: kill(2) on our own child, not yet reaped, so its pid is not reused.
-        unsafe { libc::kill(self.child.id() as libc::pid_t, libc::SIGTERM) };
-        let until = Instant::now() + Duration::from_secs(1);
-        while Instant::now() < until {
-            if self.poll().is_some() {
-                return;
-            }
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        let _ = self.child.kill();
-        if let Ok(st) = self.child.wait() {
-            self.status = Some(st);
-        }
-    }
-}
-
-fn describe(st: &ExitStatus) -> String {
-    match (st.code(), st.signal()) {
-        (Some(c), _) => format!("exited with status {c}"),
-        (None, Some(s)) => format!("was killed by signal {s}"),
-        _ => "ended".into(),
-    }
-}
-
 fn report_path(dir: &Path, role: Role) -> PathBuf {
     dir.join(format!("{}.json", role.name()))
 }
@@ -87,7 +45,7 @@ pub fn run_floor(spec: &FloorSpec, shutdown: &Shutdown) -> Result<LoopResult> {
             std::fs::remove_file(&p).with_context(|| format!("removing {}", p.display()))?;
         }
     }
-    let mut running: Vec<Running> = Vec::new();
+    let mut running: Vec<RoleChild> = Vec::new();
     for role in [Role::Controller, Role::Attacker, Role::Plant] {
         let mut cmd = Command::new(spec.exe);
         cmd.arg("bench-child")
@@ -102,21 +60,11 @@ pub fn run_floor(spec: &FloorSpec, shutdown: &Shutdown) -> Result<LoopResult> {
         if let Some(s) = &spec.sockets {
             cmd.arg("--sockets").arg(s);
         }
-        let spawned = cmd
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .with_context(|| format!("starting the floor {} process", role.name()));
-        match spawned {
-            Ok(child) => running.push(Running {
-                role,
-                child,
-                status: None,
-            }),
+        match RoleChild::spawn_command(role.name(), cmd) {
+            Ok(child) => running.push(child),
             Err(e) => {
-                running.iter_mut().for_each(Running::stop);
-                return Err(e);
+                running.iter_mut().for_each(|c| c.stop(STOP_GRACE));
+                return Err(e.context("starting the floor"));
             }
         }
     }
@@ -133,7 +81,7 @@ pub fn run_floor(spec: &FloorSpec, shutdown: &Shutdown) -> Result<LoopResult> {
             .find(|r| r.status.is_some_and(|s| !s.success()))
         {
             let st = r.status.map(|s| describe(&s)).unwrap_or_default();
-            break Some(format!("the floor {} process {st}", r.role.name()));
+            break Some(format!("the floor {} process {st}", r.role));
         }
         if running.iter().all(|r| r.status.is_some()) {
             break None;
@@ -146,7 +94,7 @@ pub fn run_floor(spec: &FloorSpec, shutdown: &Shutdown) -> Result<LoopResult> {
         }
         std::thread::sleep(Duration::from_millis(5));
     };
-    running.iter_mut().for_each(Running::stop);
+    running.iter_mut().for_each(|c| c.stop(STOP_GRACE));
     if let Some(f) = failure {
         bail!(
             "{} floor with {}: {f}",

@@ -82,8 +82,8 @@ pub fn plant(
         ..Default::default()
     })?;
     Ok(PlantOutcome {
-        latency: stats(&latency.loop_rt).into(),
-        hops: (&latency.hops_ns()).into(),
+        latency: stats(&latency.loop_rt),
+        hops: latency.hops_ns(),
         wall_s,
     })
 }

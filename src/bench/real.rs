@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use clap::Parser;
 
 use super::memory::{status_kib, Sampler};
-use super::report::{Hops, LoopResult, Memory, RealtimeRow, Stats};
+use super::report::{LoopResult, Memory, RealtimeRow};
 use crate::ipc::WaitStrategy;
 use crate::launcher::{self, RunArgs, RunOutcome};
 use crate::load::ScenarioOpts;
@@ -67,8 +67,8 @@ pub fn lockstep(wait: WaitStrategy, steps: u64, loop_id: &str, out: &Path) -> Re
     let s = &o.summary;
     Ok(LoopResult {
         steps: s.steps_run,
-        latency: s.latency_ns.map(Stats::from),
-        hops: s.hops_ns.as_ref().map(Hops::from),
+        latency: s.latency_ns,
+        hops: s.hops_ns,
         wall_s: s.wall_s,
         vm_hwm_kib: Vec::new(),
         failure: o.failure,
@@ -102,7 +102,7 @@ pub fn realtime(
         deadline_misses: s.deadline_misses,
         lost_frames: s.lost_frames,
         rejected_frames: s.rejected_frames,
-        latency: s.latency_ns.map(Stats::from),
+        latency: s.latency_ns,
         failure: o.failure,
     })
 }

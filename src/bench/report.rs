@@ -5,49 +5,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::summary::{HopsNs, LatencyStats};
 
-/// Latency statistics in nanoseconds (count, p50, p90, p99, p99.9, max).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct Stats {
-    pub count: u64,
-    pub p50: u64,
-    pub p90: u64,
-    pub p99: u64,
-    pub p999: u64,
-    pub max: u64,
-}
+/// Latency statistics in nanoseconds (count, p50, p90, p99, p99.9, max): the summary's type.
+pub type Stats = LatencyStats;
 
-impl From<LatencyStats> for Stats {
-    fn from(l: LatencyStats) -> Self {
-        Self {
-            count: l.count,
-            p50: l.p50,
-            p90: l.p90,
-            p99: l.p99,
-            p999: l.p999,
-            max: l.max,
-        }
-    }
-}
-
-/// The four hops of one loop iteration.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct Hops {
-    pub plant_to_attacker: Stats,
-    pub attacker_to_controller: Stats,
-    pub controller_to_attacker: Stats,
-    pub attacker_to_plant: Stats,
-}
-
-impl From<&HopsNs> for Hops {
-    fn from(h: &HopsNs) -> Self {
-        Self {
-            plant_to_attacker: h.plant_to_attacker.into(),
-            attacker_to_controller: h.attacker_to_controller.into(),
-            controller_to_attacker: h.controller_to_attacker.into(),
-            attacker_to_plant: h.attacker_to_plant.into(),
-        }
-    }
-}
+/// The four hops of one loop iteration: the summary's type.
+pub type Hops = HopsNs;
 
 /// What one floor child reports when it exits.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]

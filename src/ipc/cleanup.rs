@@ -2,34 +2,61 @@
 //! /tmp/iceoryx2; iceoryx2 reports them as dead and can remove them.
 
 use anyhow::{anyhow, Result};
-use iceoryx2::node::NodeView;
+use iceoryx2::node::{DeadNodeView, NodeView};
 use iceoryx2::prelude::*;
 
 use super::Ipc;
 
-/// Removes the resources of dead nodes whose name starts with `cpsloop/<loop_id>/` (every
-/// loop when `loop_id` is None). Returns the names of the nodes cleaned.
-pub fn remove_dead_nodes(loop_id: Option<&str>) -> Result<Vec<String>> {
+/// The nodes of one loop (`cpsloop/<loop_id>/…`, every loop when `loop_id` is None).
+struct LoopNodes {
+    alive: Vec<String>,
+    dead: Vec<(String, DeadNodeView<Ipc>)>,
+}
+
+fn loop_nodes(loop_id: Option<&str>) -> Result<LoopNodes> {
     let prefix = loop_id
         .map(|l| format!("cpsloop/{l}/"))
         .unwrap_or_else(|| "cpsloop/".to_string());
-    let mut dead = Vec::new();
+    let mut nodes = LoopNodes {
+        alive: Vec::new(),
+        dead: Vec::new(),
+    };
     Node::<Ipc>::list(Config::global_config(), |state| {
-        if let NodeState::Dead(view) = state {
-            let name = view
-                .details()
-                .as_ref()
-                .map(|d| d.name().as_str().to_string())
-                .unwrap_or_default();
-            if name.starts_with(&prefix) {
-                dead.push((name, view));
+        match state {
+            NodeState::Alive(view) => {
+                if let Some(name) = view
+                    .details()
+                    .as_ref()
+                    .map(|d| d.name().as_str().to_string())
+                {
+                    if name.starts_with(&prefix) {
+                        nodes.alive.push(name);
+                    }
+                }
             }
+            NodeState::Dead(view) => {
+                let name = view
+                    .details()
+                    .as_ref()
+                    .map(|d| d.name().as_str().to_string())
+                    .unwrap_or_default();
+                if name.starts_with(&prefix) {
+                    nodes.dead.push((name, view));
+                }
+            }
+            _ => {}
         }
         CallbackProgression::Continue
     })
     .map_err(|e| anyhow!("listing iceoryx2 nodes: {e:?}"))?;
+    Ok(nodes)
+}
+
+/// Removes the resources of dead nodes of a loop (every cpsloop loop when `loop_id` is None).
+/// Returns the names of the nodes cleaned.
+pub fn remove_dead_nodes(loop_id: Option<&str>) -> Result<Vec<String>> {
     let mut removed = Vec::new();
-    for (name, view) in dead {
+    for (name, view) in loop_nodes(loop_id)?.dead {
         match view.try_remove_stale_resources() {
             Ok(()) => removed.push(name),
             Err(e) => tracing::warn!(node = %name, error = ?e, "could not remove stale resources"),
@@ -40,21 +67,16 @@ pub fn remove_dead_nodes(loop_id: Option<&str>) -> Result<Vec<String>> {
 
 /// Names of the live nodes of a loop.
 pub fn alive_nodes(loop_id: &str) -> Result<Vec<String>> {
-    let prefix = format!("cpsloop/{loop_id}/");
-    let mut alive = Vec::new();
-    Node::<Ipc>::list(Config::global_config(), |state| {
-        if let NodeState::Alive(view) = &state {
-            if let Some(d) = view.details() {
-                let name = d.name().as_str().to_string();
-                if name.starts_with(&prefix) {
-                    alive.push(name);
-                }
-            }
-        }
-        CallbackProgression::Continue
-    })
-    .map_err(|e| anyhow!("listing iceoryx2 nodes: {e:?}"))?;
-    Ok(alive)
+    Ok(loop_nodes(Some(loop_id))?.alive)
+}
+
+/// Names of the dead nodes of a loop (resources not yet removed).
+pub fn dead_nodes(loop_id: &str) -> Result<Vec<String>> {
+    Ok(loop_nodes(Some(loop_id))?
+        .dead
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect())
 }
 
 /// Names of the services of a loop that exist now.
@@ -70,23 +92,4 @@ pub fn loop_services(loop_id: &str) -> Result<Vec<String>> {
     })
     .map_err(|e| anyhow!("listing iceoryx2 services: {e:?}"))?;
     Ok(names)
-}
-
-/// Names of the dead nodes of a loop (resources not yet removed).
-pub fn dead_nodes(loop_id: &str) -> Result<Vec<String>> {
-    let prefix = format!("cpsloop/{loop_id}/");
-    let mut dead = Vec::new();
-    Node::<Ipc>::list(Config::global_config(), |state| {
-        if let NodeState::Dead(view) = &state {
-            if let Some(d) = view.details() {
-                let name = d.name().as_str().to_string();
-                if name.starts_with(&prefix) {
-                    dead.push(name);
-                }
-            }
-        }
-        CallbackProgression::Continue
-    })
-    .map_err(|e| anyhow!("listing iceoryx2 nodes: {e:?}"))?;
-    Ok(dead)
 }

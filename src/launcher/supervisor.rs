@@ -27,9 +27,14 @@ pub fn describe(status: &ExitStatus) -> String {
 
 impl RoleChild {
     pub fn spawn(role: &'static str, exe: &std::path::Path, args: &[String]) -> Result<Self> {
-        let child = Command::new(exe)
-            .arg(role)
-            .args(args)
+        let mut cmd = Command::new(exe);
+        cmd.arg(role).args(args);
+        Self::spawn_command(role, cmd)
+    }
+
+    /// Starts `cmd` (stdin and stdout closed, stderr shared) as the process of `role`.
+    pub fn spawn_command(role: &'static str, mut cmd: Command) -> Result<Self> {
+        let child = cmd
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .stderr(Stdio::inherit())

@@ -6,38 +6,8 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Deserialize;
 
-/// Latency percentiles of one histogram (ns), as `summary.json` stores them.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
-pub struct Percentiles {
-    pub count: u64,
-    pub p50: u64,
-    pub p90: u64,
-    pub p99: u64,
-    pub p999: u64,
-    pub max: u64,
-}
-
-impl Percentiles {
-    /// (label, value in ns) in drawing order.
-    pub fn labelled(&self) -> [(&'static str, u64); 5] {
-        [
-            ("p50", self.p50),
-            ("p90", self.p90),
-            ("p99", self.p99),
-            ("p99.9", self.p999),
-            ("max", self.max),
-        ]
-    }
-}
-
-/// The four hops of a multi-process loop.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
-pub struct Hops {
-    pub plant_to_attacker: Percentiles,
-    pub attacker_to_controller: Percentiles,
-    pub controller_to_attacker: Percentiles,
-    pub attacker_to_plant: Percentiles,
-}
+/// Latency percentiles and hops, the types `summary.json` is written from.
+pub use crate::summary::{HopsNs as Hops, LatencyStats as Percentiles};
 
 /// The fields of `summary.json` the report reads.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
