@@ -1,0 +1,282 @@
+//! Scenario configuration: plant, attack, controller preset, ETM, dt, steps, seed, initial
+//! conditions. Loaded from TOML (merged over the built-in paper example), overridden by CLI
+//! options, and validated before anything runs.
+
+use serde::{Deserialize, Serialize};
+use toml::Value;
+
+use crate::error::{ConfigError, ConfigErrors};
+use crate::expr::{state_var_names, Expr};
+use crate::preset::{ControllerParams, PRESET_NAMES};
+use crate::toml_merge::{merge, set_path};
+use crate::MAX_ORDER;
+
+/// Event-trigger strategy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EtmKind {
+    /// The paper's switching threshold (72)–(74).
+    Switching,
+    /// |ν − v| ≥ δ|v| + μ always.
+    Relative,
+    /// |ν − v| ≥ μ always.
+    Fixed,
+    /// Transmit every step (the time-triggered reference: 40000 transmissions).
+    Time,
+}
+
+impl EtmKind {
+    pub const ALL: [EtmKind; 4] = [Self::Switching, Self::Relative, Self::Fixed, Self::Time];
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Switching => "switching",
+            Self::Relative => "relative",
+            Self::Fixed => "fixed",
+            Self::Time => "time",
+        }
+    }
+}
+
+/// Which controller runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// The paper's resilient scheme (section III).
+    Paper,
+    /// The non-resilient baseline (Fig. 7 contrast).
+    Baseline,
+}
+
+impl ControllerKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Baseline => "baseline",
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    pub kind: ControllerKind,
+    /// Name of the preset the parameters started from (`paper` or `tuned`).
+    pub preset: String,
+    /// The resolved parameters (the preset with the file's `[controller.params]` over it).
+    pub params: ControllerParams,
+}
+
+/// Mode dynamics f_{σ,i}.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PlantModelSpec {
+    /// The paper's section-IV example (n = 2, M = 2), in native code.
+    Paper,
+    /// User expressions: `modes[s][i]` is f_{s+1,i+1}(t, x1..x_{i+1}).
+    Expr { modes: Vec<Vec<String>> },
+}
+
+/// External disturbance d(x, t) on the last state equation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DisturbanceSpec {
+    None,
+    /// d = 0.5 sin(x1 x2) sin(3t) (section IV).
+    Paper,
+    Expr {
+        d: String,
+    },
+}
+
+/// Backlash-like hysteresis du_s/dt = ω|dv/dt|(φ v − u_s) + ξ dv/dt.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HysteresisSpec {
+    /// false: u_s = v (no actuator nonlinearity).
+    pub enabled: bool,
+    pub omega: f64,
+    pub phi: f64,
+    pub xi: f64,
+    /// u_s(0) (with v(0) = 0).
+    pub u0: f64,
+}
+
+/// Switching signal σ(t) ∈ {1..M}.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SwitchingSpec {
+    /// Modes 1..M in turn, mode s held for `dwell[s−1]` seconds.
+    Periodic { dwell: Vec<f64> },
+    /// Mode `modes[j]` from `times[j]` on (times increasing, times[0] = 0).
+    Schedule { times: Vec<f64>, modes: Vec<u32> },
+    /// A random different mode after a dwell drawn uniformly in [min_dwell, max_dwell], from
+    /// the scenario seed.
+    Random { min_dwell: f64, max_dwell: f64 },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// System order n ≥ 2.
+    pub order: usize,
+    pub model: PlantModelSpec,
+    pub disturbance: DisturbanceSpec,
+    pub hysteresis: HysteresisSpec,
+    pub switching: SwitchingSpec,
+    /// x(0).
+    pub x0: Vec<f64>,
+    /// RK4 sub-steps per sample period (command held over the whole period).
+    pub substeps: u32,
+}
+
+impl PlantSpec {
+    /// Number of modes M.
+    pub fn modes(&self) -> usize {
+        match &self.model {
+            PlantModelSpec::Paper => 2,
+            PlantModelSpec::Expr { modes } => modes.len(),
+        }
+    }
+}
+
+/// One entry of a scenario's attack timeline: from time `t` on (the first step with
+/// t_k ≥ t), profile `attack` (a built-in name or a profile file) is in force.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimelineEntry {
+    pub t: f64,
+    pub attack: String,
+}
+
+/// A complete, validated scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    /// Sample period in seconds.
+    pub dt: f64,
+    pub steps: u64,
+    pub seed: u64,
+    /// Attack profile: a built-in name or a profile file path.
+    pub attack: String,
+    /// Profile swaps at known times (applied identically by `sim` and `run`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub timeline: Vec<TimelineEntry>,
+    pub etm: EtmKind,
+    pub controller: ControllerSpec,
+    pub plant: PlantSpec,
+    /// The run stops with `diverged: true` when some |x_i| exceeds this.
+    pub divergence_bound: f64,
+    /// The controller rejects an attacked frame with some |x̌_i| above this (an absurd
+    /// magnitude), as it rejects NaN and ±inf: it keeps its last command and state.
+    pub input_bound: f64,
+}
+
+/// Preset the default scenario starts from.
+pub const DEFAULT_PRESET: &str = "tuned";
+
+impl Scenario {
+    /// The paper's section-IV example: 40000 steps of 1 ms (40 s), switching σ = 1 for 2.2 s
+    /// then σ = 2 for 1.8 s (as public codes of this family do), paper attack.
+    pub fn paper_example() -> Self {
+        Self {
+            name: "paper-example".into(),
+            dt: 0.001,
+            steps: 40_000,
+            seed: 1,
+            attack: "paper".into(),
+            timeline: Vec::new(),
+            etm: EtmKind::Switching,
+            controller: ControllerSpec {
+                kind: ControllerKind::Paper,
+                preset: DEFAULT_PRESET.into(),
+                params: ControllerParams::tuned(),
+            },
+            plant: PlantSpec {
+                order: 2,
+                model: PlantModelSpec::Paper,
+                disturbance: DisturbanceSpec::Paper,
+                hysteresis: HysteresisSpec {
+                    enabled: true,
+                    omega: 2.0,
+                    phi: 0.5,
+                    xi: 1.0,
+                    u0: 0.0,
+                },
+                switching: SwitchingSpec::Periodic {
+                    dwell: vec![2.2, 1.8],
+                },
+                x0: vec![0.5, -0.5],
+                substeps: 1,
+            },
+            divergence_bound: 1e3,
+            input_bound: 1e6,
+        }
+    }
+
+    /// Resolves a scenario: the paper example, then the user's file (if any), then CLI
+    /// overrides `(dotted key, value)`; then the controller preset named by
+    /// `controller.preset` with the user's `[controller.params]` over it; then validation.
+    pub fn resolve(user: Option<Value>, overrides: &[(&str, Value)]) -> Result<Self, ConfigErrors> {
+        let mut merged = Value::try_from(Self::paper_example())
+            .map_err(|e| ConfigError::new("scenario", "default", e.to_string()))?;
+        if let Some(Value::Table(t)) = merged.get_mut("controller") {
+            t.remove("params");
+        }
+        if let Some(u) = user {
+            merge(&mut merged, u);
+        }
+        for (k, v) in overrides {
+            set_path(&mut merged, k, v.clone());
+        }
+        let preset_name = merged
+            .get("controller")
+            .and_then(|c| c.get("preset"))
+            .and_then(Value::as_str)
+            .unwrap_or(DEFAULT_PRESET)
+            .to_string();
+        let preset = ControllerParams::preset(&preset_name).ok_or_else(|| {
+            ConfigError::new(
+                "controller.preset",
+                &preset_name,
+                format!("one of {}", PRESET_NAMES.join(", ")),
+            )
+        })?;
+        let mut params = Value::try_from(preset)
+            .map_err(|e| ConfigError::new("controller.params", "preset", e.to_string()))?;
+        if let Some(Value::Table(c)) = merged.get_mut("controller") {
+            if let Some(user_params) = c.remove("params") {
+                merge(&mut params, user_params);
+            }
+        }
+        set_path(&mut merged, "controller.params", params);
+        let scenario: Scenario = serde_path_to_error::deserialize(merged).map_err(|e| {
+            let path = e.path().to_string();
+            ConfigError::new(path, "(as written)", e.into_inner().to_string())
+        })?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// Parses a scenario file's text and resolves it (see [`Scenario::resolve`]).
+    pub fn from_toml(text: &str, overrides: &[(&str, Value)]) -> Result<Self, ConfigErrors> {
+        let user: Value = toml::from_str(text).map_err(|e| {
+            ConfigError::new(
+                "scenario file",
+                "(syntax)",
+                e.to_string().trim().to_string(),
+            )
+        })?;
+        Self::resolve(Some(user), overrides)
+    }
+
+    /// Final time T = steps · dt.
+    pub fn horizon(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+}
+
+mod validate;
+
+#[cfg(test)]
+mod tests;
