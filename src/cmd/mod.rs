@@ -52,6 +52,22 @@ pub enum Command {
     },
 }
 
+impl Cli {
+    /// Commands that only compute and print (no iceoryx2 ports of a running loop).
+    pub fn prints_only(&self) -> bool {
+        matches!(
+            self.command,
+            Some(
+                Command::Sim(_)
+                    | Command::Attack { .. }
+                    | Command::Report(_)
+                    | Command::Sweep(_)
+                    | Command::Clean(_)
+            )
+        )
+    }
+}
+
 pub fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         None => run::run(&cpsloop::launcher::RunArgs {
