@@ -76,6 +76,11 @@ impl Default for Latency {
     }
 }
 
+/// Rows kept unformatted while the loop runs. Formatting and hashing CSV rows in bursts on a
+/// 2-core machine took CPU from the loop (p99.9 ≈ 800 µs against ≈ 220 µs deferred), so the
+/// launcher formats them after the run, or every this many rows (≈ 40 MiB) on long runs.
+const DEFER_ROWS: usize = 65_536;
+
 /// Counters the roles report in their telemetry (cumulative; the last value wins).
 #[derive(Debug, Default, Clone, Copy)]
 pub struct Counters {
@@ -92,6 +97,8 @@ pub struct Recorder {
     pub metrics: MetricsAccumulator,
     pub latency: Latency,
     writer: TrajectoryWriter,
+    /// Rows joined but not yet formatted (see [`DEFER_ROWS`]).
+    deferred: Vec<TrajectoryRow>,
     pub rows: u64,
     /// The plant's final telemetry frame arrived.
     pub finished: bool,
@@ -115,6 +122,7 @@ impl Recorder {
             metrics,
             latency: Latency::new(),
             writer,
+            deferred: Vec::new(),
             rows: 0,
             finished: false,
             stopped: false,
@@ -193,7 +201,10 @@ impl Recorder {
                 self.stopped = true;
                 continue;
             }
-            self.writer.write(&row)?;
+            self.deferred.push(row);
+            if self.deferred.len() >= DEFER_ROWS {
+                self.flush()?;
+            }
             self.rows += 1;
             self.swaps
                 .observe(row.plant.step, row.plant.t, row.attack.profile, || {
@@ -214,8 +225,17 @@ impl Recorder {
         }
     }
 
+    /// Formats and writes the deferred rows.
+    fn flush(&mut self) -> Result<()> {
+        for row in self.deferred.drain(..) {
+            self.writer.write(&row)?;
+        }
+        Ok(())
+    }
+
     /// Flushes and renames the trajectory; returns its SHA-256.
-    pub fn finish(self) -> Result<(String, MetricsAccumulator, Latency)> {
+    pub fn finish(mut self) -> Result<(String, MetricsAccumulator, Latency)> {
+        self.flush()?;
         let sha = self.writer.finish()?;
         Ok((sha, self.metrics, self.latency))
     }

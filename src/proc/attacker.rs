@@ -54,6 +54,9 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
     tx_act.update_connections()?;
     tel.update_connections()?;
     let waiter = Waiter::new(args.wait, shutdown.clone());
+    // The telemetry of step k goes out right after the attacked frame of step k + 1, off the
+    // loop's critical path.
+    let mut pending: Option<AttackerTelemetry> = None;
     let mut t = AttackerTelemetry::default();
     let mut expected = 0u64;
     let mut held_v = 0.0;
@@ -65,6 +68,9 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
         };
         if f.flags & FLAG_STOP != 0 {
             tx_att.send(f)?;
+            if let Some(p) = pending.take() {
+                tel.send(p)?;
+            }
             return Ok(());
         }
         // Lockstep: a gap breaks the one-frame-per-step protocol. Realtime has no per-step
@@ -84,6 +90,9 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
         out.x = xa;
         out.stamps.attacker_sensor = now_ns();
         tx_att.send(out)?;
+        if let Some(p) = pending.take() {
+            tel.send(p)?;
+        }
         match args.mode {
             Mode::Lockstep => {
                 let c = match waiter.recv(&rx_cmd, "commands from the controller", args.timeout()) {
@@ -116,7 +125,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
                 }
             }
         }
-        tel.send(t)?;
+        pending = Some(t);
     }
 }
 

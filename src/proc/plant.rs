@@ -44,7 +44,18 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
     tel.update_connections()?;
     let waiter = Waiter::new(args.wait, shutdown.clone());
     let mut t = PlantTelemetry::default();
-    let stop = |t: &mut PlantTelemetry, step: u64, time: f64, flags: u32| -> Result<()> {
+    // The telemetry of step k goes out right after the sensor frame of step k + 1, so that
+    // recording stays off the loop's critical path.
+    let mut pending: Option<PlantTelemetry> = None;
+    let stop = |pending: &mut Option<PlantTelemetry>,
+                t: &mut PlantTelemetry,
+                step: u64,
+                time: f64,
+                flags: u32|
+     -> Result<()> {
+        if let Some(p) = pending.take() {
+            tel.send(p)?;
+        }
         tx.send(SensorFrame {
             seq: step,
             step,
@@ -63,7 +74,13 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
     for k in 0..s.steps {
         let (time, x) = plant.sample();
         if beyond_bound(&x[..n], s.divergence_bound) {
-            return stop(&mut t, k, time, TELEMETRY_DIVERGED | TELEMETRY_LAST);
+            return stop(
+                &mut pending,
+                &mut t,
+                k,
+                time,
+                TELEMETRY_DIVERGED | TELEMETRY_LAST,
+            );
         }
         let frame = SensorFrame {
             seq: k,
@@ -78,13 +95,16 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
             ..Default::default()
         };
         tx.send(frame)?;
+        if let Some(p) = pending.take() {
+            tel.send(p)?;
+        }
         let answer = match args.mode {
             Mode::Lockstep => {
                 let a = match waiter.recv(&rx, "actuator frames from the attacker", args.timeout())
                 {
                     Ok(a) => a,
                     Err(WaitError::Shutdown) => {
-                        stop(&mut t, k, time, TELEMETRY_LAST)?;
+                        stop(&mut pending, &mut t, k, time, TELEMETRY_LAST)?;
                         bail!("termination requested at step {k}");
                     }
                     Err(e) => return Err(e).context(format!("plant at step {k}")),
@@ -114,17 +134,23 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
             None => (plant.apply_held(), HopStamps::default(), 0),
         };
         let Ok(rec) = applied else {
-            return stop(&mut t, k, time, TELEMETRY_DIVERGED | TELEMETRY_LAST);
+            return stop(
+                &mut pending,
+                &mut t,
+                k,
+                time,
+                TELEMETRY_DIVERGED | TELEMETRY_LAST,
+            );
         };
         t.record = rec;
         t.stamps = stamps;
         t.plant_recv = recv;
         t.rejected_frames = plant.rejected_frames;
         t.flags = 0;
-        tel.send(t)?;
+        pending = Some(t);
     }
     let (time, _) = plant.sample();
-    stop(&mut t, s.steps, time, TELEMETRY_LAST)?;
+    stop(&mut pending, &mut t, s.steps, time, TELEMETRY_LAST)?;
     tracing::info!(
         steps = s.steps,
         rejected = t.rejected_frames,

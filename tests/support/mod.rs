@@ -85,7 +85,8 @@ pub fn kill(pid: i32, sig: i32) {
     unsafe { libc::kill(pid, sig) };
 }
 
-/// True once the launcher's trajectory temp file in `dir` holds data (rows are being written).
+/// True once the launcher's trajectory temp file in `dir` holds data: rows are being written
+/// (the launcher formats rows in chunks of 65536 while a long loop runs, ≈ 1 s of lockstep).
 pub fn rows_started(dir: &Path) -> bool {
     std::fs::read_dir(dir)
         .into_iter()
