@@ -5,6 +5,7 @@ use exmex::prelude::*;
 use exmex::FlatEx;
 
 mod check;
+mod literals;
 
 /// Most distinct variables one expression may use (they are bound on the stack).
 pub const MAX_EXPR_VARS: usize = 24;
@@ -49,10 +50,12 @@ impl Expr {
                 message,
             });
         }
-        let flat = exmex::parse::<f64>(text).map_err(|e| ExprError::Syntax {
-            text: text.to_string(),
-            position: None,
-            message: e.msg().to_string(),
+        let flat = exmex::parse::<f64>(&literals::expand_exponents(text)).map_err(|e| {
+            ExprError::Syntax {
+                text: text.to_string(),
+                position: None,
+                message: e.msg().to_string(),
+            }
         })?;
         if flat.var_names().len() > MAX_EXPR_VARS {
             return Err(ExprError::TooManyVariables {
@@ -124,6 +127,13 @@ mod tests {
         values[2] = 3.0; // x2
         values[10] = 1.0; // x10
         assert_eq!(e.eval(&values), 3.0 - 10.0 + 0.5);
+    }
+
+    #[test]
+    fn scientific_notation_is_accepted() {
+        let e = Expr::compile("1e12 + 2.5E-3*x1", &["x1"]).unwrap();
+        assert_eq!(e.eval(&[2.0]), 1e12 + 2.5e-3 * 2.0);
+        assert_eq!(e.text(), "1e12 + 2.5E-3*x1", "errors and records show what the user wrote");
     }
 
     #[test]
