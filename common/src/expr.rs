@@ -133,7 +133,11 @@ mod tests {
     fn scientific_notation_is_accepted() {
         let e = Expr::compile("1e12 + 2.5E-3*x1", &["x1"]).unwrap();
         assert_eq!(e.eval(&[2.0]), 1e12 + 2.5e-3 * 2.0);
-        assert_eq!(e.text(), "1e12 + 2.5E-3*x1", "errors and records show what the user wrote");
+        assert_eq!(
+            e.text(),
+            "1e12 + 2.5E-3*x1",
+            "errors and records show what the user wrote"
+        );
     }
 
     #[test]
