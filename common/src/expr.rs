@@ -98,11 +98,6 @@ impl Expr {
     pub fn text(&self) -> &str {
         &self.text
     }
-
-    /// True if the expression reads the variable at `slot` of the value table.
-    pub fn uses_slot(&self, slot: usize) -> bool {
-        self.slots.contains(&slot)
-    }
 }
 
 /// Variable names `x1..xn`.

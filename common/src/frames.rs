@@ -262,8 +262,3 @@ pub struct ActuatorFrame {
 pub const ACTUATOR_EVENT: u32 = 1;
 /// Actuator-frame flag: the command was dropped on the way (denial of service).
 pub const ACTUATOR_DROPPED: u32 = 2;
-
-/// True when every value a frame would carry is finite (never publish NaN or ±inf).
-pub fn all_finite(values: &[f64]) -> bool {
-    values.iter().all(|v| v.is_finite())
-}

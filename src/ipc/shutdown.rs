@@ -29,8 +29,4 @@ impl Shutdown {
     pub fn requested(&self) -> bool {
         self.0.load(Ordering::Relaxed)
     }
-
-    pub fn request(&self) {
-        self.0.store(true, Ordering::Relaxed)
-    }
 }

@@ -78,8 +78,4 @@ impl ControllerRole {
             }
         }
     }
-
-    pub fn transmissions(&self) -> u64 {
-        self.ctl.transmissions()
-    }
 }
