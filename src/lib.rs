@@ -5,10 +5,12 @@
 //! command line, the in-process loop, the role adapters both loops use, and atomic outputs.
 
 pub mod bench;
+pub mod ensemble;
 pub mod ipc;
 pub mod launcher;
 pub mod load;
 pub mod output;
+pub mod parallel;
 pub mod proc;
 pub mod report;
 pub mod roles;

@@ -70,6 +70,35 @@ pub struct ScenarioOpts {
     /// Seed of every random choice (random switching, random attacks).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Override any scenario key with a TOML value, e.g. `--set controller.params.c=[2,5]`
+    /// or `--set plant.x0=[1,-1]` (repeatable; applied after the other options).
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_set)]
+    pub set: Vec<(String, Value)>,
+}
+
+/// `KEY=VALUE` of `--set`: a dotted scenario key and a TOML value (a bare word is a string).
+pub fn parse_set(arg: &str) -> Result<(String, Value), String> {
+    let (key, value) = arg
+        .split_once('=')
+        .ok_or_else(|| format!("`{arg}`: expected KEY=VALUE, e.g. controller.params.c=[2,5]"))?;
+    let key = key.trim();
+    let valid = |part: &str| {
+        !part.is_empty()
+            && part
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    };
+    if !key.split('.').all(valid) {
+        return Err(format!(
+            "`{key}`: a dotted key of letters, digits, `_` and `-` (e.g. plant.x0)"
+        ));
+    }
+    let value = value.trim();
+    let parsed = toml::from_str::<toml::Table>(&format!("v = {value}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| Value::String(value.to_string()));
+    Ok((key.to_string(), parsed))
 }
 
 /// A scenario ready to run.
@@ -117,8 +146,8 @@ impl Loaded {
 }
 
 impl ScenarioOpts {
-    fn overrides(&self) -> Result<Vec<(&'static str, Value)>> {
-        let mut o: Vec<(&'static str, Value)> = Vec::new();
+    fn overrides(&self) -> Result<Vec<(&str, Value)>> {
+        let mut o: Vec<(&str, Value)> = Vec::new();
         if let Some(p) = &self.preset {
             o.push(("controller.preset", Value::String(p.clone())));
         }
@@ -147,6 +176,7 @@ impl ScenarioOpts {
                 .map_err(|_| anyhow::anyhow!("--seed {seed}: at most {}", i64::MAX))?;
             o.push(("seed", Value::Integer(seed)));
         }
+        o.extend(self.set.iter().map(|(k, v)| (k.as_str(), v.clone())));
         Ok(o)
     }
 

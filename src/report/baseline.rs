@@ -59,6 +59,7 @@ pub fn baseline_opts(info: &RunInfo, scenario: Option<&Path>) -> Result<Scenario
         steps: Some(info.steps),
         dt: Some(info.dt),
         seed: Some(info.seed),
+        set: Vec::new(),
     })
 }
 

@@ -1,14 +1,12 @@
 //! Running the grid points in-process, on `jobs` std threads; rows come back in grid order
 //! whatever order the runs finish in.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
-
-use anyhow::{anyhow, Context, Result};
+use anyhow::{Context, Result};
 
 use super::grid::GridPoint;
 use super::table::SweepRow;
 use crate::load::{Loaded, ScenarioOpts};
+use crate::parallel::parallel_map;
 use crate::sim::simulate;
 
 /// A grid point named for messages.
@@ -60,54 +58,14 @@ pub fn run_grid(
     for p in points {
         load(p, base)?;
     }
-    let next = AtomicUsize::new(0);
-    let abort = AtomicBool::new(false);
-    let results: Mutex<Vec<Option<Result<SweepRow>>>> =
-        Mutex::new((0..points.len()).map(|_| None).collect());
-    let workers = jobs.clamp(1, points.len().max(1));
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| loop {
-                if abort.load(Ordering::Relaxed) {
-                    break;
-                }
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(p) = points.get(i) else { break };
-                let r = run_point(p, base);
-                match &r {
-                    Ok(row) => done(row),
-                    Err(_) => abort.store(true, Ordering::Relaxed),
-                }
-                if let Ok(mut slots) = results.lock() {
-                    slots[i] = Some(r);
-                }
-            });
-        }
-    });
-    let slots = results
-        .into_inner()
-        .map_err(|_| anyhow!("a sweep worker panicked"))?;
-    let mut rows = Vec::with_capacity(points.len());
-    let mut missing = None;
-    for (i, slot) in slots.into_iter().enumerate() {
-        match slot {
-            Some(r) => rows.push(r?),
-            None => missing = missing.or(Some(i)),
-        }
-    }
-    if let Some(i) = missing {
-        return Err(anyhow!(
-            "grid point {} did not run (a worker stopped)",
-            describe(&points[i])
-        ));
-    }
-    Ok(rows)
+    parallel_map(points, jobs, &|p| run_point(p, base), &|_, row| done(row))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::load::EtmArg;
+    use std::sync::atomic::{AtomicUsize, Ordering};
 
     fn point(etm: EtmArg, seed: u64) -> GridPoint {
         GridPoint {
