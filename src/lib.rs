@@ -6,6 +6,7 @@
 
 pub mod bench;
 pub mod ensemble;
+pub mod fair_baseline;
 pub mod ipc;
 pub mod launcher;
 pub mod load;

@@ -15,6 +15,7 @@ pub enum EtmArg {
     Relative,
     Fixed,
     Time,
+    TimeRegime,
 }
 
 impl From<EtmArg> for EtmKind {
@@ -24,14 +25,20 @@ impl From<EtmArg> for EtmKind {
             EtmArg::Relative => EtmKind::Relative,
             EtmArg::Fixed => EtmKind::Fixed,
             EtmArg::Time => EtmKind::Time,
+            EtmArg::TimeRegime => EtmKind::TimeRegime,
         }
     }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ControllerArg {
+    /// The paper's resilient scheme.
+    #[value(alias = "resilient")]
     Paper,
+    /// The non-resilient baseline, its gains matched to the resilient loop's.
     Baseline,
+    /// The non-resilient baseline with its own searched parameter set.
+    BaselineTuned,
 }
 
 impl From<ControllerArg> for ControllerKind {
@@ -39,6 +46,7 @@ impl From<ControllerArg> for ControllerKind {
         match c {
             ControllerArg::Paper => ControllerKind::Paper,
             ControllerArg::Baseline => ControllerKind::Baseline,
+            ControllerArg::BaselineTuned => ControllerKind::BaselineTuned,
         }
     }
 }
@@ -208,12 +216,13 @@ impl ScenarioOpts {
             }
             timeline.push(spec);
         }
-        let loaded = Loaded {
+        let mut loaded = Loaded {
             scenario,
             profile,
             timeline,
         };
         loaded.compiled_profile()?;
+        crate::fair_baseline::resolve(&mut loaded)?;
         loaded.compiled_timeline()?;
         Ok(loaded)
     }

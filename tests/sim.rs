@@ -99,7 +99,7 @@ fn tuned_preset_meets_the_issue_targets_on_the_paper_example() {
 }
 
 #[test]
-fn time_triggered_transmits_every_step_and_baseline_suffers_under_attack() {
+fn time_triggered_transmits_every_step_and_only_an_under_gained_baseline_fails() {
     let (_, time) = csv_of(&ScenarioOpts {
         etm: Some(cpsloop::load::EtmArg::Time),
         steps: Some(5000),
@@ -107,14 +107,29 @@ fn time_triggered_transmits_every_step_and_baseline_suffers_under_attack() {
     });
     assert_eq!(time.transmissions, 5000);
     let (_, resilient) = csv_of(&ScenarioOpts::default());
-    let (_, baseline) = csv_of(&ScenarioOpts {
-        controller: Some(cpsloop::load::ControllerArg::Baseline),
-        ..Default::default()
-    });
+    let baseline = |set: Vec<(String, toml::Value)>| {
+        csv_of(&ScenarioOpts {
+            controller: Some(cpsloop::load::ControllerArg::Baseline),
+            set,
+            ..Default::default()
+        })
+        .1
+    };
+    // With the resilient loop's c but without its Nussbaum factor, the baseline has about a
+    // fifth of the gain, and it does not regulate.
+    let c = toml::Value::try_from(vec![0.75, 0.25]).unwrap();
+    let under = baseline(vec![("controller.params.baseline.c".into(), c)]);
     assert!(
-        baseline.diverged || baseline.max_abs_x_last_half > 10.0 * resilient.max_abs_x_last_half,
-        "baseline {} vs resilient {}",
-        baseline.max_abs_x_last_half,
+        under.diverged || under.max_abs_x_last_half > 1.0,
+        "{under:?}"
+    );
+    // Gain-matched, it regulates within a factor 3 of the resilient scheme.
+    let matched = baseline(Vec::new());
+    assert!(!matched.diverged && !resilient.diverged);
+    assert!(
+        matched.max_abs_x_last_half < 3.0 * resilient.max_abs_x_last_half,
+        "matched baseline {} vs resilient {}",
+        matched.max_abs_x_last_half,
         resilient.max_abs_x_last_half
     );
 }

@@ -49,6 +49,10 @@ pub struct EtmParams {
 pub struct BaselineParams {
     /// Assumed control gain of the actuator path (the nominal φ of the hysteresis).
     pub assumed_gain: f64,
+    /// The baseline's own gains c_i. Absent: matched to the resilient loop's effective gains
+    /// when the scenario is loaded (docs/EQUATIONS.md, "Fair baseline").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c: Option<Vec<f64>>,
 }
 
 /// All controller parameters for a plant of order n (vectors indexed by step i = 1..n).
@@ -97,7 +101,10 @@ pub struct ControllerParams {
 }
 
 /// Names of the built-in presets.
-pub const PRESET_NAMES: [&str; 2] = ["paper", "tuned"];
+pub const PRESET_NAMES: [&str; 4] = ["paper", "paper-free", "tuned", "baseline-tuned"];
+
+/// The preset of `--controller baseline-tuned` (the baseline's own searched parameters).
+pub const BASELINE_TUNED_PRESET: &str = "baseline-tuned";
 
 impl ControllerParams {
     /// Section IV of the paper, verbatim where it gives a number (n = 2). Free choices:
@@ -141,7 +148,10 @@ impl ControllerParams {
                 relative_delta: 0.15,
                 relative_mu: 0.5,
             },
-            baseline: BaselineParams { assumed_gain: 0.5 },
+            baseline: BaselineParams {
+                assumed_gain: 0.5,
+                c: None,
+            },
         }
     }
 
@@ -166,11 +176,28 @@ impl ControllerParams {
         p
     }
 
+    /// Every number the paper prints kept; only what it leaves unprinted chosen (Φ(0) = 0
+    /// kept, so the Nussbaum gain finds the control direction by itself), by the search
+    /// described in docs/REPRODUCTION.md.
+    pub fn paper_free() -> Self {
+        Self::paper()
+    }
+
+    /// The non-resilient baseline's own parameters, found by the same search and budget as
+    /// the resilient presets (docs/REPRODUCTION.md).
+    pub fn baseline_tuned() -> Self {
+        let mut p = Self::tuned();
+        p.baseline.c = Some(vec![2.0, 5.0]);
+        p
+    }
+
     /// A built-in preset by name.
     pub fn preset(name: &str) -> Option<Self> {
         match name {
             "paper" => Some(Self::paper()),
+            "paper-free" => Some(Self::paper_free()),
             "tuned" => Some(Self::tuned()),
+            "baseline-tuned" => Some(Self::baseline_tuned()),
             _ => None,
         }
     }

@@ -12,14 +12,39 @@
 //! The filters (6) and their first-sample initialisation are those of the resilient scheme.
 //! The record's Φ, Λ, φ̂_1, Υ̂_1 and h_1 stay 0.
 
+use cpsloop_common::preset::ControllerParams;
 use cpsloop_common::telemetry::ControllerRecord;
 use cpsloop_common::MAX_ORDER;
 
 use crate::adaptive::{fuzzy_term, theta_dot};
 use crate::command_filter::CommandFilter;
 use crate::fuzzy::{antecedent, FuzzyBasis, MAX_INPUTS};
+use crate::nussbaum::nussbaum;
 use crate::params::Gains;
 use crate::Evaluation;
+
+/// The gain-matching rule of the fair baseline (docs/EQUATIONS.md, "Fair baseline"): the
+/// baseline gets the resilient loop's effective gains at its operating point Φ* (the Nussbaum
+/// arguments the resilient loop settles at):
+///
+/// ```text
+/// c_i^b = |N(Φ_i*)| c_i                      i = 1..n − 1   (α_i = N(Φ_i) c_i ž_i + …, (18))
+/// c_n^b = φ̄ (1 + δ_1) |N(Φ_n*)| c_n                         (ν ≈ −(1 + δ_1)|N(Φ_n)| c_n ž_n, (77)(78))
+/// ```
+/// where φ̄ = `baseline.assumed_gain` (the baseline divides α_n by it) and the last line is the
+/// slope of (77) once tanh saturates (|α_n ž_n| ≫ γ_1). `big_phi_star` has length ≥ n.
+pub fn matched_gains(p: &ControllerParams, n: usize, big_phi_star: &[f64]) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            let base = nussbaum(big_phi_star[i]).abs() * p.c[i];
+            if i + 1 == n {
+                p.baseline.assumed_gain * (1.0 + p.etm.delta1) * base
+            } else {
+                base
+            }
+        })
+        .collect()
+}
 
 /// States of the baseline.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,7 +102,7 @@ impl BaselineScheme {
             let m = antecedent(&mut zin, z, &x[..=j], (j > 0).then(|| cur.theta[j - 1]));
             let s = self.fuzzy.psi_t_psi(&zin[..m]);
             let theta = cur.theta[j];
-            let alpha = -(g.c[j] * z + fuzzy_term(theta, z, s, g.k[j]));
+            let alpha = -(g.baseline_c[j] * z + fuzzy_term(theta, z, s, g.k[j]));
             next.theta[j] = theta + dt * theta_dot(theta, z, s, g.k[j], g.sigma[j]);
             rec.z[j] = z;
             rec.theta[j] = theta;
@@ -122,7 +147,19 @@ impl BaselineScheme {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cpsloop_common::preset::ControllerParams;
+
+    #[test]
+    fn matched_gains_follow_the_rule() {
+        let p = ControllerParams::tuned();
+        let phi = [2.5, 3.1];
+        let g = matched_gains(&p, 2, &phi);
+        let n = |x: f64| x * x * x.cos();
+        assert!((g[0] - n(2.5).abs() * 0.75).abs() < 1e-12);
+        assert!((g[0] - 3.7554).abs() < 1e-3, "{}", g[0]);
+        assert!((g[1] - 0.5 * 1.3 * n(3.1).abs() * 0.25).abs() < 1e-12);
+        // At Φ = 0 the Nussbaum gain is 0: no effective gain to match.
+        assert_eq!(matched_gains(&p, 2, &[0.0, 0.0]), vec![0.0, 0.0]);
+    }
 
     #[test]
     fn first_sample_is_plain_backstepping() {

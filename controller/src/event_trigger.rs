@@ -7,12 +7,14 @@
 //!   controller cannot measure; this switches on |v| (EQUATIONS.md note 6).
 //! - `relative`: |ν − v| ≥ δ|v| + μ with the `relative_*` constants.
 //! - `fixed`: |ν − v| ≥ `fixed_mu`.
-//! - `time`: every step.
+//! - `time`: every step, with δ = μ = 0 inside ν (the time-triggered reference).
+//! - `time-regime`: every step, ν keeping (74)'s (δ, μ).
 //!
 //! The controller's first step (t_0) always transmits; before it v = 0.
 //!
-//! The (δ, μ) inside ν (77) follow the regime of (74) on the same |v| for **all** strategies,
-//! so the control law is identical and only the transmission rule differs between them.
+//! The (δ, μ) inside ν (77) follow the regime of (74) on the same |v| for every strategy but
+//! `time`, so the control law is identical and only the transmission rule differs between
+//! them; `time` drops the threshold terms altogether.
 
 use cpsloop_common::preset::EtmParams;
 use cpsloop_common::scenario::EtmKind;
@@ -74,9 +76,15 @@ impl EventTrigger {
         self.v.abs() <= self.m1
     }
 
-    /// (δ, μ) of (74): (δ_1, μ_1) when |v| ≤ M_1, (0, μ_2) otherwise.
+    /// (δ, μ) of (74): (δ_1, μ_1) when |v| ≤ M_1, (0, μ_2) otherwise; (0, 0) for the
+    /// time-triggered reference.
     pub fn regime(&self) -> Regime {
-        if self.small_regime() {
+        if self.kind == EtmKind::Time {
+            Regime {
+                delta: 0.0,
+                mu: 0.0,
+            }
+        } else if self.small_regime() {
             Regime {
                 delta: self.delta1,
                 mu: self.mu1,
@@ -105,7 +113,7 @@ impl EventTrigger {
             }
             EtmKind::Relative => err >= self.relative_delta * self.v.abs() + self.relative_mu,
             EtmKind::Fixed => err >= self.fixed_mu,
-            EtmKind::Time => true,
+            EtmKind::Time | EtmKind::TimeRegime => true,
         }
     }
 
@@ -138,6 +146,36 @@ mod tests {
                 4.0 * (0.7 * t).sin() + 1.5 * (5.3 * t).sin() + if k % 700 < 50 { 2.0 } else { 0.0 }
             })
             .collect()
+    }
+
+    #[test]
+    fn the_time_triggered_reference_drops_the_threshold_terms() {
+        let p = params();
+        let mut pure = EventTrigger::new(EtmKind::Time, &p);
+        let mut regime = EventTrigger::new(EtmKind::TimeRegime, &p);
+        for nu in [0.3, 0.3, -5.0, 1.0] {
+            assert!(pure.update(nu) && regime.update(nu));
+            assert_eq!(
+                pure.regime(),
+                Regime {
+                    delta: 0.0,
+                    mu: 0.0
+                }
+            );
+            let expected = if nu.abs() <= p.m1 {
+                Regime {
+                    delta: p.delta1,
+                    mu: p.mu1,
+                }
+            } else {
+                Regime {
+                    delta: 0.0,
+                    mu: p.mu2,
+                }
+            };
+            assert_eq!(regime.regime(), expected);
+        }
+        assert_eq!((pure.transmissions(), regime.transmissions()), (4, 4));
     }
 
     #[test]

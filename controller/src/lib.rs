@@ -70,7 +70,9 @@ impl Controller {
         let fuzzy = FuzzyBasis::new(&params.fuzzy)?;
         let scheme = match kind {
             ControllerKind::Paper => Scheme::Resilient(ResilientScheme::new(gains, fuzzy)),
-            ControllerKind::Baseline => Scheme::Baseline(BaselineScheme::new(gains, fuzzy)),
+            ControllerKind::Baseline | ControllerKind::BaselineTuned => {
+                Scheme::Baseline(BaselineScheme::new(gains, fuzzy))
+            }
         };
         Ok(Self {
             n,
@@ -203,7 +205,7 @@ mod tests {
                 assert_eq!(events, ctl.transmissions());
                 assert_eq!(recs[0].event, 1, "t_0 must transmit");
                 assert_eq!(recs.last().map(|r| r.v), Some(ctl.command()));
-                if etm == EtmKind::Time {
+                if matches!(etm, EtmKind::Time | EtmKind::TimeRegime) {
                     assert_eq!(events, 20_000);
                 } else {
                     assert!(events < 5_000, "{kind:?}/{etm:?}: {events} events");

@@ -31,6 +31,8 @@ pub struct Gains {
     pub xi1_init: Xi1Init,
     pub eta1_0: f64,
     pub assumed_gain: f64,
+    /// The baseline's gains: `baseline.c` when given, else c.
+    pub baseline_c: [f64; MAX_ORDER],
 }
 
 fn bad(name: impl Into<String>, value: f64, expected: &'static str) -> ControllerError {
@@ -153,6 +155,13 @@ impl Gains {
             xi1_init: p.xi1_init,
             eta1_0: scalar("eta1_0", p.eta1_0, false)?,
             assumed_gain: scalar("baseline.assumed_gain", p.baseline.assumed_gain, true)?,
+            baseline_c: vector(
+                "baseline.c",
+                p.baseline.c.as_ref().unwrap_or(&p.c),
+                &[n],
+                n,
+                false,
+            )?,
         })
     }
 }

@@ -7,13 +7,13 @@ use toml::Value;
 
 use crate::error::{ConfigError, ConfigErrors};
 use crate::expr::{state_var_names, Expr};
-use crate::preset::{ControllerParams, PRESET_NAMES};
+use crate::preset::{ControllerParams, BASELINE_TUNED_PRESET, PRESET_NAMES};
 use crate::toml_merge::{merge, set_path};
 use crate::MAX_ORDER;
 
 /// Event-trigger strategy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "kebab-case")]
 pub enum EtmKind {
     /// The paper's switching threshold (72)–(74).
     Switching,
@@ -21,30 +21,46 @@ pub enum EtmKind {
     Relative,
     /// |ν − v| ≥ μ always.
     Fixed,
-    /// Transmit every step (the time-triggered reference: 40000 transmissions).
+    /// The time-triggered reference: ν transmitted every step, with δ = μ = 0 inside (77)
+    /// (no threshold terms, as the paper's time-triggered comparison).
     Time,
+    /// Every step, but ν keeps (74)'s (δ, μ) of the switching regime: the switching
+    /// trigger's control law without its transmission rule.
+    TimeRegime,
 }
 
 impl EtmKind {
-    pub const ALL: [EtmKind; 4] = [Self::Switching, Self::Relative, Self::Fixed, Self::Time];
+    pub const ALL: [EtmKind; 5] = [
+        Self::Switching,
+        Self::Relative,
+        Self::Fixed,
+        Self::Time,
+        Self::TimeRegime,
+    ];
     pub fn name(self) -> &'static str {
         match self {
             Self::Switching => "switching",
             Self::Relative => "relative",
             Self::Fixed => "fixed",
             Self::Time => "time",
+            Self::TimeRegime => "time-regime",
         }
     }
 }
 
 /// Which controller runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "kebab-case")]
 pub enum ControllerKind {
     /// The paper's resilient scheme (section III).
     Paper,
-    /// The non-resilient baseline (Fig. 7 contrast).
+    /// The non-resilient baseline (Fig. 7 contrast) with gains matched to the resilient
+    /// loop's effective gains (docs/EQUATIONS.md, "Fair baseline"), unless
+    /// `params.baseline.c` is given.
     Baseline,
+    /// The baseline with its own parameter set (preset `baseline-tuned`), found by the same
+    /// search and budget as the resilient presets.
+    BaselineTuned,
 }
 
 impl ControllerKind {
@@ -52,7 +68,13 @@ impl ControllerKind {
         match self {
             Self::Paper => "paper",
             Self::Baseline => "baseline",
+            Self::BaselineTuned => "baseline-tuned",
         }
+    }
+
+    /// True for the two baseline variants.
+    pub fn is_baseline(self) -> bool {
+        matches!(self, Self::Baseline | Self::BaselineTuned)
     }
 }
 
@@ -229,12 +251,25 @@ impl Scenario {
         for (k, v) in overrides {
             set_path(&mut merged, k, v.clone());
         }
-        let preset_name = merged
-            .get("controller")
-            .and_then(|c| c.get("preset"))
-            .and_then(Value::as_str)
-            .unwrap_or(DEFAULT_PRESET)
-            .to_string();
+        let controller = merged.get("controller");
+        let kind = controller
+            .and_then(|c| c.get("kind"))
+            .and_then(Value::as_str);
+        let preset_name = if kind == Some(ControllerKind::BaselineTuned.name()) {
+            // The tuned baseline carries its own parameter set.
+            BASELINE_TUNED_PRESET.to_string()
+        } else {
+            controller
+                .and_then(|c| c.get("preset"))
+                .and_then(Value::as_str)
+                .unwrap_or(DEFAULT_PRESET)
+                .to_string()
+        };
+        set_path(
+            &mut merged,
+            "controller.preset",
+            Value::String(preset_name.clone()),
+        );
         let preset = ControllerParams::preset(&preset_name).ok_or_else(|| {
             ConfigError::new(
                 "controller.preset",
