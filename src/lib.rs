@@ -15,6 +15,7 @@ pub mod parallel;
 pub mod proc;
 pub mod report;
 pub mod roles;
+pub mod search;
 pub mod sim;
 pub mod summary;
 pub mod swap;

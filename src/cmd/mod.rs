@@ -5,6 +5,7 @@ mod bench;
 mod clean;
 mod report;
 mod run;
+mod search;
 mod sim;
 mod sweep;
 
@@ -38,6 +39,9 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Run a grid of scenarios in-process and tabulate their metrics.
     Sweep(sweep::SweepArgs),
+    /// Tune a preset's parameters on an ensemble of starts x(0) (random search, then local
+    /// refinement).
+    Search(search::SearchArgs),
     /// Measure loop latency against the transport floor and a socket baseline.
     Bench(bench::BenchArgs),
     /// One process of the bench's transport floor (spawned by `cpsloop bench`).
@@ -62,6 +66,7 @@ impl Cli {
                     | Command::Attack { .. }
                     | Command::Report(_)
                     | Command::Sweep(_)
+                    | Command::Search(_)
                     | Command::Clean(_)
             )
         )
@@ -86,6 +91,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
+        Some(Command::Search(a)) => search::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::BenchChild(a)) => bench::child(a),
         Some(Command::Clean(a)) => clean::run(a),
