@@ -1,15 +1,21 @@
-//! `cpsloop sweep`: run a grid in-process and write DIR/sweep.md and DIR/sweep.csv.
+//! `cpsloop sweep`: run a grid in-process and write DIR/sweep.md and DIR/sweep.csv; with an
+//! x(0) option every cell is an ensemble and DIR/sweep.json and DIR/runs.csv are added.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
-use cpsloop::load::ScenarioOpts;
+use cpsloop::load::{parse_set, ScenarioOpts};
 use cpsloop::output::{ensure_dir, write_atomic};
-use cpsloop::sweep::{csv, markdown, parse_etms, parse_seeds, run_grid, split_list, Grid};
+use cpsloop::parallel::default_jobs;
+use cpsloop::sweep::{
+    cell_stats, csv, markdown, parse_controllers, parse_etms, parse_seeds, prepare, run_cells,
+    run_grid, runs_csv, split_list, stats_csv, stats_markdown, total_runs, Grid, StatsJson,
+    X0Options, X0Spec,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 
 #[derive(Debug, Clone, Args)]
@@ -23,9 +29,39 @@ pub struct SweepArgs {
     /// Controller presets (paper,tuned), comma-separated; default: the scenario's.
     #[arg(long, value_name = "LIST")]
     pub preset: Option<String>,
+    /// Controller kinds (as `--controller` of `sim` accepts), comma-separated; default: the
+    /// scenario's.
+    #[arg(long, value_name = "LIST")]
+    pub controller: Option<String>,
     /// Seeds, comma-separated; default: the scenario's.
     #[arg(long, value_name = "LIST")]
     pub seeds: Option<String>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// x(0) box of an ensemble: LO:HI (every axis) or LO1,LO2:HI1,HI2; with --samples N
+    /// (uniform draws) or --x0-grid N (N per axis).
+    #[arg(long, value_name = "LO:HI", allow_hyphen_values = true)]
+    pub x0_box: Option<String>,
+    /// N evenly spaced values per axis of --x0-box, all combinations.
+    #[arg(long, value_name = "N")]
+    pub x0_grid: Option<usize>,
+    /// Ensemble of the scenario's x(0) and perturbations of it within ±EPS (with --samples).
+    #[arg(long, value_name = "EPS")]
+    pub perturb: Option<f64>,
+    /// Starts per cell drawn in --x0-box or around x(0) with --perturb.
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Seed of the random x(0) draws.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub mc_seed: u64,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+    pub out: PathBuf,
+}
+
+/// Options `sweep` and `basin` share: the scenario, run length, overrides, threads.
+#[derive(Debug, Clone, Args)]
+pub struct CommonArgs {
     /// Scenario file (TOML) merged over the built-in paper example.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
@@ -35,72 +71,166 @@ pub struct SweepArgs {
     /// Sample period in seconds.
     #[arg(long)]
     pub dt: Option<f64>,
+    /// Override any scenario key in every run, e.g. `--set controller.params.c=[2,5]`
+    /// (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_set)]
+    pub set: Vec<(String, toml::Value)>,
     /// Parallel runs (default: the number of CPUs).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Output folder for sweep.md and sweep.csv.
-    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
-    pub out: PathBuf,
+    /// An ensemble's runs with max|x| (t ≥ T/2) at most this count as within the band.
+    #[arg(long, value_name = "B", default_value_t = 0.02)]
+    pub band_threshold: f64,
+}
+
+impl CommonArgs {
+    pub fn base(&self) -> ScenarioOpts {
+        ScenarioOpts {
+            scenario: self.scenario.clone(),
+            steps: self.steps,
+            dt: self.dt,
+            set: self.set.clone(),
+            ..ScenarioOpts::default()
+        }
+    }
+
+    pub fn jobs(&self) -> usize {
+        self.jobs.unwrap_or_else(default_jobs).max(1)
+    }
+
+    pub fn band_threshold(&self) -> Result<f64> {
+        let b = self.band_threshold;
+        anyhow::ensure!(
+            b.is_finite() && b >= 0.0,
+            "--band-threshold {b}: a finite number ≥ 0"
+        );
+        Ok(b)
+    }
+}
+
+/// A progress bar with ETA on a terminal's stderr; hidden otherwise.
+pub fn progress(len: usize) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(len as u64);
+    b.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} (eta {eta}) {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b.enable_steady_tick(Duration::from_millis(200));
+    b
+}
+
+/// Writes each (name, text) into `dir` atomically.
+pub fn write_all(dir: &Path, files: &[(&str, &str)]) -> Result<()> {
+    ensure_dir(dir)?;
+    for (name, text) in files {
+        write_atomic(&dir.join(name), text.as_bytes())
+            .with_context(|| format!("writing {}", dir.join(name).display()))?;
+    }
+    Ok(())
+}
+
+impl SweepArgs {
+    fn grid(&self) -> Result<Grid> {
+        let list = |v: &Option<String>, name| v.as_deref().map(|l| split_list(name, l)).transpose();
+        let parsed = |v: &Option<String>, f: fn(&str) -> _| v.as_deref().map(f).transpose();
+        Ok(Grid {
+            presets: list(&self.preset, "preset")?.unwrap_or_default(),
+            controllers: parsed(&self.controller, parse_controllers)?.unwrap_or_default(),
+            attacks: list(&self.attack, "attack")?.unwrap_or_default(),
+            etms: self
+                .etm
+                .as_deref()
+                .map(parse_etms)
+                .transpose()?
+                .unwrap_or_default(),
+            seeds: self
+                .seeds
+                .as_deref()
+                .map(parse_seeds)
+                .transpose()?
+                .unwrap_or_default(),
+        })
+    }
+
+    fn x0(&self) -> Result<Option<X0Spec>> {
+        Ok(X0Options {
+            x0_box: self.x0_box.clone(),
+            x0_grid: self.x0_grid,
+            perturb: self.perturb,
+            samples: self.samples,
+            mc_seed: self.mc_seed,
+        }
+        .spec()?)
+    }
 }
 
 pub fn run(args: SweepArgs) -> Result<ExitCode> {
-    let list = |v: &Option<String>, name| v.as_deref().map(|l| split_list(name, l)).transpose();
-    let grid = Grid {
-        presets: list(&args.preset, "preset")?.unwrap_or_default(),
-        attacks: list(&args.attack, "attack")?.unwrap_or_default(),
-        etms: args
-            .etm
-            .as_deref()
-            .map(parse_etms)
-            .transpose()?
-            .unwrap_or_default(),
-        seeds: args
-            .seeds
-            .as_deref()
-            .map(parse_seeds)
-            .transpose()?
-            .unwrap_or_default(),
-    };
-    let base = ScenarioOpts {
-        scenario: args.scenario,
-        steps: args.steps,
-        dt: args.dt,
-        ..ScenarioOpts::default()
-    };
+    let grid = args.grid()?;
+    let spec = args.x0()?;
+    let threshold = args.common.band_threshold()?;
+    let base = args.common.base();
     let points = grid.points();
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(points.len() as u64);
-        b.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} (eta {eta}) {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    let jobs = args.common.jobs();
+    let started = Instant::now();
+    let Some(spec) = spec else {
+        let bar = progress(points.len());
+        let rows = run_grid(&points, &base, jobs, &|row| {
+            bar.set_message(format!(
+                "{} {} {} {} seed {}",
+                row.preset, row.controller, row.attack, row.etm, row.seed
+            ));
+            bar.inc(1);
+        });
+        bar.finish_and_clear();
+        let rows = rows?;
+        let md = markdown(&rows);
+        write_all(&args.out, &[("sweep.md", &md), ("sweep.csv", &csv(&rows))])?;
+        print!("{md}");
+        println!(
+            "{} runs on {jobs} threads in {:.1} s; wrote {}/sweep.md and sweep.csv",
+            rows.len(),
+            started.elapsed().as_secs_f64(),
+            args.out.display()
         );
-        b.enable_steady_tick(Duration::from_millis(200));
-        b
-    } else {
-        ProgressBar::hidden()
+        return Ok(ExitCode::SUCCESS);
     };
-    let started = std::time::Instant::now();
-    let rows = run_grid(&points, &base, jobs, &|row| {
+    let cells = prepare(&points, &base, &spec)?;
+    let total = total_runs(&cells);
+    let bar = progress(total);
+    let runs = run_cells(&cells, jobs, &|k| {
         bar.set_message(format!(
-            "{} {} {} seed {}",
-            row.preset, row.attack, row.etm, row.seed
+            "{} {} {} {}",
+            k.preset, k.controller, k.attack, k.etm
         ));
         bar.inc(1);
     });
     bar.finish_and_clear();
-    let rows = rows?;
-    ensure_dir(&args.out)?;
-    let md = markdown(&rows);
-    write_atomic(&args.out.join("sweep.md"), md.as_bytes())?;
-    write_atomic(&args.out.join("sweep.csv"), csv(&rows).as_bytes())?;
+    let runs = runs?;
+    let stats = cell_stats(&runs, threshold);
+    let title = spec.describe();
+    let md = stats_markdown(&stats, &title);
+    let json = serde_json::to_string_pretty(&StatsJson {
+        x0: &title,
+        band_threshold: threshold,
+        cells: &stats,
+    })?;
+    write_all(
+        &args.out,
+        &[
+            ("sweep.md", &md),
+            ("sweep.csv", &stats_csv(&stats)),
+            ("sweep.json", &json),
+            ("runs.csv", &runs_csv(&runs)),
+        ],
+    )?;
     print!("{md}");
     println!(
-        "{} runs on {jobs} threads in {:.1} s; wrote {}/sweep.md and sweep.csv",
-        rows.len(),
+        "{total} runs ({} cells) on {jobs} threads in {:.1} s; wrote {}/sweep.md, sweep.csv, \
+         sweep.json and runs.csv",
+        cells.len(),
         started.elapsed().as_secs_f64(),
         args.out.display()
     );

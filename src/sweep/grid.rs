@@ -1,10 +1,10 @@
-//! The sweep grid: comma-separated lists of presets, attacks, ETM strategies and seeds, and
-//! their expansion into grid points in a fixed order.
+//! The sweep grid: comma-separated lists of presets, controllers, attacks, ETM strategies and
+//! seeds, and their expansion into grid points in a fixed order.
 
 use clap::ValueEnum;
 use thiserror::Error;
 
-use crate::load::{EtmArg, ScenarioOpts};
+use crate::load::{ControllerArg, EtmArg, ScenarioOpts};
 
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum GridError {
@@ -24,6 +24,7 @@ pub enum GridError {
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Grid {
     pub presets: Vec<String>,
+    pub controllers: Vec<ControllerArg>,
     pub attacks: Vec<String>,
     pub etms: Vec<EtmArg>,
     pub seeds: Vec<u64>,
@@ -33,6 +34,7 @@ pub struct Grid {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct GridPoint {
     pub preset: Option<String>,
+    pub controller: Option<ControllerArg>,
     pub attack: Option<String>,
     pub etm: Option<EtmArg>,
     pub seed: Option<u64>,
@@ -44,6 +46,9 @@ impl GridPoint {
         let mut o = base.clone();
         if let Some(p) = &self.preset {
             o.preset = Some(p.clone());
+        }
+        if let Some(c) = self.controller {
+            o.controller = Some(c);
         }
         if let Some(a) = &self.attack {
             o.attack = Some(a.clone());
@@ -86,7 +91,31 @@ pub fn parse_etms(list: &str) -> Result<Vec<EtmArg>, GridError> {
         .map(|item| {
             EtmArg::from_str(&item, true).map_err(|_| GridError::BadItem {
                 option: "etm",
-                allowed: "switching, relative, fixed, time".into(),
+                allowed: value_names::<EtmArg>(),
+                item,
+            })
+        })
+        .collect()
+}
+
+/// The names clap accepts for a value enum, e.g. `paper, baseline`.
+pub fn value_names<E: ValueEnum>() -> String {
+    E::value_variants()
+        .iter()
+        .filter_map(|v| v.to_possible_value())
+        .map(|p| p.get_name().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `--controller` list: the controller kinds of [`ControllerArg`].
+pub fn parse_controllers(list: &str) -> Result<Vec<ControllerArg>, GridError> {
+    split_list("controller", list)?
+        .into_iter()
+        .map(|item| {
+            ControllerArg::from_str(&item, true).map_err(|_| GridError::BadItem {
+                option: "controller",
+                allowed: value_names::<ControllerArg>(),
                 item,
             })
         })
@@ -116,20 +145,23 @@ fn or_keep<T: Clone>(v: &[T]) -> Vec<Option<T>> {
 }
 
 impl Grid {
-    /// All points, in grid order: preset (outermost), then attack, then ETM, then seed
-    /// (innermost) — the order of the table's columns.
+    /// All points, in grid order: preset (outermost), then controller, then attack, then ETM,
+    /// then seed (innermost) — the order of the table's columns.
     pub fn points(&self) -> Vec<GridPoint> {
         let mut out = Vec::new();
         for preset in or_keep(&self.presets) {
-            for attack in or_keep(&self.attacks) {
-                for etm in or_keep(&self.etms) {
-                    for seed in or_keep(&self.seeds) {
-                        out.push(GridPoint {
-                            preset: preset.clone(),
-                            attack: attack.clone(),
-                            etm,
-                            seed,
-                        });
+            for controller in or_keep(&self.controllers) {
+                for attack in or_keep(&self.attacks) {
+                    for etm in or_keep(&self.etms) {
+                        for seed in or_keep(&self.seeds) {
+                            out.push(GridPoint {
+                                preset: preset.clone(),
+                                controller,
+                                attack: attack.clone(),
+                                etm,
+                                seed,
+                            });
+                        }
                     }
                 }
             }
@@ -149,6 +181,7 @@ mod tests {
             attacks: split_list("attack", "none, paper").unwrap(),
             etms: parse_etms("switching,time").unwrap(),
             seeds: parse_seeds("1,2").unwrap(),
+            ..Grid::default()
         };
         let p = g.points();
         assert_eq!(p.len(), 16);
@@ -180,6 +213,31 @@ mod tests {
     }
 
     #[test]
+    fn controllers_are_an_axis_inside_presets() {
+        let g = Grid {
+            presets: split_list("preset", "paper,tuned").unwrap(),
+            controllers: parse_controllers("Baseline, paper").unwrap(),
+            ..Grid::default()
+        };
+        let p = g.points();
+        let keys: Vec<_> = p
+            .iter()
+            .map(|q| (q.preset.clone().unwrap(), q.controller.unwrap()))
+            .collect();
+        assert_eq!(
+            keys,
+            [
+                ("paper".to_string(), ControllerArg::Baseline),
+                ("paper".to_string(), ControllerArg::Paper),
+                ("tuned".to_string(), ControllerArg::Baseline),
+                ("tuned".to_string(), ControllerArg::Paper),
+            ]
+        );
+        let o = p[0].opts(&ScenarioOpts::default());
+        assert_eq!(o.controller, Some(ControllerArg::Baseline));
+    }
+
+    #[test]
     fn absent_lists_keep_the_scenario_value() {
         let g = Grid {
             etms: vec![EtmArg::Fixed],
@@ -205,6 +263,13 @@ mod tests {
         assert!(e.to_string().starts_with("--etm: empty item"), "{e}");
         let e = parse_etms("switching,sometimes").unwrap_err();
         assert!(e.to_string().contains("`sometimes` is not one of"), "{e}");
+        let e = parse_controllers("paper,nope").unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.starts_with("--controller: `nope` is not one of"),
+            "{msg}"
+        );
+        assert!(msg.contains("paper") && msg.contains("baseline"), "{msg}");
         let e = parse_seeds("1,x").unwrap_err();
         assert!(e.to_string().contains("--seeds: `x`"), "{e}");
         let e = parse_seeds("1,1").unwrap_err();

@@ -13,8 +13,13 @@ use crate::sim::simulate;
 pub fn describe(p: &GridPoint) -> String {
     let keep = |v: Option<String>| v.unwrap_or_else(|| "(scenario)".into());
     format!(
-        "preset={} attack={} etm={} seed={}",
+        "preset={} controller={} attack={} etm={} seed={}",
         keep(p.preset.clone()),
+        keep(p.controller.map(|c| {
+            cpsloop_common::scenario::ControllerKind::from(c)
+                .name()
+                .to_string()
+        })),
         keep(p.attack.clone()),
         keep(p.etm.map(|e| {
             cpsloop_common::scenario::EtmKind::from(e)
@@ -25,7 +30,7 @@ pub fn describe(p: &GridPoint) -> String {
     )
 }
 
-fn load(p: &GridPoint, base: &ScenarioOpts) -> Result<Loaded> {
+pub(crate) fn load(p: &GridPoint, base: &ScenarioOpts) -> Result<Loaded> {
     p.opts(base)
         .load()
         .with_context(|| format!("grid point {}", describe(p)))
@@ -39,6 +44,7 @@ pub fn run_point(p: &GridPoint, base: &ScenarioOpts) -> Result<SweepRow> {
     let s = &loaded.scenario;
     Ok(SweepRow {
         preset: s.controller.preset.clone(),
+        controller: s.controller.kind.name().to_string(),
         attack: s.attack.clone(),
         etm: s.etm.name().to_string(),
         seed: s.seed,
@@ -70,6 +76,7 @@ mod tests {
     fn point(etm: EtmArg, seed: u64) -> GridPoint {
         GridPoint {
             preset: Some("paper".into()),
+            controller: None,
             attack: Some("paper".into()),
             etm: Some(etm),
             seed: Some(seed),

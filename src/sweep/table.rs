@@ -3,10 +3,13 @@
 
 use cpsloop_common::metrics::RunMetrics;
 
+use super::csv_out::CsvTable;
+
 /// One grid point's run: the resolved scenario values and its metrics.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepRow {
     pub preset: String,
+    pub controller: String,
     pub attack: String,
     pub etm: String,
     pub seed: u64,
@@ -14,44 +17,37 @@ pub struct SweepRow {
 }
 
 /// The CSV header (also the order of every row's fields).
-pub const CSV_HEADER: &str = "preset,attack,etm,seed,steps_run,transmissions,\
+pub const CSV_HEADER: &str = "preset,controller,attack,etm,seed,steps_run,transmissions,\
 min_inter_event_s,mean_inter_event_s,iae,ise,control_effort,max_abs_x_last_half,diverged";
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-fn opt(v: Option<f64>) -> String {
+/// A float in Rust's shortest round-trip form; None is an empty cell.
+pub fn opt(v: Option<f64>) -> String {
     v.map_or(String::new(), |x| x.to_string())
 }
 
 /// The CSV file: header and one line per row, in the given order.
 pub fn csv(rows: &[SweepRow]) -> String {
-    let mut out = format!("{CSV_HEADER}\n");
+    let mut t = CsvTable::new(CSV_HEADER.split(','));
     for r in rows {
         let m = &r.metrics;
-        out += &format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            csv_field(&r.preset),
-            csv_field(&r.attack),
-            csv_field(&r.etm),
-            r.seed,
-            m.steps_run,
-            m.transmissions,
+        t.row([
+            r.preset.clone(),
+            r.controller.clone(),
+            r.attack.clone(),
+            r.etm.clone(),
+            r.seed.to_string(),
+            m.steps_run.to_string(),
+            m.transmissions.to_string(),
             opt(m.min_inter_event_s),
             opt(m.mean_inter_event_s),
-            m.iae,
-            m.ise,
-            m.control_effort,
-            m.max_abs_x_last_half,
-            m.diverged
-        );
+            m.iae.to_string(),
+            m.ise.to_string(),
+            m.control_effort.to_string(),
+            m.max_abs_x_last_half.to_string(),
+            m.diverged.to_string(),
+        ]);
     }
-    out
+    t.finish()
 }
 
 /// `v` with `sig` significant digits, without exponent for ordinary magnitudes.
@@ -67,16 +63,18 @@ pub fn significant(v: f64, sig: usize) -> String {
     format!("{v:.decimals$}")
 }
 
-fn md_cell(s: &str) -> String {
+/// A Markdown table cell: `|` escaped.
+pub fn md_cell(s: &str) -> String {
     s.replace('|', "\\|")
 }
 
 /// The Markdown table.
 pub fn markdown(rows: &[SweepRow]) -> String {
     let mut out = String::from(
-        "| preset | attack | etm | seed | steps run | transmissions | min inter-event [s] \
-         | mean inter-event [s] | IAE | ISE | control effort | max\\|x\\| (t ≥ T/2) | diverged |\n\
-         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n",
+        "| preset | controller | attack | etm | seed | steps run | transmissions \
+         | min inter-event [s] | mean inter-event [s] | IAE | ISE | control effort \
+         | max\\|x\\| (t ≥ T/2) | diverged |\n\
+         |---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n",
     );
     let sec = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.4}"));
     for r in rows {
@@ -87,8 +85,9 @@ pub fn markdown(rows: &[SweepRow]) -> String {
             (false, _) => "no".into(),
         };
         out += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             md_cell(&r.preset),
+            md_cell(&r.controller),
             md_cell(&r.attack),
             md_cell(&r.etm),
             r.seed,
@@ -118,6 +117,7 @@ mod tests {
     fn row(attack: &str, diverged: bool) -> SweepRow {
         SweepRow {
             preset: "paper".into(),
+            controller: "paper".into(),
             attack: attack.into(),
             etm: "switching".into(),
             seed: 7,
@@ -145,11 +145,11 @@ mod tests {
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(
             lines[1],
-            "paper,paper,switching,7,100,12,0.001,,0.123456789,0.00000015,1234.5678,0.37712,false"
+            "paper,paper,paper,switching,7,100,12,0.001,,0.123456789,0.00000015,1234.5678,0.37712,false"
         );
-        assert!(lines[2].starts_with("paper,\"a,b.toml\",switching,"));
+        assert!(lines[2].starts_with("paper,paper,\"a,b.toml\",switching,"));
         assert!(lines[2].ends_with(",true"));
-        let iae: f64 = lines[1].split(',').nth(8).unwrap().parse().unwrap();
+        let iae: f64 = lines[1].split(',').nth(9).unwrap().parse().unwrap();
         assert_eq!(iae, 0.123456789);
     }
 
