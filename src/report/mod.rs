@@ -10,6 +10,7 @@ pub mod csv;
 pub mod decimate;
 pub mod figures;
 pub mod font;
+pub mod heatmap;
 pub mod latency;
 pub mod plot;
 pub mod run_info;

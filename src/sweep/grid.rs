@@ -110,16 +110,22 @@ pub fn value_names<E: ValueEnum>() -> String {
 
 /// `--controller` list: the controller kinds of [`ControllerArg`].
 pub fn parse_controllers(list: &str) -> Result<Vec<ControllerArg>, GridError> {
-    split_list("controller", list)?
-        .into_iter()
-        .map(|item| {
-            ControllerArg::from_str(&item, true).map_err(|_| GridError::BadItem {
+    let mut out = Vec::new();
+    for item in split_list("controller", list)? {
+        let c = ControllerArg::from_str(&item, true).map_err(|_| GridError::BadItem {
+            option: "controller",
+            allowed: value_names::<ControllerArg>(),
+            item: item.clone(),
+        })?;
+        if out.contains(&c) {
+            return Err(GridError::Duplicate {
                 option: "controller",
-                allowed: value_names::<ControllerArg>(),
                 item,
-            })
-        })
-        .collect()
+            });
+        }
+        out.push(c);
+    }
+    Ok(out)
 }
 
 /// `--seeds` list of non-negative integers.
@@ -270,6 +276,8 @@ mod tests {
             "{msg}"
         );
         assert!(msg.contains("paper") && msg.contains("baseline"), "{msg}");
+        let e = parse_controllers("paper,Paper").unwrap_err();
+        assert!(matches!(e, GridError::Duplicate { .. }));
         let e = parse_seeds("1,x").unwrap_err();
         assert!(e.to_string().contains("--seeds: `x`"), "{e}");
         let e = parse_seeds("1,1").unwrap_err();
