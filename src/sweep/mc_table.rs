@@ -104,7 +104,7 @@ pub fn stats_markdown(rows: &[CellStats], title: &str) -> String {
          | preset | controller | attack | etm | seed | runs | diverged | transmissions \
          | max\\|x\\| (t ≥ T/2) | IAE | max\\|x\\| ≤ {} |\n\
          |---|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n",
-        significant(thr, 3)
+        short(thr)
     );
     for r in rows {
         let s = &r.stats;
