@@ -1,6 +1,7 @@
 //! Subcommands of `cpsloop`.
 
 mod attack;
+mod basin;
 mod bench;
 mod clean;
 mod report;
@@ -42,6 +43,8 @@ pub enum Command {
     /// Tune a preset's parameters on an ensemble of starts x(0) (random search, then local
     /// refinement).
     Search(search::SearchArgs),
+    /// Basin-of-attraction maps over x(0) = (x1, x2): heatmaps, CSV and statistics.
+    Basin(basin::BasinArgs),
     /// Measure loop latency against the transport floor and a socket baseline.
     Bench(bench::BenchArgs),
     /// One process of the bench's transport floor (spawned by `cpsloop bench`).
@@ -67,6 +70,7 @@ impl Cli {
                     | Command::Report(_)
                     | Command::Sweep(_)
                     | Command::Search(_)
+                    | Command::Basin(_)
                     | Command::Clean(_)
             )
         )
@@ -92,6 +96,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Search(a)) => search::run(a),
+        Some(Command::Basin(a)) => basin::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::BenchChild(a)) => bench::child(a),
         Some(Command::Clean(a)) => clean::run(a),
