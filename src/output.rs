@@ -9,6 +9,7 @@ use anyhow::{Context, Result};
 use cpsloop_common::telemetry::{csv_header, write_csv_row, TrajectoryRow};
 use sha2::{Digest, Sha256};
 
+/// `<name>.<pid>.tmp` beside `path`: the writer's pid tells `clean` whether it is stale.
 fn tmp_path(path: &Path) -> PathBuf {
     let mut name = path
         .file_name()
@@ -105,4 +106,89 @@ fn hex(bytes: &[u8]) -> String {
 pub fn ensure_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("creating output folder {}", dir.display()))
+}
+
+/// The pid in a temporary's name (`<name>.<pid>.tmp`), if it is one of ours.
+fn tmp_owner(file_name: &str) -> Option<i32> {
+    let stem = file_name.strip_suffix(".tmp")?;
+    let (name, pid) = stem.rsplit_once('.')?;
+    if name.is_empty() || pid.is_empty() || !pid.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    pid.parse().ok()
+}
+
+/// Whether process `pid` exists (a pid we may not signal exists too).
+fn process_exists(pid: i32) -> bool {
+    let Some(pid) = rustix::process::Pid::from_raw(pid) else {
+        return false;
+    };
+    !matches!(
+        rustix::process::test_kill_process(pid),
+        Err(rustix::io::Errno::SRCH)
+    )
+}
+
+/// Removes the temporaries in `dir` whose writer process is gone (a killed run's
+/// `trajectory.csv.<pid>.tmp`); returns their paths. A missing folder has none.
+pub fn remove_stale_temporaries(dir: &Path) -> Result<Vec<PathBuf>> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", dir.display())),
+    };
+    let mut removed = Vec::new();
+    for entry in entries {
+        let entry = entry.with_context(|| format!("reading {}", dir.display()))?;
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(tmp_owner) else {
+            continue;
+        };
+        if process_exists(pid) || !entry.file_type().is_ok_and(|t| t.is_file()) {
+            continue;
+        }
+        let path = entry.path();
+        std::fs::remove_file(&path).with_context(|| format!("removing {}", path.display()))?;
+        removed.push(path);
+    }
+    Ok(removed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporaries_name_their_writer() {
+        assert_eq!(tmp_owner("trajectory.csv.1234.tmp"), Some(1234));
+        assert_eq!(tmp_owner("summary.json.7.tmp"), Some(7));
+        for other in [
+            "trajectory.csv",
+            "x.tmp",
+            ".1.tmp",
+            "a.b.tmp",
+            "a.-1.tmp",
+            "a.1.tmp.bak",
+        ] {
+            assert_eq!(tmp_owner(other), None, "{other}");
+        }
+    }
+
+    #[test]
+    fn only_temporaries_of_dead_writers_are_removed() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let mine = tmp_path(&dir.path().join("trajectory.csv"));
+        // Pids are below 2^22 on Linux: this one never exists.
+        let stale = dir.path().join("trajectory.csv.2147483647.tmp");
+        let kept = dir.path().join("trajectory.csv");
+        for p in [&mine, &stale, &kept] {
+            std::fs::write(p, b"x").expect("write");
+        }
+        let removed = remove_stale_temporaries(dir.path()).expect("clean");
+        assert_eq!(removed, vec![stale.clone()]);
+        assert!(mine.exists() && kept.exists() && !stale.exists());
+        assert!(remove_stale_temporaries(&dir.path().join("absent"))
+            .expect("absent folder")
+            .is_empty());
+    }
 }

@@ -1,16 +1,37 @@
-//! `cpsloop clean [--loop ID]`: removes what earlier crashed runs left behind.
+//! `cpsloop clean [--loop ID] [--out DIR]`: removes what earlier crashed runs left behind:
+//! iceoryx2 resources of dead nodes, and temporaries of writers that died in an output folder.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Args;
 use cpsloop::ipc::cleanup::{alive_nodes, loop_services, remove_dead_nodes};
+use cpsloop::output::remove_stale_temporaries;
 
 #[derive(Debug, Clone, Args)]
 pub struct CleanArgs {
     /// Only this loop (default: every cpsloop loop).
     #[arg(long = "loop", value_name = "ID")]
     pub loop_id: Option<String>,
+    /// Output folder whose stale `*.<pid>.tmp` files to remove (repeatable; default: out/run).
+    #[arg(long, value_name = "DIR")]
+    pub out: Vec<PathBuf>,
+}
+
+/// Removes the stale temporaries of every output folder asked for.
+fn clean_outputs(dirs: &[PathBuf]) -> Result<()> {
+    let default = [PathBuf::from("out/run")];
+    let dirs = if dirs.is_empty() { &default[..] } else { dirs };
+    for dir in dirs {
+        for path in remove_stale_temporaries(dir)? {
+            println!(
+                "removed {} (its writer is no longer running)",
+                path.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 pub fn run(args: CleanArgs) -> Result<ExitCode> {
@@ -37,5 +58,6 @@ pub fn run(args: CleanArgs) -> Result<ExitCode> {
             );
         }
     }
+    clean_outputs(&args.out)?;
     Ok(ExitCode::SUCCESS)
 }
