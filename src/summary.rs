@@ -84,6 +84,12 @@ pub struct Summary {
     pub min_inter_event_s: Option<f64>,
     pub mean_inter_event_s: Option<f64>,
     pub lost_frames: u64,
+    /// Steps of a multi-process run without a row in trajectory.csv (telemetry lost).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub missing_steps: Option<u64>,
+    /// The first gaps among them, as inclusive [first, last] step ranges.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub missing_ranges: Vec<[u64; 2]>,
     pub rejected_frames: u64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub deadline_misses: Option<u64>,
@@ -134,6 +140,8 @@ impl Summary {
             min_inter_event_s: m.min_inter_event_s,
             mean_inter_event_s: m.mean_inter_event_s,
             lost_frames: 0,
+            missing_steps: None,
+            missing_ranges: Vec::new(),
             rejected_frames: 0,
             deadline_misses: None,
             latency_ns: None,
@@ -189,6 +197,7 @@ impl Summary {
             self.rejected_frames,
             self.lost_frames
         );
+        s += &self.missing_line();
         if let Some(l) = &self.latency_ns {
             s += &latency_table(l, self.hops_ns.as_ref());
         }
@@ -197,6 +206,32 @@ impl Summary {
             s += &format!("\n  INCOMPLETE: {f}");
         }
         s
+    }
+}
+
+impl Summary {
+    /// "missing N rows …" with the first gaps, or nothing when no step lacks its row.
+    fn missing_line(&self) -> String {
+        let Some(n) = self.missing_steps.filter(|&n| n > 0) else {
+            return String::new();
+        };
+        let ranges: Vec<String> = self
+            .missing_ranges
+            .iter()
+            .map(|[a, b]| {
+                if a == b {
+                    format!("{a}")
+                } else {
+                    format!("{a}-{b}")
+                }
+            })
+            .collect();
+        let listed: u64 = self.missing_ranges.iter().map(|[a, b]| b - a + 1).sum();
+        let more = if listed < n { ", ..." } else { "" };
+        format!(
+            "  MISSING {n} rows: steps {}{more} have no row in trajectory.csv (telemetry lost)\n",
+            ranges.join(", ")
+        )
     }
 }
 

@@ -24,6 +24,9 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
 pub fn role(name: &str, args: &RoleArgs) -> Result<ExitCode> {
     cpsloop_common::naming::validate_loop_id(&args.loop_id)?;
     let shutdown = Shutdown::install()?;
+    if let Some(launcher) = proc::launcher_pid()? {
+        shutdown.watch_parent(launcher)?;
+    }
     let r = match name {
         "plant" => proc::plant::run(args, shutdown),
         "attacker" => proc::attacker::run(args, shutdown),

@@ -2,23 +2,28 @@
 //! strategy, an event service of the same name (notify after send, drain on wake-up).
 
 use std::fmt::Debug;
+use std::time::Duration;
 
 use anyhow::{anyhow, Result};
 use cpsloop_common::naming::{service_name, Channel};
+use iceoryx2::port::backpressure_strategy::BackpressureStrategy;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::port::{BackpressureAction, BackpressureInfo};
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::event::PortFactory as EventFactory;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
 
+use super::shutdown::Shutdown;
 use super::Ipc;
 
 /// Queue depth of the loop's data channels (lockstep has one frame in flight).
 pub const DATA_BUFFER: usize = 16;
-/// Queue depth of telemetry (the launcher drains it; a full queue drops and is detected).
+/// Queue depth of telemetry (the launcher drains it; what a full queue does is the
+/// publisher's [`Delivery`]).
 pub const TELEMETRY_BUFFER: usize = 8192;
 
 fn is_telemetry(c: Channel) -> bool {
@@ -81,6 +86,35 @@ fn open_event(node: &Node<Ipc>, loop_id: &str, channel: Channel) -> Result<Event
         })
 }
 
+/// What a telemetry publisher does when its subscriber's queue is full.
+#[derive(Clone)]
+pub enum Delivery {
+    /// Drop the frame; the launcher reports the missing steps. Realtime: a stalled launcher
+    /// must never hold up the plant's clock.
+    Discard,
+    /// Wait until the subscriber takes frames, at most `timeout` and only until shutdown is
+    /// requested, then fail the send. Lockstep: every step is recorded or the run fails.
+    Wait {
+        timeout: Duration,
+        shutdown: Shutdown,
+    },
+}
+
+/// The publisher's answer to a full subscriber queue under [`Delivery::Wait`]. iceoryx2 calls
+/// it only while the queue is full, so a role whose launcher keeps up never runs it.
+fn wait_for_room(
+    timeout: Duration,
+    shutdown: Shutdown,
+) -> impl Fn(&BackpressureInfo) -> BackpressureAction + Send + 'static {
+    move |info| {
+        if shutdown.requested() || info.elapsed_time > timeout {
+            BackpressureAction::DiscardDataAndFail
+        } else {
+            BackpressureAction::Retry
+        }
+    }
+}
+
 /// Publisher side of a channel.
 pub struct Tx<T: Debug + ZeroCopySend + Copy + 'static> {
     pub channel: Channel,
@@ -88,28 +122,50 @@ pub struct Tx<T: Debug + ZeroCopySend + Copy + 'static> {
     publisher: Publisher<Ipc, T, ()>,
     notifier: Option<Notifier<Ipc>>,
     _event: Option<EventFactory<Ipc>>,
+    delivery: Delivery,
 }
 
 impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
+    /// A data channel publisher (it waits for room: the loop's frames are never dropped), or a
+    /// telemetry publisher that drops on a full queue.
     pub fn new(node: &Node<Ipc>, loop_id: &str, channel: Channel, events: bool) -> Result<Self> {
+        Self::build(node, loop_id, channel, events, Delivery::Discard)
+    }
+
+    /// A telemetry publisher with the given treatment of a full queue.
+    pub fn telemetry(
+        node: &Node<Ipc>,
+        loop_id: &str,
+        channel: Channel,
+        delivery: Delivery,
+    ) -> Result<Self> {
+        Self::build(node, loop_id, channel, false, delivery)
+    }
+
+    fn build(
+        node: &Node<Ipc>,
+        loop_id: &str,
+        channel: Channel,
+        events: bool,
+        delivery: Delivery,
+    ) -> Result<Self> {
         let service = open_pubsub::<T>(node, loop_id, channel)?;
-        // Telemetry must never block a role (a stalled or killed launcher would hang the loop):
-        // a full queue drops, and the launcher reports the gap as lost frames.
-        let backpressure = if is_telemetry(channel) {
-            iceoryx2::port::backpressure_strategy::BackpressureStrategy::DiscardData
-        } else {
-            iceoryx2::port::backpressure_strategy::BackpressureStrategy::RetryUntilDelivered
+        let builder = service.publisher_builder();
+        let builder = match (&delivery, is_telemetry(channel)) {
+            (_, false) => builder.backpressure_strategy(BackpressureStrategy::RetryUntilDelivered),
+            (Delivery::Discard, true) => {
+                builder.backpressure_strategy(BackpressureStrategy::DiscardData)
+            }
+            (Delivery::Wait { timeout, shutdown }, true) => builder
+                .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+                .set_backpressure_handler(wait_for_room(*timeout, shutdown.clone())),
         };
-        let publisher = service
-            .publisher_builder()
-            .backpressure_strategy(backpressure)
-            .create()
-            .map_err(|e| {
-                anyhow!(
-                    "publisher on {}: {e:?} (another process already publishes there)",
-                    service_name(loop_id, channel)
-                )
-            })?;
+        let publisher = builder.create().map_err(|e| {
+            anyhow!(
+                "publisher on {}: {e:?} (another process already publishes there)",
+                service_name(loop_id, channel)
+            )
+        })?;
         let (event, notifier) = if events && !is_telemetry(channel) {
             let ev = open_event(node, loop_id, channel)?;
             let n = ev
@@ -126,6 +182,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
             publisher,
             notifier,
             _event: event,
+            delivery,
         })
     }
 
@@ -138,12 +195,35 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
         sample
             .write_payload(frame)
             .send()
-            .map_err(|e| anyhow!("send on {:?}: {e:?}", self.channel))?;
+            .map_err(|e| self.send_error(e))?;
         if let Some(n) = &self.notifier {
             n.notify()
                 .map_err(|e| anyhow!("notify on {:?}: {e:?}", self.channel))?;
         }
         Ok(())
+    }
+
+    /// Why a send failed, in words: under [`Delivery::Wait`] a failed delivery means the
+    /// subscriber's queue stayed full.
+    fn send_error(&self, e: iceoryx2::port::SendError) -> anyhow::Error {
+        match (&self.delivery, e) {
+            (Delivery::Wait { shutdown, .. }, iceoryx2::port::SendError::UnableToDeliver)
+                if shutdown.requested() =>
+            {
+                anyhow!(
+                    "termination requested while the launcher's {:?} queue was full",
+                    self.channel
+                )
+            }
+            (Delivery::Wait { timeout, .. }, iceoryx2::port::SendError::UnableToDeliver) => {
+                anyhow!(
+                    "the launcher took no {:?} frame for {timeout:?} (lockstep telemetry is \
+                     never dropped, so the role gives up)",
+                    self.channel
+                )
+            }
+            (_, e) => anyhow!("send on {:?}: {e:?}", self.channel),
+        }
     }
 
     pub fn subscribers(&self) -> usize {

@@ -1,10 +1,15 @@
 //! SIGINT/SIGTERM: a process-wide flag every wait loop checks, so Ctrl-C stops a loop cleanly
-//! (ports and nodes are dropped, iceoryx2 removes their files).
+//! (ports and nodes are dropped, iceoryx2 removes their files). A role started by the launcher
+//! also sets it when its parent changes (the launcher died), see [`Shutdown::watch_parent`].
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::Duration;
 
 use anyhow::{Context, Result};
+
+/// How often a role compares its parent pid with the launcher's.
+const PARENT_CHECK: Duration = Duration::from_millis(50);
 
 /// Set once a termination signal arrived.
 #[derive(Clone)]
@@ -29,4 +34,38 @@ impl Shutdown {
     pub fn requested(&self) -> bool {
         self.0.load(Ordering::Relaxed)
     }
+
+    /// Asks every wait of this process to stop, as a termination signal does.
+    pub fn request(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Requests shutdown as soon as this process's parent is no longer `parent` (it died and
+    /// the process was re-parented). Checks now, then every [`PARENT_CHECK`] on a thread of
+    /// its own, so the role's loop does no extra work per step.
+    pub fn watch_parent(&self, parent: rustix::process::Pid) -> Result<()> {
+        if parent_is_gone(parent) {
+            self.request();
+            return Ok(());
+        }
+        let flag = self.clone();
+        std::thread::Builder::new()
+            .name("parent-watch".into())
+            .spawn(move || {
+                while !flag.requested() {
+                    if parent_is_gone(parent) {
+                        tracing::warn!(?parent, "the launcher is gone: stopping");
+                        flag.request();
+                        return;
+                    }
+                    std::thread::sleep(PARENT_CHECK);
+                }
+            })
+            .context("starting the parent-watch thread")?;
+        Ok(())
+    }
+}
+
+fn parent_is_gone(parent: rustix::process::Pid) -> bool {
+    rustix::process::getppid() != Some(parent)
 }

@@ -79,6 +79,11 @@ impl Waiter {
         what: &'static str,
         timeout: Duration,
     ) -> Result<T, WaitError> {
+        // Checked before every frame, not only when a wait gets long: a loop that never waits
+        // (lockstep at full speed) still stops at once on SIGTERM.
+        if self.shutdown.requested() {
+            return Err(WaitError::Shutdown);
+        }
         if let Some(f) = rx.try_recv()? {
             return Ok(f);
         }

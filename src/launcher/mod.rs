@@ -1,7 +1,9 @@
 //! `cpsloop run`: launches the three role processes of one loop, waits until they are
 //! connected, records their telemetry into the same outputs as `sim`, and supervises them: if
 //! one fails it stops the others, names the failed one, writes what it has with
-//! `"complete": false` and exits non-zero.
+//! `"complete": false` and exits non-zero. Its roles never outlive it (see [`supervisor`]).
+//! A lockstep run records every step or fails: the roles' telemetry waits for room in the
+//! launcher's queues rather than drop, and any step without a row fails the run.
 
 pub mod recorder;
 pub mod supervisor;
@@ -24,7 +26,7 @@ use crate::output::{ensure_dir, write_atomic, TrajectoryWriter};
 use crate::proc::{Mode, DEFAULT_WAIT};
 use crate::summary::{Outage, Summary};
 use recorder::{stats, Recorder};
-use supervisor::{describe, RoleChild};
+use supervisor::{describe, RoleChild, RoleGroup, STOP_GRACE};
 
 #[derive(Debug, Clone, Args)]
 pub struct RunArgs {
@@ -105,6 +107,105 @@ fn abs(p: &Path) -> Result<PathBuf> {
     std::fs::canonicalize(p).with_context(|| format!("resolving {}", p.display()))
 }
 
+/// The launcher's three telemetry subscribers.
+struct TelemetryPorts {
+    plant: Rx<PlantTelemetry>,
+    attacker: Rx<AttackerTelemetry>,
+    controller: Rx<ControllerTelemetry>,
+}
+
+/// What one drain of the telemetry queues found.
+struct Drained {
+    any: bool,
+    attacker: bool,
+}
+
+impl TelemetryPorts {
+    fn open(node: &iceoryx2::prelude::Node<crate::ipc::Ipc>, loop_id: &str) -> Result<Self> {
+        Ok(Self {
+            plant: Rx::new(node, loop_id, Channel::TelemetryPlant, false)?,
+            attacker: Rx::new(node, loop_id, Channel::TelemetryAttacker, false)?,
+            controller: Rx::new(node, loop_id, Channel::TelemetryController, false)?,
+        })
+    }
+
+    /// Moves every queued frame into the recorder and joins the rows that are whole.
+    fn drain(&self, rec: &mut Recorder) -> Result<Drained> {
+        let mut d = Drained {
+            any: false,
+            attacker: false,
+        };
+        while let Some(t) = self.plant.try_recv()? {
+            rec.push_plant(t);
+            d.any = true;
+        }
+        while let Some(t) = self.attacker.try_recv()? {
+            rec.push_attacker(t);
+            d.any = true;
+            d.attacker = true;
+        }
+        while let Some(t) = self.controller.try_recv()? {
+            rec.push_controller(t);
+            d.any = true;
+        }
+        rec.join()?;
+        Ok(d)
+    }
+}
+
+/// Checks the loop id is free, after removing what an earlier crash of it left behind.
+fn claim_loop_id(loop_id: &str) -> Result<()> {
+    let removed = remove_dead_nodes(Some(loop_id))?;
+    if !removed.is_empty() {
+        tracing::info!(
+            ?removed,
+            "removed stale resources of an earlier crashed run"
+        );
+    }
+    let alive = alive_nodes(loop_id)?;
+    if !alive.is_empty() {
+        bail!("--loop {loop_id}: already in use by running nodes {alive:?}; choose another id");
+    }
+    Ok(())
+}
+
+/// The command line every role gets.
+fn role_args(args: &RunArgs, loop_id: &str, scenario: &Path, wait: WaitStrategy) -> Vec<String> {
+    vec![
+        "--loop".into(),
+        loop_id.into(),
+        "--scenario".into(),
+        scenario.display().to_string(),
+        "--mode".into(),
+        args.mode.name().into(),
+        "--wait".into(),
+        wait.name().into(),
+        "--record".into(),
+        "--timeout".into(),
+        args.timeout.to_string(),
+    ]
+}
+
+/// Starts the three roles; if one cannot start, the group drops and stops the others.
+fn spawn_roles(loop_id: &str, exe: &Path, role_args: &[String]) -> Result<RoleGroup> {
+    let mut roles = RoleGroup::new(loop_id);
+    for role in ["controller", "attacker", "plant"] {
+        roles.spawn(role, exe, role_args)?;
+    }
+    tracing::info!(loop_id, pids = ?roles.pids(), "roles started");
+    Ok(roles)
+}
+
+/// Why a lockstep run that otherwise ended well still failed: steps without a row.
+fn missing_failure(mode: Mode, missing: &recorder::MissingSteps) -> Option<String> {
+    (mode == Mode::Lockstep && missing.steps > 0).then(|| {
+        format!(
+            "{} steps have no row in trajectory.csv (their telemetry was lost; first gaps {:?})",
+            missing.steps, missing.ranges
+        )
+    })
+}
+
 pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let started = Instant::now();
     let loaded = args.scenario.load()?;
@@ -122,26 +223,13 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
         );
     }
     let shutdown = Shutdown::install()?;
-    let removed = remove_dead_nodes(Some(&loop_id))?;
-    if !removed.is_empty() {
-        tracing::info!(
-            ?removed,
-            "removed stale resources of an earlier crashed run"
-        );
-    }
-    let alive = alive_nodes(&loop_id)?;
-    if !alive.is_empty() {
-        bail!("--loop {loop_id}: already in use by running nodes {alive:?}; choose another id");
-    }
+    claim_loop_id(&loop_id)?;
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out/run"));
     ensure_dir(&dir)?;
     let role_scenario = write_role_scenario(&loaded, &dir)?;
 
     let node = create_node(&loop_id, "launcher")?;
-    let rx_p = Rx::<PlantTelemetry>::new(&node, &loop_id, Channel::TelemetryPlant, false)?;
-    let rx_a = Rx::<AttackerTelemetry>::new(&node, &loop_id, Channel::TelemetryAttacker, false)?;
-    let rx_c =
-        Rx::<ControllerTelemetry>::new(&node, &loop_id, Channel::TelemetryController, false)?;
+    let ports = TelemetryPorts::open(&node, &loop_id)?;
     let n = s.plant.order;
     let writer = TrajectoryWriter::create(&dir.join("trajectory.csv"), n)?;
     let mut rec = Recorder::new(
@@ -150,32 +238,10 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     );
 
     let exe = std::env::current_exe().context("locating the cpsloop executable")?;
-    let role_args: Vec<String> = vec![
-        "--loop".into(),
-        loop_id.clone(),
-        "--scenario".into(),
-        role_scenario.display().to_string(),
-        "--mode".into(),
-        args.mode.name().into(),
-        "--wait".into(),
-        wait.name().into(),
-        "--record".into(),
-        "--timeout".into(),
-        args.timeout.to_string(),
-    ];
-    let mut children = Vec::new();
-    for role in ["controller", "attacker", "plant"] {
-        match RoleChild::spawn(role, &exe, &role_args) {
-            Ok(c) => children.push(c),
-            Err(e) => {
-                for c in &mut children {
-                    c.stop(Duration::from_secs(1));
-                }
-                return Err(e);
-            }
-        }
-    }
-    tracing::info!(loop_id, pids = ?children.iter().map(|c| (c.role, c.pid())).collect::<Vec<_>>(), "roles started");
+    let role_args = role_args(args, &loop_id, &role_scenario, wait);
+    // Declared last, so dropped first: any early return stops and reaps the roles before the
+    // ports and the node go.
+    let mut children = spawn_roles(&loop_id, &exe, &role_args)?;
 
     let progress_timeout = Duration::from_secs_f64(args.timeout.max(0.1)) + Duration::from_secs(2);
     let mut last_progress = Instant::now();
@@ -186,26 +252,12 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let mut outages: Vec<Outage> = Vec::new();
     let mut restarts = 0u32;
     loop {
-        let mut got = false;
-        while let Some(t) = rx_p.try_recv()? {
-            rec.push_plant(t);
-            got = true;
-        }
-        let mut attacker_back = false;
-        while let Some(t) = rx_a.try_recv()? {
-            rec.push_attacker(t);
-            got = true;
-            attacker_back = true;
-        }
-        while let Some(t) = rx_c.try_recv()? {
-            rec.push_controller(t);
-            got = true;
-        }
-        rec.join()?;
+        let drained = ports.drain(&mut rec)?;
+        let got = drained.any;
         if got {
             last_progress = Instant::now();
         }
-        if let (true, Some(o)) = (attacker_back, outage.as_ref()) {
+        if let (true, Some(o)) = (drained.attacker, outage.as_ref()) {
             let misses = rec.counters().deadline_misses;
             outages.push(o.close(misses));
             tracing::info!(outage = ?outages.last(), "attacker is back");
@@ -306,28 +358,21 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     if let Some(o) = outage.take() {
         outages.push(o.close(rec.counters().deadline_misses));
     }
-    for c in &mut children {
-        c.stop(Duration::from_millis(1000));
-    }
+    children.stop_all(STOP_GRACE);
     // Whatever is still queued belongs to the outputs.
-    while let Some(t) = rx_p.try_recv()? {
-        rec.push_plant(t);
-    }
-    while let Some(t) = rx_a.try_recv()? {
-        rec.push_attacker(t);
-    }
-    while let Some(t) = rx_c.try_recv()? {
-        rec.push_controller(t);
-    }
-    rec.join()?;
-    drop((rx_p, rx_a, rx_c, node));
+    ports.drain(&mut rec)?;
+    drop((ports, node));
     let removed = remove_dead_nodes(Some(&loop_id))?;
     if !removed.is_empty() {
         tracing::info!(?removed, "removed stale resources of crashed roles");
     }
+    if failure.is_none() {
+        rec.close_tail();
+        failure = missing_failure(args.mode, &rec.missing);
+    }
 
     let counters = rec.counters();
-    let gaps = rec.telemetry_gaps;
+    let missing = std::mem::take(&mut rec.missing);
     let swaps = std::mem::take(&mut rec.swaps.swaps);
     let (sha, metrics, latency) = rec.finish()?;
     let m = metrics.finish();
@@ -335,11 +380,13 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     summary.complete = failure.is_none();
     summary.failure = failure.clone();
     // Realtime runs skip samples by design (deadline misses, outages); only lockstep has a
-    // frame-per-step protocol in which a gap is a lost frame.
+    // frame-per-step protocol in which a step without its row is a lost frame.
     summary.lost_frames = match args.mode {
-        Mode::Lockstep => counters.lost_frames + gaps,
+        Mode::Lockstep => counters.lost_frames + missing.steps,
         Mode::Realtime => counters.lost_frames,
     };
+    summary.missing_steps = Some(missing.steps);
+    summary.missing_ranges = missing.ranges;
     summary.outages = outages;
     summary.rejected_frames = counters.rejected_frames;
     summary.deadline_misses = (args.mode == Mode::Realtime).then_some(counters.deadline_misses);

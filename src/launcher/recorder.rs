@@ -89,6 +89,31 @@ pub struct Counters {
     pub deadline_misses: u64,
 }
 
+/// Most gaps [`MissingSteps`] lists one by one.
+const MAX_LISTED_GAPS: usize = 8;
+
+/// Steps of the loop that have no row in `trajectory.csv`.
+#[derive(Debug, Default, Clone, PartialEq, Eq)]
+pub struct MissingSteps {
+    /// How many steps are missing.
+    pub steps: u64,
+    /// The first few gaps, as inclusive [first, last] step ranges.
+    pub ranges: Vec<[u64; 2]>,
+}
+
+impl MissingSteps {
+    /// Records steps `from..to` (exclusive) as missing; nothing when `to <= from`.
+    pub fn add(&mut self, from: u64, to: u64) {
+        if to <= from {
+            return;
+        }
+        self.steps += to - from;
+        if self.ranges.len() < MAX_LISTED_GAPS {
+            self.ranges.push([from, to - 1]);
+        }
+    }
+}
+
 /// The join of plant, attacker and controller telemetry by step.
 pub struct Recorder {
     plant: VecDeque<PlantTelemetry>,
@@ -107,8 +132,12 @@ pub struct Recorder {
     plant_counters: Counters,
     attacker_lost: u64,
     controller_counters: Counters,
-    /// Gaps in the steps of some role's telemetry (telemetry frames lost).
-    pub telemetry_gaps: u64,
+    /// Steps without a row (some role's telemetry frame of that step was lost).
+    pub missing: MissingSteps,
+    /// The step of the next row if none is missing.
+    next_step: u64,
+    /// Steps the plant ran, from its final telemetry frame.
+    last_step: Option<u64>,
     /// Attack-profile swaps seen in the recorded rows (`summary.swaps`).
     pub swaps: SwapTracker,
 }
@@ -129,7 +158,9 @@ impl Recorder {
             plant_counters: Counters::default(),
             attacker_lost: 0,
             controller_counters: Counters::default(),
-            telemetry_gaps: 0,
+            missing: MissingSteps::default(),
+            next_step: 0,
+            last_step: None,
             swaps: SwapTracker::default(),
         }
     }
@@ -145,6 +176,7 @@ impl Recorder {
         }
         if t.flags & TELEMETRY_LAST != 0 {
             self.finished = true;
+            self.last_step = Some(t.record.step);
             return;
         }
         self.latency.record(&t);
@@ -173,7 +205,6 @@ impl Recorder {
             // Drop parts of steps another role has no record of (telemetry gaps).
             let min = step.min(a.record.step).min(c.record.step);
             if p.record.step != min || a.record.step != min || c.record.step != min {
-                self.telemetry_gaps += 1;
                 if p.record.step == min {
                     self.plant.pop_front();
                 }
@@ -197,6 +228,8 @@ impl Recorder {
             if self.stopped {
                 continue;
             }
+            self.missing.add(self.next_step, step);
+            self.next_step = step + 1;
             if !self.metrics.record(&row) {
                 self.stopped = true;
                 continue;
@@ -225,6 +258,15 @@ impl Recorder {
         }
     }
 
+    /// Counts the steps after the last row up to the plant's last step as missing. Only for a
+    /// loop that ended normally: an interrupted one stops recording wherever it stopped.
+    pub fn close_tail(&mut self) {
+        if let (Some(last), false) = (self.last_step, self.stopped) {
+            self.missing.add(self.next_step, last);
+            self.next_step = self.next_step.max(last);
+        }
+    }
+
     /// Formats and writes the deferred rows.
     fn flush(&mut self) -> Result<()> {
         for row in self.deferred.drain(..) {
@@ -238,5 +280,32 @@ impl Recorder {
         self.flush()?;
         let sha = self.writer.finish()?;
         Ok((sha, self.metrics, self.latency))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MissingSteps;
+
+    #[test]
+    fn missing_steps_count_steps_not_gaps() {
+        let mut m = MissingSteps::default();
+        m.add(0, 0);
+        m.add(5, 4);
+        assert_eq!(m, MissingSteps::default());
+        m.add(10, 15);
+        m.add(20, 21);
+        assert_eq!(m.steps, 6);
+        assert_eq!(m.ranges, vec![[10, 14], [20, 20]]);
+    }
+
+    #[test]
+    fn only_the_first_gaps_are_listed() {
+        let mut m = MissingSteps::default();
+        for k in 0..100 {
+            m.add(2 * k, 2 * k + 1);
+        }
+        assert_eq!(m.steps, 100);
+        assert_eq!(m.ranges.len(), super::MAX_LISTED_GAPS);
     }
 }

@@ -1,16 +1,32 @@
 //! The role children of one loop: spawn, watch, stop, reap (a zombie keeps its iceoryx2 lock).
+//!
+//! A child never outlives its launcher: the kernel sends it SIGTERM when the launcher dies
+//! (`PR_SET_PDEATHSIG`, set between fork and exec), it watches its parent pid (passed in
+//! [`LAUNCHER_PID_ENV`]), and [`RoleGroup`] stops and reaps every child when it is dropped, so
+//! every return path of the launcher, `?` included, ends its roles.
 
-use std::os::unix::process::ExitStatusExt;
+use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
+use rustix::process::{Pid, Signal};
+
+use crate::ipc::cleanup::remove_dead_nodes;
+pub use crate::proc::LAUNCHER_PID_ENV;
+
+/// SIGTERM-to-SIGKILL grace when a [`RoleGroup`] or a [`RoleChild`] is dropped.
+pub const STOP_GRACE: Duration = Duration::from_millis(1000);
+/// How often a stop checks whether the children have exited.
+const STOP_POLL: Duration = Duration::from_millis(5);
 
 /// One spawned role.
 pub struct RoleChild {
     pub role: &'static str,
     child: Child,
     pub status: Option<ExitStatus>,
+    /// It had to be killed with SIGKILL (its iceoryx2 resources are left behind).
+    pub killed: bool,
 }
 
 /// Why a role ended, in words (exit code or signal).
@@ -25,6 +41,24 @@ pub fn describe(status: &ExitStatus) -> String {
     }
 }
 
+/// Makes the kernel send SIGTERM to the child started by `cmd` when this process dies, and
+/// refuses to start it if this process is already gone by then.
+fn die_with_parent(cmd: &mut Command) {
+    let parent = rustix::process::getpid();
+    // SAFETY: the closure runs in the forked child before exec; it only makes two
+    // async-signal-safe system calls (prctl, getppid) and allocates nothing.
+    unsafe {
+        cmd.pre_exec(move || {
+            rustix::process::set_parent_process_death_signal(Some(Signal::TERM))?;
+            // The parent may have died between fork and prctl: then no signal would come.
+            if rustix::process::getppid() != Some(parent) {
+                return Err(rustix::io::Errno::SRCH.into());
+            }
+            Ok(())
+        });
+    }
+}
+
 impl RoleChild {
     pub fn spawn(role: &'static str, exe: &std::path::Path, args: &[String]) -> Result<Self> {
         let mut cmd = Command::new(exe);
@@ -32,8 +66,11 @@ impl RoleChild {
         Self::spawn_command(role, cmd)
     }
 
-    /// Starts `cmd` (stdin and stdout closed, stderr shared) as the process of `role`.
+    /// Starts `cmd` (stdin and stdout closed, stderr shared) as the process of `role`, bound
+    /// to this process's lifetime.
     pub fn spawn_command(role: &'static str, mut cmd: Command) -> Result<Self> {
+        cmd.env(LAUNCHER_PID_ENV, std::process::id().to_string());
+        die_with_parent(&mut cmd);
         let child = cmd
             .stdin(Stdio::null())
             .stdout(Stdio::null())
@@ -44,6 +81,7 @@ impl RoleChild {
             role,
             child,
             status: None,
+            killed: false,
         })
     }
 
@@ -61,23 +99,108 @@ impl RoleChild {
         self.status
     }
 
-    /// SIGTERM, then SIGKILL after `grace`; always reaps.
-    pub fn stop(&mut self, grace: Duration) {
+    /// Sends SIGTERM unless the child has already been reaped.
+    fn terminate(&mut self) {
+        if self.poll().is_none() {
+            // Not reaped yet, so the pid is still ours (not reused).
+            let _ = rustix::process::kill_process(Pid::from_child(&self.child), Signal::TERM);
+        }
+    }
+
+    /// SIGKILL unless it has exited; always reaps.
+    fn kill_and_reap(&mut self) {
         if self.poll().is_some() {
             return;
         }
-        // SAFETY: kill(2) on our own child's pid, which is not reaped yet (so not reused).
-        unsafe { libc::kill(self.child.id() as libc::pid_t, libc::SIGTERM) };
-        let until = Instant::now() + grace;
-        while Instant::now() < until {
-            if self.poll().is_some() {
-                return;
-            }
-            std::thread::sleep(Duration::from_millis(5));
-        }
+        self.killed = true;
         let _ = self.child.kill();
         if let Ok(st) = self.child.wait() {
             self.status = Some(st);
         }
+    }
+
+    /// SIGTERM, then SIGKILL after `grace`; always reaps.
+    pub fn stop(&mut self, grace: Duration) {
+        self.terminate();
+        let until = Instant::now() + grace;
+        while Instant::now() < until && self.poll().is_none() {
+            std::thread::sleep(STOP_POLL);
+        }
+        self.kill_and_reap();
+    }
+}
+
+impl Drop for RoleChild {
+    fn drop(&mut self) {
+        self.stop(STOP_GRACE);
+    }
+}
+
+/// The roles of one loop; dropping it stops and reaps them all (see [`RoleGroup::stop_all`]).
+pub struct RoleGroup {
+    loop_id: String,
+    children: Vec<RoleChild>,
+}
+
+impl RoleGroup {
+    pub fn new(loop_id: &str) -> Self {
+        Self {
+            loop_id: loop_id.to_string(),
+            children: Vec::new(),
+        }
+    }
+
+    /// Starts `role` and adds it to the group.
+    pub fn spawn(
+        &mut self,
+        role: &'static str,
+        exe: &std::path::Path,
+        args: &[String],
+    ) -> Result<()> {
+        self.children.push(RoleChild::spawn(role, exe, args)?);
+        Ok(())
+    }
+
+    /// (role, pid) of every child.
+    pub fn pids(&self) -> Vec<(&'static str, u32)> {
+        self.children.iter().map(|c| (c.role, c.pid())).collect()
+    }
+
+    /// SIGTERM to every child at once, SIGKILL to those still running after `grace`; reaps
+    /// all. Removes the iceoryx2 resources of any it had to kill.
+    pub fn stop_all(&mut self, grace: Duration) {
+        self.children.iter_mut().for_each(RoleChild::terminate);
+        let until = Instant::now() + grace;
+        while Instant::now() < until && self.children.iter_mut().any(|c| c.poll().is_none()) {
+            std::thread::sleep(STOP_POLL);
+        }
+        self.children.iter_mut().for_each(RoleChild::kill_and_reap);
+        if self.children.iter().any(|c| c.killed) {
+            match remove_dead_nodes(Some(&self.loop_id)) {
+                Ok(removed) => tracing::info!(?removed, "removed the killed roles' resources"),
+                Err(e) => {
+                    tracing::warn!(error = %e, "could not remove the killed roles' resources")
+                }
+            }
+        }
+    }
+}
+
+impl std::ops::Deref for RoleGroup {
+    type Target = [RoleChild];
+    fn deref(&self) -> &[RoleChild] {
+        &self.children
+    }
+}
+
+impl std::ops::DerefMut for RoleGroup {
+    fn deref_mut(&mut self) -> &mut [RoleChild] {
+        &mut self.children
+    }
+}
+
+impl Drop for RoleGroup {
+    fn drop(&mut self) {
+        self.stop_all(STOP_GRACE);
     }
 }

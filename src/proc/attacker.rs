@@ -35,7 +35,12 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
     let tx_att = Tx::<SensorFrame>::new(&node, id, Channel::SensorAttacked, ev)?;
     let rx_cmd = Rx::<CommandFrame>::new(&node, id, Channel::Command, ev)?;
     let tx_act = Tx::<ActuatorFrame>::new(&node, id, Channel::Actuator, ev)?;
-    let tel = Tx::<AttackerTelemetry>::new(&node, id, Channel::TelemetryAttacker, false)?;
+    let tel = Tx::<AttackerTelemetry>::telemetry(
+        &node,
+        id,
+        Channel::TelemetryAttacker,
+        args.telemetry_delivery(&shutdown),
+    )?;
     wait_until(
         "the plant and the controller (all four data channels)",
         args.timeout(),
@@ -117,7 +122,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
                 t.record = out_now.record;
                 // Forward an event answering this sample if it comes within the period.
                 let until = Instant::now() + std::time::Duration::from_secs_f64(s.dt * 0.8);
-                if let Some(c) = wait_event(&rx_cmd, &rx_true, until, args.wait)? {
+                if let Some(c) = wait_event(&rx_cmd, &rx_true, until, args.wait, &shutdown)? {
                     held_v = c.v;
                     let ev = attacker.on_command(xa, c.v);
                     tx_act.send(actuator_frame(c.seq, c.step, &ev, true, c.stamps))?;
@@ -151,18 +156,20 @@ fn actuator_frame(
     }
 }
 
-/// Realtime: waits for a command until `until`, or until the next sensor frame is queued.
+/// Realtime: waits for a command until `until`, until the next sensor frame is queued, or
+/// until shutdown is requested.
 fn wait_event(
     rx_cmd: &Rx<CommandFrame>,
     rx_true: &Rx<SensorFrame>,
     until: Instant,
     wait: WaitStrategy,
+    shutdown: &Shutdown,
 ) -> Result<Option<CommandFrame>> {
     loop {
         if let Some(c) = rx_cmd.try_recv()? {
             return Ok(Some(c));
         }
-        if Instant::now() >= until || rx_true.has_pending()? {
+        if Instant::now() >= until || rx_true.has_pending()? || shutdown.requested() {
             return Ok(None);
         }
         match wait {

@@ -21,8 +21,12 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
     let ev = args.wait.uses_events();
     let rx = Rx::<SensorFrame>::new(&node, &args.loop_id, Channel::SensorAttacked, ev)?;
     let tx = Tx::<CommandFrame>::new(&node, &args.loop_id, Channel::Command, ev)?;
-    let tel =
-        Tx::<ControllerTelemetry>::new(&node, &args.loop_id, Channel::TelemetryController, false)?;
+    let tel = Tx::<ControllerTelemetry>::telemetry(
+        &node,
+        &args.loop_id,
+        Channel::TelemetryController,
+        args.telemetry_delivery(&shutdown),
+    )?;
     wait_until(
         "the attacker (sensor/attacked publisher, command subscriber)",
         args.timeout(),

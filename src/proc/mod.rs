@@ -8,9 +8,12 @@ pub mod plant;
 
 use std::time::Duration;
 
+use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
+use crate::ipc::ports::Delivery;
+use crate::ipc::shutdown::Shutdown;
 use crate::ipc::WaitStrategy;
 use crate::load::ScenarioOpts;
 
@@ -29,6 +32,23 @@ impl Mode {
             Self::Realtime => "realtime",
         }
     }
+}
+
+/// Environment variable through which the launcher tells the roles it starts its pid.
+pub const LAUNCHER_PID_ENV: &str = "CPSLOOP_LAUNCHER_PID";
+
+/// The pid of the launcher that started this role (None when started by hand).
+pub fn launcher_pid() -> Result<Option<rustix::process::Pid>> {
+    let Some(raw) = std::env::var_os(LAUNCHER_PID_ENV) else {
+        return Ok(None);
+    };
+    let text = raw.to_string_lossy();
+    let pid = text
+        .parse::<i32>()
+        .ok()
+        .and_then(rustix::process::Pid::from_raw)
+        .with_context(|| format!("{LAUNCHER_PID_ENV}={text:?}: not a process id"))?;
+    Ok(Some(pid))
 }
 
 /// Wait strategy used when none is given (measured fastest that does not starve on 2 cores).
@@ -57,5 +77,18 @@ pub struct RoleArgs {
 impl RoleArgs {
     pub fn timeout(&self) -> Duration {
         Duration::from_secs_f64(self.timeout.clamp(0.001, 86_400.0))
+    }
+
+    /// What this role's telemetry does when the launcher's queue is full: lockstep waits (at
+    /// most the role's timeout) so no step goes unrecorded; realtime drops (the plant keeps
+    /// the wall clock) and the launcher reports the missing steps.
+    pub fn telemetry_delivery(&self, shutdown: &Shutdown) -> Delivery {
+        match self.mode {
+            Mode::Lockstep => Delivery::Wait {
+                timeout: self.timeout(),
+                shutdown: shutdown.clone(),
+            },
+            Mode::Realtime => Delivery::Discard,
+        }
     }
 }

@@ -28,7 +28,12 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
     let ev = args.wait.uses_events();
     let tx = Tx::<SensorFrame>::new(&node, &args.loop_id, Channel::SensorTrue, ev)?;
     let rx = Rx::<ActuatorFrame>::new(&node, &args.loop_id, Channel::Actuator, ev)?;
-    let tel = Tx::<PlantTelemetry>::new(&node, &args.loop_id, Channel::TelemetryPlant, false)?;
+    let tel = Tx::<PlantTelemetry>::telemetry(
+        &node,
+        &args.loop_id,
+        Channel::TelemetryPlant,
+        args.telemetry_delivery(&shutdown),
+    )?;
     wait_until(
         "the attacker (sensor/true subscriber, actuator publisher)",
         args.timeout(),
@@ -120,6 +125,10 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
             Mode::Realtime => {
                 let deadline = started + period * (k as u32 + 1).max(1);
                 let got = collect_until(&rx, deadline, k, args.wait, &shutdown)?;
+                if shutdown.requested() {
+                    stop(&mut pending, &mut t, k, time, TELEMETRY_LAST)?;
+                    bail!("termination requested at step {k}");
+                }
                 if got.is_none() {
                     t.deadline_misses += 1;
                 }
