@@ -7,6 +7,7 @@
 
 pub mod recorder;
 pub mod supervisor;
+pub mod writer;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -27,6 +28,7 @@ use crate::proc::{Mode, DEFAULT_WAIT};
 use crate::summary::{Outage, Summary};
 use recorder::{stats, Recorder};
 use supervisor::{describe, RoleChild, RoleGroup, STOP_GRACE};
+use writer::RowSink;
 
 #[derive(Debug, Clone, Args)]
 pub struct RunArgs {
@@ -233,7 +235,7 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let n = s.plant.order;
     let writer = TrajectoryWriter::create(&dir.join("trajectory.csv"), n)?;
     let mut rec = Recorder::new(
-        writer,
+        RowSink::spawn(writer)?,
         MetricsAccumulator::new(n, s.dt, s.steps, s.divergence_bound),
     );
 

@@ -11,7 +11,7 @@ use cpsloop_common::metrics::MetricsAccumulator;
 use cpsloop_common::telemetry::TrajectoryRow;
 use hdrhistogram::Histogram;
 
-use crate::output::TrajectoryWriter;
+use super::writer::RowSink;
 use crate::summary::{HopsNs, LatencyStats};
 use crate::swap::SwapTracker;
 
@@ -76,9 +76,10 @@ impl Default for Latency {
     }
 }
 
-/// Rows kept unformatted while the loop runs. Formatting and hashing CSV rows in bursts on a
-/// 2-core machine took CPU from the loop (p99.9 ≈ 800 µs against ≈ 220 µs deferred), so the
-/// launcher formats them after the run, or every this many rows (≈ 40 MiB) on long runs.
+/// Rows kept unformatted while the loop runs, then handed to the writer thread in one batch.
+/// Formatting and hashing CSV rows in bursts on a 2-core machine took CPU from the loop
+/// (p99.9 ≈ 800 µs against ≈ 220 µs deferred), so the writer gets them after the run, or every
+/// this many rows (≈ 40 MiB) on long runs.
 const DEFER_ROWS: usize = 65_536;
 
 /// Counters the roles report in their telemetry (cumulative; the last value wins).
@@ -121,7 +122,7 @@ pub struct Recorder {
     controller: VecDeque<ControllerTelemetry>,
     pub metrics: MetricsAccumulator,
     pub latency: Latency,
-    writer: TrajectoryWriter,
+    writer: RowSink,
     /// Rows joined but not yet formatted (see [`DEFER_ROWS`]).
     deferred: Vec<TrajectoryRow>,
     pub rows: u64,
@@ -143,7 +144,7 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    pub fn new(writer: TrajectoryWriter, metrics: MetricsAccumulator) -> Self {
+    pub fn new(writer: RowSink, metrics: MetricsAccumulator) -> Self {
         Self {
             plant: VecDeque::new(),
             attacker: VecDeque::new(),
@@ -267,12 +268,13 @@ impl Recorder {
         }
     }
 
-    /// Formats and writes the deferred rows.
+    /// Hands the deferred rows to the writer thread.
     fn flush(&mut self) -> Result<()> {
-        for row in self.deferred.drain(..) {
-            self.writer.write(&row)?;
+        if self.deferred.is_empty() {
+            return Ok(());
         }
-        Ok(())
+        let rows = std::mem::replace(&mut self.deferred, Vec::with_capacity(DEFER_ROWS));
+        self.writer.send(rows)
     }
 
     /// Flushes and renames the trajectory; returns its SHA-256.

@@ -1,0 +1,98 @@
+//! The trajectory writer on a thread of its own behind a bounded channel: formatting, hashing
+//! and writing rows never hold up the launcher's receive loop (a loop that waits for the
+//! launcher to drain its telemetry would otherwise wait for the disk too).
+
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+use std::thread::JoinHandle;
+
+use anyhow::{anyhow, bail, Context, Result};
+use cpsloop_common::telemetry::TrajectoryRow;
+
+use crate::output::TrajectoryWriter;
+
+/// Batches queued for the writer before the launcher waits for it (bounds the memory held).
+const QUEUED_BATCHES: usize = 2;
+
+enum Msg {
+    Rows(Vec<TrajectoryRow>),
+    /// Everything was sent: finish the file (rename it into place).
+    Finish,
+}
+
+/// The sending side of the writer thread.
+pub struct RowSink {
+    tx: Option<SyncSender<Msg>>,
+    thread: Option<JoinHandle<Result<String>>>,
+}
+
+/// The writer thread: writes batches until told to finish. Ending any other way (an error,
+/// the launcher gone) drops the writer, which removes its temporary.
+fn write_rows(mut writer: TrajectoryWriter, rx: Receiver<Msg>) -> Result<String> {
+    for msg in rx {
+        match msg {
+            Msg::Rows(rows) => {
+                for row in &rows {
+                    writer.write(row)?;
+                }
+            }
+            Msg::Finish => return writer.finish(),
+        }
+    }
+    bail!("the trajectory was abandoned before its last row")
+}
+
+impl RowSink {
+    pub fn spawn(writer: TrajectoryWriter) -> Result<Self> {
+        let (tx, rx) = sync_channel(QUEUED_BATCHES);
+        let thread = std::thread::Builder::new()
+            .name("trajectory-writer".into())
+            .spawn(move || write_rows(writer, rx))
+            .context("starting the trajectory writer thread")?;
+        Ok(Self {
+            tx: Some(tx),
+            thread: Some(thread),
+        })
+    }
+
+    /// Queues rows for writing (waits while [`QUEUED_BATCHES`] are queued). A writer that
+    /// stopped reports its error here.
+    pub fn send(&mut self, rows: Vec<TrajectoryRow>) -> Result<()> {
+        let sent = self.tx.as_ref().map(|tx| tx.send(Msg::Rows(rows)));
+        match sent {
+            Some(Ok(())) => Ok(()),
+            _ => Err(self
+                .join()
+                .err()
+                .unwrap_or_else(|| anyhow!("the trajectory writer stopped before the last row"))),
+        }
+    }
+
+    /// Finishes the file; returns its SHA-256.
+    pub fn finish(mut self) -> Result<String> {
+        if let Some(tx) = &self.tx {
+            // A writer that already stopped reports why when joined.
+            let _ = tx.send(Msg::Finish);
+        }
+        self.join()
+    }
+
+    fn join(&mut self) -> Result<String> {
+        self.tx = None;
+        let thread = self
+            .thread
+            .take()
+            .ok_or_else(|| anyhow!("the trajectory writer was already joined"))?;
+        thread
+            .join()
+            .map_err(|_| anyhow!("the trajectory writer thread panicked"))?
+    }
+}
+
+impl Drop for RowSink {
+    fn drop(&mut self) {
+        // Not finished: the thread sees the channel close and removes the temporary.
+        if self.thread.is_some() {
+            let _ = self.join();
+        }
+    }
+}
