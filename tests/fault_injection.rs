@@ -1,0 +1,386 @@
+//! Faults of the launcher itself: stopped (SIGSTOP … SIGCONT), killed (SIGKILL), terminated
+//! (SIGTERM), and a full output disk. A lockstep run records every step or fails; the roles
+//! never outlive their launcher; `clean` removes whatever a killed launcher left.
+//!
+//! The tests run one at a time (they load a 2-core machine with three busy processes each);
+//! bounds are generous, the measured figures are printed (`--nocapture`).
+
+mod support;
+
+use std::path::Path;
+use std::process::{Child, Output};
+use std::sync::{Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+use support::*;
+
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Generous bound for processes to be gone (the measured figure is far lower).
+const GONE_WITHIN: Duration = Duration::from_secs(5);
+
+const ROLES: [&str; 3] = ["plant", "attacker", "controller"];
+
+/// Whether `pid` is a live process (an exited one that nobody reaped yet is not).
+fn running(pid: i32) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        // The state follows the parenthesised command name.
+        Ok(stat) => stat
+            .rsplit_once(')')
+            .is_some_and(|(_, rest)| !rest.trim_start().starts_with(['Z', 'X'])),
+        Err(_) => false,
+    }
+}
+
+/// Pids of the three roles of `loop_id`, once all three run.
+fn role_pids_of(loop_id: &str) -> Vec<i32> {
+    let mut pids = Vec::new();
+    assert!(
+        wait_for(Duration::from_secs(20), || {
+            pids = ROLES.iter().flat_map(|r| role_pids(r, loop_id)).collect();
+            pids.len() == 3
+        }),
+        "the three roles of {loop_id} did not start: {pids:?}"
+    );
+    pids
+}
+
+/// How long until none of `pids` runs, or None if some still run after [`GONE_WITHIN`].
+fn time_until_gone(pids: &[i32]) -> Option<Duration> {
+    let t0 = Instant::now();
+    while t0.elapsed() < GONE_WITHIN {
+        if !pids.iter().any(|&p| running(p)) {
+            return Some(t0.elapsed());
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    None
+}
+
+/// Starts a run and waits until it writes rows (the first batch of a lockstep run).
+fn start(tag: &str, extra: &[&str]) -> (tempfile::TempDir, String, Child) {
+    let (dir, id, child) = start_only(tag, extra);
+    assert!(
+        wait_for(Duration::from_secs(30), || rows_started(dir.path())),
+        "{tag}: no rows"
+    );
+    (dir, id, child)
+}
+
+/// Starts a run and waits until its three roles run.
+fn start_only(tag: &str, extra: &[&str]) -> (tempfile::TempDir, String, Child) {
+    let dir = tempfile::tempdir().unwrap();
+    let id = loop_id(tag);
+    let mut args = vec!["run", "--loop", &id, "--out", dir.path().to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let child = spawn(&args);
+    role_pids_of(&id);
+    (dir, id, child)
+}
+
+/// Stops the launcher for `pause`, then lets it go on; returns its output.
+fn pause_launcher(child: Child, pause: Duration) -> Output {
+    let pid = child.id() as i32;
+    kill(pid, libc::SIGSTOP);
+    std::thread::sleep(pause);
+    kill(pid, libc::SIGCONT);
+    child.wait_with_output().unwrap()
+}
+
+fn rows(dir: &Path) -> u64 {
+    let csv = read(&dir.join("trajectory.csv"));
+    csv.iter().filter(|&&b| b == b'\n').count() as u64 - 1
+}
+
+fn temporaries(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect()
+}
+
+#[test]
+fn a_stopped_launcher_loses_no_lockstep_step_or_the_run_fails() {
+    let _serial = serial();
+    let steps = 400_000u64;
+    let (dir, id, child) = start("sigstop", &["--steps", &steps.to_string()]);
+    let out = pause_launcher(child, Duration::from_secs(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let s = summary(dir.path());
+    let recorded = rows(dir.path());
+    let missing = s["missing_steps"].as_u64().expect("missing_steps reported");
+    println!(
+        "SIGSTOP 2 s in lockstep: complete={} exit={:?} rows={recorded}/{steps} missing_steps={missing} lost_frames={}",
+        s["complete"], out.status.code(), s["lost_frames"]
+    );
+    if s["complete"] == true {
+        assert!(out.status.success(), "{stderr}");
+        assert_eq!(recorded, steps, "complete, so every step has its row");
+        assert_eq!(s["steps_run"], steps);
+        assert_eq!(missing, 0);
+        assert_eq!(s["lost_frames"], 0);
+    } else {
+        assert!(!out.status.success(), "an incomplete run exits non-zero");
+        assert!(s["failure"].is_string(), "{s}");
+    }
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "left {:?}",
+        loop_leftovers(&id)
+    );
+}
+
+#[test]
+fn a_launcher_stopped_longer_than_the_timeout_fails_the_lockstep_run() {
+    let _serial = serial();
+    let (dir, id, child) = start("sigstop-long", &["--steps", "100000000", "--timeout", "1"]);
+    let pids = role_pids_of(&id);
+    let out = pause_launcher(child, Duration::from_secs(3));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains("lockstep telemetry is never dropped"),
+        "the roles name why they gave up: {stderr}"
+    );
+    let s = summary(dir.path());
+    assert_eq!(s["complete"], false);
+    assert!(
+        rows(dir.path()) < 100_000_000,
+        "an incomplete run has fewer rows"
+    );
+    assert_eq!(time_until_gone(&pids).map(|_| ()), Some(()), "roles left");
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "left {:?}",
+        loop_leftovers(&id)
+    );
+}
+
+#[test]
+fn a_stopped_launcher_in_realtime_reports_the_missing_steps() {
+    let _serial = serial();
+    // 2 kHz for 10 s; stopped 6 s = 12000 samples, more than the 8192-frame telemetry queue.
+    let steps = 20_000u64;
+    // Realtime rows reach the file only at the end (in batches of 65536): stop the launcher a
+    // while after the roles started instead.
+    let (dir, id, child) = start_only(
+        "rt-sigstop",
+        &[
+            "--mode",
+            "realtime",
+            "--dt",
+            "0.0005",
+            "--steps",
+            &steps.to_string(),
+        ],
+    );
+    std::thread::sleep(Duration::from_millis(1500));
+    let out = pause_launcher(child, Duration::from_secs(6));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let s = summary(dir.path());
+    let missing = s["missing_steps"].as_u64().expect("missing_steps reported");
+    println!(
+        "SIGSTOP 6 s in realtime: complete={} rows={}/{steps} missing_steps={missing} ranges={}",
+        s["complete"],
+        rows(dir.path()),
+        s["missing_ranges"]
+    );
+    assert!(out.status.success(), "realtime reports, it does not fail");
+    assert_eq!(s["complete"], true);
+    assert_eq!(s["diverged"], false);
+    assert!(missing >= 12_000 - 8192, "a 6 s stop overflows the queue");
+    assert_eq!(
+        rows(dir.path()) + missing,
+        steps,
+        "every step is a row or missing"
+    );
+    assert!(
+        stdout.contains(&format!("MISSING {missing} rows")),
+        "{stdout}"
+    );
+    assert!(s["missing_ranges"]
+        .as_array()
+        .is_some_and(|r| !r.is_empty()));
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "left {:?}",
+        loop_leftovers(&id)
+    );
+}
+
+#[test]
+fn roles_exit_when_the_launcher_is_killed_and_clean_removes_the_rest() {
+    let _serial = serial();
+    let (dir, id, mut child) = start("kill9", &["--steps", "100000000"]);
+    let pids = role_pids_of(&id);
+    kill(child.id() as i32, libc::SIGKILL);
+    let took = time_until_gone(&pids);
+    child.wait().unwrap();
+    println!("roles gone {took:?} after SIGKILL of the launcher");
+    assert!(took.is_some(), "roles still running: {pids:?}");
+    assert!(
+        !temporaries(dir.path()).is_empty(),
+        "a killed launcher leaves its temporary"
+    );
+
+    let out = cpsloop(&[
+        "clean",
+        "--loop",
+        &id,
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    assert!(stdout.contains("trajectory.csv."), "{stdout}");
+    assert_eq!(temporaries(dir.path()), Vec::<String>::new());
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "left {:?}",
+        loop_leftovers(&id)
+    );
+
+    // The loop id is free again.
+    let out = cpsloop(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "200",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn roles_exit_when_the_launcher_is_terminated() {
+    let _serial = serial();
+    let (dir, id, child) = start("sigterm", &["--steps", "100000000"]);
+    let pids = role_pids_of(&id);
+    kill(child.id() as i32, libc::SIGTERM);
+    let took = time_until_gone(&pids);
+    let out = child.wait_with_output().unwrap();
+    println!("roles gone {took:?} after SIGTERM of the launcher");
+    assert!(took.is_some(), "roles still running: {pids:?}");
+    assert!(!out.status.success());
+    let s = summary(dir.path());
+    assert_eq!(s["complete"], false);
+    assert_eq!(
+        s["lost_frames"], 0,
+        "rows recorded before the stop are whole"
+    );
+    assert_eq!(temporaries(dir.path()), Vec::<String>::new());
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "left {:?}",
+        loop_leftovers(&id)
+    );
+}
+
+#[test]
+fn a_role_terminated_directly_exits_at_once() {
+    let _serial = serial();
+    let (_dir, id, child) = start("role-sigterm", &["--steps", "100000000"]);
+    let pids = role_pids_of(&id);
+    for &p in &pids {
+        kill(p, libc::SIGTERM);
+    }
+    let took = time_until_gone(&pids);
+    let out = child.wait_with_output().unwrap();
+    println!("roles gone {took:?} after SIGTERM of each role");
+    assert!(took.is_some(), "roles still running: {pids:?}");
+    assert!(!out.status.success());
+    assert!(loop_leftovers(&id).is_empty());
+}
+
+/// A small tmpfs, unmounted on drop.
+struct SmallDisk {
+    dir: tempfile::TempDir,
+}
+
+impl SmallDisk {
+    /// Mounts a tmpfs of `size` (e.g. "4m"), or says why it cannot.
+    fn mount(size: &str) -> Result<Self, String> {
+        // SAFETY: geteuid has no preconditions.
+        if unsafe { libc::geteuid() } != 0 {
+            return Err("not running as root".into());
+        }
+        let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+        let out = std::process::Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir.path())
+            .output()
+            .map_err(|e| format!("running mount: {e}"))?;
+        if !out.status.success() {
+            return Err(format!(
+                "mount failed: {}",
+                String::from_utf8_lossy(&out.stderr).trim()
+            ));
+        }
+        Ok(Self { dir })
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount")
+            .arg(self.dir.path())
+            .status();
+    }
+}
+
+#[test]
+fn a_full_disk_fails_the_run_without_orphans_or_a_file_that_looks_complete() {
+    let _serial = serial();
+    let disk = match SmallDisk::mount("4m") {
+        Ok(d) => d,
+        Err(why) => {
+            println!("skipped: cannot mount a small tmpfs ({why})");
+            return;
+        }
+    };
+    let out_dir = disk.dir.path();
+    let id = loop_id("fulldisk");
+    let child = spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "400000",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let pids = role_pids_of(&id);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "a full disk fails the run");
+    assert!(stderr.contains("No space left"), "{stderr}");
+    let took = time_until_gone(&pids);
+    println!("full disk: roles gone {took:?} after the launcher exited; {stderr}");
+    assert!(took.is_some(), "orphans: {pids:?}");
+    assert!(
+        !out_dir.join("trajectory.csv").exists(),
+        "no half trajectory under the final name"
+    );
+    assert_eq!(temporaries(out_dir), Vec::<String>::new());
+    if out_dir.join("summary.json").exists() {
+        assert_eq!(summary(out_dir)["complete"], false);
+    }
+    assert!(
+        loop_leftovers(&id).is_empty(),
+        "left {:?}",
+        loop_leftovers(&id)
+    );
+}
