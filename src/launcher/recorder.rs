@@ -11,7 +11,7 @@ use cpsloop_common::metrics::MetricsAccumulator;
 use cpsloop_common::telemetry::TrajectoryRow;
 use hdrhistogram::Histogram;
 
-use crate::output::TrajectoryWriter;
+use super::writer::RowSink;
 use crate::summary::{HopsNs, LatencyStats};
 use crate::swap::SwapTracker;
 
@@ -76,9 +76,10 @@ impl Default for Latency {
     }
 }
 
-/// Rows kept unformatted while the loop runs. Formatting and hashing CSV rows in bursts on a
-/// 2-core machine took CPU from the loop (p99.9 ≈ 800 µs against ≈ 220 µs deferred), so the
-/// launcher formats them after the run, or every this many rows (≈ 40 MiB) on long runs.
+/// Rows kept unformatted while the loop runs, then handed to the writer thread in one batch.
+/// Formatting and hashing CSV rows in bursts on a 2-core machine took CPU from the loop
+/// (p99.9 ≈ 800 µs against ≈ 220 µs deferred), so the writer gets them after the run, or every
+/// this many rows (≈ 40 MiB) on long runs.
 const DEFER_ROWS: usize = 65_536;
 
 /// Counters the roles report in their telemetry (cumulative; the last value wins).
@@ -89,6 +90,31 @@ pub struct Counters {
     pub deadline_misses: u64,
 }
 
+/// Most gaps [`MissingSteps`] lists one by one.
+const MAX_LISTED_GAPS: usize = 8;
+
+/// Steps of the loop that have no row in `trajectory.csv`.
+#[derive(Debug, Default, Clone, PartialEq, Eq)]
+pub struct MissingSteps {
+    /// How many steps are missing.
+    pub steps: u64,
+    /// The first few gaps, as inclusive [first, last] step ranges.
+    pub ranges: Vec<[u64; 2]>,
+}
+
+impl MissingSteps {
+    /// Records steps `from..to` (exclusive) as missing; nothing when `to <= from`.
+    pub fn add(&mut self, from: u64, to: u64) {
+        if to <= from {
+            return;
+        }
+        self.steps += to - from;
+        if self.ranges.len() < MAX_LISTED_GAPS {
+            self.ranges.push([from, to - 1]);
+        }
+    }
+}
+
 /// The join of plant, attacker and controller telemetry by step.
 pub struct Recorder {
     plant: VecDeque<PlantTelemetry>,
@@ -96,7 +122,7 @@ pub struct Recorder {
     controller: VecDeque<ControllerTelemetry>,
     pub metrics: MetricsAccumulator,
     pub latency: Latency,
-    writer: TrajectoryWriter,
+    writer: RowSink,
     /// Rows joined but not yet formatted (see [`DEFER_ROWS`]).
     deferred: Vec<TrajectoryRow>,
     pub rows: u64,
@@ -107,14 +133,18 @@ pub struct Recorder {
     plant_counters: Counters,
     attacker_lost: u64,
     controller_counters: Counters,
-    /// Gaps in the steps of some role's telemetry (telemetry frames lost).
-    pub telemetry_gaps: u64,
+    /// Steps without a row (some role's telemetry frame of that step was lost).
+    pub missing: MissingSteps,
+    /// The step of the next row if none is missing.
+    next_step: u64,
+    /// Steps the plant ran, from its final telemetry frame.
+    last_step: Option<u64>,
     /// Attack-profile swaps seen in the recorded rows (`summary.swaps`).
     pub swaps: SwapTracker,
 }
 
 impl Recorder {
-    pub fn new(writer: TrajectoryWriter, metrics: MetricsAccumulator) -> Self {
+    pub fn new(writer: RowSink, metrics: MetricsAccumulator) -> Self {
         Self {
             plant: VecDeque::new(),
             attacker: VecDeque::new(),
@@ -129,7 +159,9 @@ impl Recorder {
             plant_counters: Counters::default(),
             attacker_lost: 0,
             controller_counters: Counters::default(),
-            telemetry_gaps: 0,
+            missing: MissingSteps::default(),
+            next_step: 0,
+            last_step: None,
             swaps: SwapTracker::default(),
         }
     }
@@ -145,6 +177,7 @@ impl Recorder {
         }
         if t.flags & TELEMETRY_LAST != 0 {
             self.finished = true;
+            self.last_step = Some(t.record.step);
             return;
         }
         self.latency.record(&t);
@@ -173,7 +206,6 @@ impl Recorder {
             // Drop parts of steps another role has no record of (telemetry gaps).
             let min = step.min(a.record.step).min(c.record.step);
             if p.record.step != min || a.record.step != min || c.record.step != min {
-                self.telemetry_gaps += 1;
                 if p.record.step == min {
                     self.plant.pop_front();
                 }
@@ -197,6 +229,8 @@ impl Recorder {
             if self.stopped {
                 continue;
             }
+            self.missing.add(self.next_step, step);
+            self.next_step = step + 1;
             if !self.metrics.record(&row) {
                 self.stopped = true;
                 continue;
@@ -225,12 +259,22 @@ impl Recorder {
         }
     }
 
-    /// Formats and writes the deferred rows.
-    fn flush(&mut self) -> Result<()> {
-        for row in self.deferred.drain(..) {
-            self.writer.write(&row)?;
+    /// Counts the steps after the last row up to the plant's last step as missing. Only for a
+    /// loop that ended normally: an interrupted one stops recording wherever it stopped.
+    pub fn close_tail(&mut self) {
+        if let (Some(last), false) = (self.last_step, self.stopped) {
+            self.missing.add(self.next_step, last);
+            self.next_step = self.next_step.max(last);
         }
-        Ok(())
+    }
+
+    /// Hands the deferred rows to the writer thread.
+    fn flush(&mut self) -> Result<()> {
+        if self.deferred.is_empty() {
+            return Ok(());
+        }
+        let rows = std::mem::replace(&mut self.deferred, Vec::with_capacity(DEFER_ROWS));
+        self.writer.send(rows)
     }
 
     /// Flushes and renames the trajectory; returns its SHA-256.
@@ -238,5 +282,32 @@ impl Recorder {
         self.flush()?;
         let sha = self.writer.finish()?;
         Ok((sha, self.metrics, self.latency))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MissingSteps;
+
+    #[test]
+    fn missing_steps_count_steps_not_gaps() {
+        let mut m = MissingSteps::default();
+        m.add(0, 0);
+        m.add(5, 4);
+        assert_eq!(m, MissingSteps::default());
+        m.add(10, 15);
+        m.add(20, 21);
+        assert_eq!(m.steps, 6);
+        assert_eq!(m.ranges, vec![[10, 14], [20, 20]]);
+    }
+
+    #[test]
+    fn only_the_first_gaps_are_listed() {
+        let mut m = MissingSteps::default();
+        for k in 0..100 {
+            m.add(2 * k, 2 * k + 1);
+        }
+        assert_eq!(m.steps, 100);
+        assert_eq!(m.ranges.len(), super::MAX_LISTED_GAPS);
     }
 }
