@@ -11,6 +11,7 @@ pub mod builtin;
 mod check;
 pub mod component;
 pub mod error;
+pub mod family;
 pub mod profile;
 pub mod ring;
 pub mod schedule;
@@ -20,6 +21,7 @@ use cpsloop_common::telemetry::AttackRecord;
 use cpsloop_common::MAX_ORDER;
 
 pub use error::AttackError;
+pub use family::{Family, FamilyContext, FamilyError, Point};
 use profile::fill_values;
 pub use profile::{CompileContext, CompiledProfile, MAX_NAME_BYTES};
 use schedule::Schedule;
