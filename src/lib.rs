@@ -13,6 +13,7 @@ pub mod output;
 pub mod parallel;
 pub mod proc;
 pub mod report;
+pub mod resilience;
 pub mod roles;
 pub mod sim;
 pub mod summary;

@@ -122,7 +122,7 @@ impl Family {
             Self::SensorFast => "x̌_i = (1 + m sin ωt) x_i: a fast-varying gain, swept in ω (0 ≤ m < 1)",
             Self::ActuatorInject => "ϱ_u = m sin ωt (bounded, does not vanish at x = 0)",
             Self::ActuatorState => "ϱ_u = m cos(ωt) x_1 sin(x_2) (the paper's form; m = 1, ω = 1 is the paper's)",
-            Self::ActuatorGain => "ϱ_u = −m·φ·v: the actuator's linear part φv becomes (1 − m)φv, reversed for m > 1 (OUTSIDE the paper's model)",
+            Self::ActuatorGain => "ϱ_u = −m·φ·v: the actuator's linear part φv becomes (1 − m)φv, reversed for m > 1",
             Self::Bias => "x̌_i = x_i + m on every sensor from t = 0",
             Self::Replay => "records x̌ over [T/8, T/8 + T/10), replays it in a loop over the last fraction m of the time after recording",
             Self::Dos => "each command frame dropped with probability m (seeded); the plant keeps its held command",
@@ -397,7 +397,7 @@ mod tests {
 
         // ϱ_u = −m·φ·v: with φ = 0.5 and m = 2, φv + ϱ_u = −φv (reversed).
         let p = Family::ActuatorGain.profile(at(2.0, None), &CTX).unwrap();
-        assert!(p.description.contains("OUTSIDE"));
+        assert!(p.description.ends_with("(outside the paper's model)"));
         let (_, v, rho) = apply(&p, 2, [0.1, 0.1], 3.0);
         assert_eq!((v, rho), (3.0, -3.0));
 

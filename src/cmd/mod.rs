@@ -4,6 +4,7 @@ mod attack;
 mod bench;
 mod clean;
 mod report;
+mod resilience;
 mod run;
 mod sim;
 mod sweep;
@@ -38,6 +39,8 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Run a grid of scenarios in-process and tabulate their metrics.
     Sweep(sweep::SweepArgs),
+    /// Sweep attack families in magnitude × controller × preset over ensembles of x(0).
+    Resilience(resilience::ResilienceArgs),
     /// Measure loop latency against the transport floor and a socket baseline.
     Bench(bench::BenchArgs),
     /// One process of the bench's transport floor (spawned by `cpsloop bench`).
@@ -62,6 +65,7 @@ impl Cli {
                     | Command::Attack { .. }
                     | Command::Report(_)
                     | Command::Sweep(_)
+                    | Command::Resilience(_)
                     | Command::Clean(_)
             )
         )
@@ -86,6 +90,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
+        Some(Command::Resilience(a)) => resilience::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::BenchChild(a)) => bench::child(a),
         Some(Command::Clean(a)) => clean::run(a),

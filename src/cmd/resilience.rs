@@ -1,0 +1,289 @@
+//! `cpsloop resilience`: every attack family swept in magnitude (and frequency) × controller ×
+//! preset, each cell an ensemble of initial states → DIR/resilience.{md,csv,json} and one
+//! figure per family.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::{anyhow, bail, Context, Result};
+use clap::{Args, ValueEnum};
+use cpsloop::ensemble::Starts;
+use cpsloop::load::{parse_set, ControllerArg, ScenarioOpts};
+use cpsloop::output::{ensure_dir, write_atomic};
+use cpsloop::resilience::{
+    all_controllers, controller_name, csv, figures, json, markdown, run_count, run_study,
+    FamilyPlan, Row, Study,
+};
+use cpsloop_attacker::Family;
+use indicatif::{ProgressBar, ProgressStyle};
+use toml::Value;
+
+#[derive(Debug, Clone, Args)]
+pub struct ResilienceArgs {
+    /// Attack families, comma-separated (default: all): sensor-gain, sensor-fast,
+    /// actuator-inject, actuator-state, actuator-gain, bias, replay, dos.
+    #[arg(long, value_name = "LIST")]
+    pub family: Option<String>,
+    /// Magnitudes m for every family, comma-separated (default: each family's own).
+    #[arg(long, value_name = "LIST")]
+    pub magnitudes: Option<String>,
+    /// Frequencies ω in rad/s for every family that has one (default: each family's own).
+    #[arg(long, value_name = "LIST")]
+    pub omegas: Option<String>,
+    /// Controllers, comma-separated (default: every value `--controller` accepts).
+    #[arg(long, value_name = "LIST")]
+    pub controller: Option<String>,
+    /// Controller presets, comma-separated.
+    #[arg(long, value_name = "LIST", default_value = "tuned")]
+    pub preset: String,
+    /// Initial states per cell, drawn uniformly in [−R, R]ⁿ (the same for every cell).
+    #[arg(long, default_value_t = 25)]
+    pub samples: usize,
+    /// R: half-width of the box the initial states are drawn in.
+    #[arg(long = "box", value_name = "R", default_value_t = 1.0)]
+    pub half_width: f64,
+    /// Seed of the initial states.
+    #[arg(long, default_value_t = 1)]
+    pub starts_seed: u64,
+    /// Band threshold of the `frac_band_within` column.
+    #[arg(long, default_value_t = 0.05)]
+    pub band_threshold: f64,
+    /// Scenario file (TOML) merged over the built-in paper example.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Number of sample steps of every run.
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Sample period in seconds.
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Override any scenario key (repeatable), as for `cpsloop sim`.
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_set)]
+    pub set: Vec<(String, Value)>,
+    /// Parallel runs (default: the number of CPUs).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "out/resilience")]
+    pub out: PathBuf,
+}
+
+fn items<'a>(option: &str, text: &'a str) -> Result<Vec<&'a str>> {
+    let v: Vec<&str> = text.split(',').map(str::trim).collect();
+    if v.iter().any(|s| s.is_empty()) {
+        bail!("{option} {text:?}: a comma-separated list without empty items");
+    }
+    Ok(v)
+}
+
+fn numbers(option: &str, text: &str) -> Result<Vec<f64>> {
+    items(option, text)?
+        .into_iter()
+        .map(|s| match s.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(anyhow!("{option}: `{s}` is not a finite number")),
+        })
+        .collect()
+}
+
+fn controllers(text: Option<&str>) -> Result<Vec<ControllerArg>> {
+    let Some(text) = text else {
+        return Ok(all_controllers());
+    };
+    let mut out = Vec::new();
+    for s in items("--controller", text)? {
+        let c = ControllerArg::from_str(s, true).map_err(|_| {
+            let known: Vec<String> = all_controllers().into_iter().map(controller_name).collect();
+            anyhow!("--controller: `{s}` is not one of {}", known.join(", "))
+        })?;
+        if !out.contains(&c) {
+            out.push(c);
+        }
+    }
+    Ok(out)
+}
+
+fn families(args: &ResilienceArgs, dt: f64) -> Result<Vec<FamilyPlan>> {
+    let chosen: Vec<Family> = match &args.family {
+        None => Family::ALL.to_vec(),
+        Some(text) => {
+            let mut v = Vec::new();
+            for s in items("--family", text)? {
+                let f = Family::parse(s).context("--family")?;
+                if !v.contains(&f) {
+                    v.push(f);
+                }
+            }
+            v
+        }
+    };
+    let magnitudes = args
+        .magnitudes
+        .as_deref()
+        .map(|t| numbers("--magnitudes", t))
+        .transpose()?;
+    let omegas = args
+        .omegas
+        .as_deref()
+        .map(|t| numbers("--omegas", t))
+        .transpose()?;
+    if omegas.is_some() && chosen.iter().all(|f| f.default_omega().is_none()) {
+        bail!("--omegas: none of the chosen families has a frequency");
+    }
+    Ok(chosen
+        .into_iter()
+        .map(|f| {
+            let mut p = FamilyPlan::default_for(f, dt);
+            if let Some(m) = &magnitudes {
+                p.magnitudes = m.clone();
+            }
+            if let (Some(w), Some(_)) = (&omegas, f.default_omega()) {
+                p.omegas = w.clone();
+            }
+            p
+        })
+        .collect())
+}
+
+/// n as superscript digits (the exponent of a box [−R, R]ⁿ).
+fn superscript(n: usize) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    n.to_string()
+        .chars()
+        .filter_map(|c| c.to_digit(10).map(|d| DIGITS[d as usize]))
+        .collect()
+}
+
+fn progress(total: usize) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(total as u64);
+    b.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b.enable_steady_tick(Duration::from_millis(200));
+    b
+}
+
+pub fn run(args: ResilienceArgs) -> Result<ExitCode> {
+    if args.samples == 0 || args.samples > cpsloop::ensemble::MAX_STARTS {
+        bail!("--samples {}: from 1 to 1000000", args.samples);
+    }
+    let positive = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(anyhow!("{name} {v}: a finite number > 0"))
+        }
+    };
+    positive("--box", args.half_width)?;
+    positive("--band-threshold", args.band_threshold)?;
+    let base = ScenarioOpts {
+        scenario: args.scenario.clone(),
+        steps: args.steps,
+        dt: args.dt,
+        set: args.set.clone(),
+        ..ScenarioOpts::default()
+    };
+    let nominal = base.load()?;
+    let s = &nominal.scenario;
+    let n = s.plant.order;
+    let r = args.half_width;
+    let presets: Vec<String> = items("--preset", &args.preset)?
+        .into_iter()
+        .map(String::from)
+        .collect();
+    let study = Study {
+        families: families(&args, s.dt)?,
+        controllers: controllers(args.controller.as_deref())?,
+        presets: presets.clone(),
+        starts: Starts::Uniform {
+            lo: vec![-r; n],
+            hi: vec![r; n],
+            count: args.samples,
+            seed: args.starts_seed,
+        },
+        band_threshold: args.band_threshold,
+    };
+    let jobs = args
+        .jobs
+        .unwrap_or_else(cpsloop::parallel::default_jobs)
+        .max(1);
+    let total = run_count(&base, &study)?;
+    let bar = progress(total);
+    let started = std::time::Instant::now();
+    let cells = run_study(&base, &study, jobs, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let rows: Vec<Row> = cells?.iter().map(Row::of).collect();
+    let wall = started.elapsed().as_secs_f64();
+
+    let command: Vec<String> = std::env::args().collect();
+    let names: Vec<String> = study
+        .controllers
+        .iter()
+        .map(|&c| controller_name(c))
+        .collect();
+    let setting = format!(
+        "preset {} · {} starts uniform in [−{r}, {r}]{} (seed {}) · {} steps of {} s",
+        presets.join(", "),
+        args.samples,
+        superscript(n),
+        args.starts_seed,
+        s.steps,
+        s.dt
+    );
+    let intro = format!(
+        "`{}`\n\n{total} runs on {jobs} threads in {wall:.1} s. Controllers: {}. {setting}; \
+         scenario seed {}. Band = max_i max_(t ≥ T/2) |x_i|, over the runs that did not \
+         diverge (|x_i| > {}); transmissions likewise. Every cell is the same set of initial \
+         states; the m = 0 rows of all families are the same runs (no attack).",
+        command.join(" "),
+        names.join(", "),
+        s.seed,
+        s.divergence_bound
+    );
+    let study_json = serde_json::json!({
+        "command": command,
+        "families": study.families.iter().map(|p| serde_json::json!({
+            "name": p.family.name(),
+            "form": p.family.form(),
+            "in_paper_model": p.family.in_paper_model(),
+            "magnitudes": p.magnitudes,
+            "omegas": p.omegas,
+        })).collect::<Vec<_>>(),
+        "controllers": names,
+        "presets": presets,
+        "samples": args.samples,
+        "box_half_width": r,
+        "starts_seed": args.starts_seed,
+        "scenario_seed": s.seed,
+        "steps": s.steps,
+        "dt": s.dt,
+        "band_threshold": args.band_threshold,
+        "runs": total,
+        "jobs": jobs,
+        "wall_s": wall,
+    });
+    ensure_dir(&args.out)?;
+    let md = markdown(&intro, &rows);
+    write_atomic(&args.out.join("resilience.md"), md.as_bytes())?;
+    write_atomic(&args.out.join("resilience.csv"), csv(&rows)?.as_bytes())?;
+    write_atomic(
+        &args.out.join("resilience.json"),
+        json(&study_json, &rows)?.as_bytes(),
+    )?;
+    let figs = figures(&rows, &setting, &args.out)?;
+    if let Some(at) = md.find("## Where the resilient scheme wins") {
+        print!("{}", &md[at..]);
+    }
+    println!(
+        "{total} runs on {jobs} threads in {wall:.1} s; wrote {}/resilience.md, .csv, .json and {} figure files",
+        args.out.display(),
+        figs.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}
