@@ -178,17 +178,18 @@ fn side(r: &Row) -> String {
 }
 
 fn comparison_table(out: &mut String, list: &[&Comparison]) {
-    out.push_str("| family | m | ω [rad/s] | preset | resilient | baselines |\n|---|---:|---:|---|---|---|\n");
+    out.push_str("| family | m | ω [rad/s] | preset | resilient | baselines | why |\n|---|---:|---:|---|---|---|---|\n");
     for c in list {
         let bases: Vec<String> = c.baselines.iter().map(side).collect();
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
             c.family,
             c.m,
             omega_cell(c.omega),
             c.preset,
             side(&c.resilient),
-            bases.join("; ")
+            bases.join("; "),
+            c.why.join("; ")
         ));
     }
     out.push('\n');
@@ -204,7 +205,10 @@ pub fn markdown(intro: &str, rows: &[Row]) -> String {
     }
     let comps = comparisons(rows);
     out.push_str(&format!(
-        "## Where the resilient scheme wins\n\nA cell counts as a win when {CRITERION}\n\n"
+        "## Where the resilient scheme wins\n\nA cell counts as a win when {CRITERION} \
+         Fractions of diverged runs are counts out of the cell's starts: a difference of one or \
+         two runs is within sampling noise (with 25 starts, a 95 % interval around a fraction \
+         near 1/2 is about ±0.2); rerun such cells with a larger `--samples`.\n\n"
     ));
     let wins: Vec<&Comparison> = comps.iter().filter(|c| c.resilient_wins).collect();
     if comps.is_empty() {

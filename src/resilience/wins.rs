@@ -14,16 +14,29 @@ that of EVERY baseline variant, or, against each variant it does not diverge les
 median band (max|x|, t ≥ T/2, over the runs that did not diverge) is at least 2× smaller with no \
 more divergence.";
 
-/// Whether `a` beats `b`: it diverges less, or it diverges no more and its median band is at
-/// least 2× smaller (both need a band: some runs that did not diverge).
-pub fn beats(a: &Row, b: &Row) -> bool {
+/// Why `a` beats `b`, if it does: it diverges less, or it diverges no more and its median
+/// band is at least 2× smaller (both need a band: some runs that did not diverge).
+pub fn basis(a: &Row, b: &Row) -> Option<String> {
     if a.frac_diverged < b.frac_diverged {
-        return true;
+        return Some(format!(
+            "{} diverges less than {} ({}/{} vs {}/{})",
+            a.controller, b.controller, a.diverged, a.runs, b.diverged, b.runs
+        ));
     }
     match (a.band_median, b.band_median) {
-        (Some(x), Some(y)) => a.frac_diverged <= b.frac_diverged && 2.0 * x <= y,
-        _ => false,
+        (Some(x), Some(y)) if a.frac_diverged <= b.frac_diverged && 2.0 * x <= y => Some(format!(
+            "{}'s band {:.1}× smaller than {}'s",
+            a.controller,
+            y / x,
+            b.controller
+        )),
+        _ => None,
     }
+}
+
+/// Whether `a` beats `b` (see [`basis`]).
+pub fn beats(a: &Row, b: &Row) -> bool {
+    basis(a, b).is_some()
 }
 
 /// One compared cell.
@@ -39,6 +52,9 @@ pub struct Comparison {
     pub resilient_wins: bool,
     /// The baseline variants that beat the resilient scheme.
     pub beaten_by: Vec<String>,
+    /// Why: one line per baseline when the resilient scheme wins, else one per variant that
+    /// beats it.
+    pub why: Vec<String>,
 }
 
 fn same_cell(a: &Row, b: &Row) -> bool {
@@ -58,12 +74,19 @@ pub fn comparisons(rows: &[Row]) -> Vec<Comparison> {
             if baselines.is_empty() {
                 return None;
             }
+            let resilient_wins = baselines.iter().all(|b| beats(r, b));
+            let why = if resilient_wins {
+                baselines.iter().filter_map(|b| basis(r, b)).collect()
+            } else {
+                baselines.iter().filter_map(|b| basis(b, r)).collect()
+            };
             Some(Comparison {
                 family: r.family.clone(),
                 m: r.m,
                 omega: r.omega,
                 preset: r.preset.clone(),
-                resilient_wins: baselines.iter().all(|b| beats(r, b)),
+                resilient_wins,
+                why,
                 beaten_by: baselines
                     .iter()
                     .filter(|b| beats(b, r))
@@ -166,6 +189,10 @@ mod tests {
         let rows = [r, row("b1", 0.0, Some(0.05)), row("b2", 0.0, Some(0.004))];
         let c = comparisons(&rows);
         assert_eq!(c[0].beaten_by, vec!["b2".to_string()]);
+        assert_eq!(
+            c[0].why,
+            vec!["b2's band 2.5× smaller than paper's".to_string()]
+        );
         let s = summary(&c);
         assert_eq!(
             (s[0].cells, s[0].resilient_wins, s[0].baseline_wins),
