@@ -295,7 +295,8 @@ impl Family {
                         end: Some(rec_end),
                     },
                     play: Window {
-                        start: t_end - m * (t_end - rec_end),
+                        // From rec_end on (so m = 1 starts exactly at rec_end).
+                        start: rec_end + (1.0 - m) * (t_end - rec_end),
                         end: None,
                     },
                 }
@@ -419,6 +420,22 @@ mod tests {
                 },
             }]
         );
+
+        // Whole-run replay on any horizon: play starts exactly where the recording ends.
+        for horizon in [4.0, 40.0, 7.3] {
+            let ctx = FamilyContext { horizon, ..CTX };
+            let p = Family::Replay.profile(at(1.0, None), &ctx).unwrap();
+            CompiledProfile::compile(
+                &p,
+                &CompileContext {
+                    n: 2,
+                    dt: 1e-3,
+                    horizon,
+                    seed: 1,
+                },
+            )
+            .unwrap();
+        }
 
         let p = Family::Dos.profile(at(1.0, None), &CTX).unwrap();
         let mut a = Attacker::new(compile(&p), 2);
