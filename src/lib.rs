@@ -15,6 +15,7 @@ pub mod output;
 pub mod parallel;
 pub mod proc;
 pub mod report;
+pub mod resilience;
 pub mod roles;
 pub mod search;
 pub mod sim;

@@ -5,6 +5,7 @@ mod basin;
 mod bench;
 mod clean;
 mod report;
+mod resilience;
 mod run;
 mod search;
 mod sim;
@@ -45,6 +46,8 @@ pub enum Command {
     Search(search::SearchArgs),
     /// Basin-of-attraction maps over x(0) = (x1, x2): heatmaps, CSV and statistics.
     Basin(basin::BasinArgs),
+    /// Sweep attack families in magnitude × controller × preset over ensembles of x(0).
+    Resilience(resilience::ResilienceArgs),
     /// Measure loop latency against the transport floor and a socket baseline.
     Bench(bench::BenchArgs),
     /// One process of the bench's transport floor (spawned by `cpsloop bench`).
@@ -71,6 +74,7 @@ impl Cli {
                     | Command::Sweep(_)
                     | Command::Search(_)
                     | Command::Basin(_)
+                    | Command::Resilience(_)
                     | Command::Clean(_)
             )
         )
@@ -97,6 +101,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Search(a)) => search::run(a),
         Some(Command::Basin(a)) => basin::run(a),
+        Some(Command::Resilience(a)) => resilience::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::BenchChild(a)) => bench::child(a),
         Some(Command::Clean(a)) => clean::run(a),
