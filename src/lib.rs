@@ -4,6 +4,7 @@
 //! This library holds what the `cpsloop` binary's commands share: loading a scenario from the
 //! command line, the in-process loop, the role adapters both loops use, and atomic outputs.
 
+pub mod ablation;
 pub mod basin;
 pub mod bench;
 pub mod ensemble;

@@ -1,5 +1,6 @@
 //! Subcommands of `cpsloop`.
 
+mod ablate;
 mod attack;
 mod basin;
 mod bench;
@@ -41,6 +42,9 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Run a grid of scenarios in-process and tabulate their metrics.
     Sweep(sweep::SweepArgs),
+    /// A preset against another, restoring one departing parameter at a time, on an
+    /// ensemble of starts.
+    Ablate(ablate::AblateArgs),
     /// Tune a preset's parameters on an ensemble of starts x(0) (random search, then local
     /// refinement).
     Search(search::SearchArgs),
@@ -73,6 +77,7 @@ impl Cli {
                     | Command::Report(_)
                     | Command::Sweep(_)
                     | Command::Search(_)
+                    | Command::Ablate(_)
                     | Command::Basin(_)
                     | Command::Resilience(_)
                     | Command::Clean(_)
@@ -100,6 +105,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Search(a)) => search::run(a),
+        Some(Command::Ablate(a)) => ablate::run(a),
         Some(Command::Basin(a)) => basin::run(a),
         Some(Command::Resilience(a)) => resilience::run(a),
         Some(Command::Bench(a)) => bench::run(a),
