@@ -1,5 +1,5 @@
 //! Controller parameter sets. `paper` is section IV of the paper verbatim; `tuned` is this
-//! project's choice of the free parameters (see docs and the closing notes of issue 2).
+//! project's choice of the free parameters (see docs/EQUATIONS.md and docs/REPRODUCTION.md).
 
 use serde::{Deserialize, Serialize};
 
@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Xi1Init {
-    /// ξ_1(0) = 0, so h_1(0) = ž_n(0) and Υ̂_1(0) = m_1 ž_n(0) (EQUATIONS.md note 9).
+    /// ξ_1(0) = 0, so h_1(0) = ž_n(0) and Υ̂_1(0) = m_1 ž_n(0) (docs/EQUATIONS.md note 9).
     Zero,
     /// ξ_1(0) = ž_n(0), so h_1(0) = 0 and Υ̂_1(0) = −m_1 η_1(0).
     Match,
@@ -26,7 +26,7 @@ pub struct FuzzyParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EtmParams {
-    /// M_1: switch between the relative and the fixed threshold on |v| (note 6).
+    /// M_1: switch between the relative and the fixed threshold on |v| (docs/EQUATIONS.md note 6).
     pub m1: f64,
     /// δ_1: relative threshold while |v| ≤ M_1.
     pub delta1: f64,
@@ -43,7 +43,8 @@ pub struct EtmParams {
 
 /// Baseline (non-resilient) controller: command-filtered backstepping with the control
 /// direction assumed known (no Nussbaum search), no disturbance observer, and no model of the
-/// attacks. Same gains c_i and filter as the resilient controller.
+/// attacks. Same filter (6) as the resilient controller; its gains c_i^b are `c` when given,
+/// else matched to the resilient loop's (docs/EQUATIONS.md, "Fair baseline").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BaselineParams {
@@ -72,7 +73,8 @@ pub struct ControllerParams {
     pub r3: Vec<f64>,
     /// p̄ ≥ 2 of q = (2p̄ − 1)/(2p̄ + 1).
     pub p_bar: f64,
-    /// ε_Λ regularising W_i Λ_i = (|ž_i Λ_i| + r_{i3} e_i²) Λ_i / (Λ_i² + ε_Λ) (note 2).
+    /// ε_Λ regularising W_i Λ_i = (|ž_i Λ_i| + r_{i3} e_i²) Λ_i / (Λ_i² + ε_Λ)
+    /// (docs/EQUATIONS.md note 2).
     pub eps_lambda: f64,
     /// Finite-time command filter (6) gains η_{i0}, η_{i1}, i = 1..n − 1.
     pub eta0: Vec<f64>,
@@ -88,11 +90,11 @@ pub struct ControllerParams {
     /// Initial adaptive estimates Θ̂_i(0) (i = 1..n), φ̂_1(0).
     pub theta0: Vec<f64>,
     pub phi_hat0: f64,
-    /// Initial Nussbaum arguments Φ_i(0), i = 1..n (note 8).
+    /// Initial Nussbaum arguments Φ_i(0), i = 1..n (docs/EQUATIONS.md note 8).
     pub big_phi0: Vec<f64>,
     /// Initial compensating signals Λ_i(0), i = 1..n − 1.
     pub lambda0: Vec<f64>,
-    /// ξ_1(0) choice and η_1(0) (note 9).
+    /// ξ_1(0) choice and η_1(0) (docs/EQUATIONS.md note 9).
     pub xi1_init: Xi1Init,
     pub eta1_0: f64,
     pub fuzzy: FuzzyParams,

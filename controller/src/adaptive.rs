@@ -1,7 +1,8 @@
 //! The fuzzy-approximation terms and the adaptive law for Θ̂_i shared by every backstepping step
 //! (resilient scheme and baseline).
 
-/// Θ̂_i ž_i s_i / (2k_i²), the fuzzy term of α_i (18)(34)(42)(78) (note 3: linear in ž_i).
+/// Θ̂_i ž_i s_i / (2k_i²), the fuzzy term of α_i (18)(34)(42)(78)
+/// (docs/EQUATIONS.md note 3: linear in ž_i).
 pub fn fuzzy_term(theta: f64, z: f64, s: f64, k: f64) -> f64 {
     theta * z * s / (2.0 * k * k)
 }

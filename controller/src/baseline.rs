@@ -4,12 +4,13 @@
 //! if it were x.
 //!
 //! ```text
-//! α_i = −(c_i ž_i + Θ̂_i ž_i s_i/(2k_i²))                  i = 1..n − 1  ((18) with N(Φ) → −1, Λ_i = 0)
-//! α_n = −(c_n ž_n + Θ̂_n ž_n s_n/(2k_n²)) / assumed_gain          ((78) with N(Φ) → −1/assumed_gain, Υ̂_1 = 0)
+//! α_i = −(c_i^b ž_i + Θ̂_i ž_i s_i/(2k_i²))                i = 1..n − 1  ((18) with N(Φ) → −1, Λ_i = 0)
+//! α_n = −(c_n^b ž_n + Θ̂_n ž_n s_n/(2k_n²)) / assumed_gain        ((78) with N(Φ) → −1/assumed_gain, Υ̂_1 = 0)
 //! ν   = α_n
 //! Θ̂̇_i = ž_i² s_i/(2k_i²) − σ_i Θ̂_i                              (20)(80)
 //! ```
-//! The filters (6) and their first-sample initialisation are those of the resilient scheme.
+//! c_i^b = `baseline.c` (filled by [`matched_gains`] at load time when not given). The filters
+//! (6) and their first-sample initialisation are those of the resilient scheme.
 //! The record's Φ, Λ, φ̂_1, Υ̂_1 and h_1 stay 0.
 
 use cpsloop_common::preset::ControllerParams;

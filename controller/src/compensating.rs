@@ -4,9 +4,9 @@
 //! Λ̇_i = −r_{i1} Λ_i − r_{i2} [Λ_i]^{2q−1} − W_i Λ_i + e_i
 //! W_i Λ_i = (|ž_i Λ_i| + r_{i3} e_i²) Λ_i / (Λ_i² + ε_Λ)
 //! ```
-//! Two readings of EQUATIONS.md: the first term has the − sign the analysis (17) needs
-//! (note 1; the paper prints +), and W_i's division by ‖Λ_i‖² is regularised by ε_Λ so that
-//! Λ_i = 0 is not singular (note 2).
+//! Two readings of the printed (7) (docs/EQUATIONS.md): the first term has the − sign the
+//! analysis (17) needs (note 1; the paper prints +), and W_i's division by ‖Λ_i‖² is
+//! regularised by ε_Λ so that Λ_i = 0 is not singular (note 2).
 
 use crate::odd_power::odd_power;
 

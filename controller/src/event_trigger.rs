@@ -4,7 +4,7 @@
 //!
 //! - `switching` (73): while |v| ≤ M_1, an event when |ν − v| ≥ δ_1|v| + μ_1; while |v| > M_1,
 //!   when |ν − v| ≥ μ_2. The paper switches on |u_s|, the hysteresis output, which the
-//!   controller cannot measure; this switches on |v| (EQUATIONS.md note 6).
+//!   controller cannot measure; this switches on |v| (docs/EQUATIONS.md note 6).
 //! - `relative`: |ν − v| ≥ δ|v| + μ with the `relative_*` constants.
 //! - `fixed`: |ν − v| ≥ `fixed_mu`.
 //! - `time`: every step, with δ = μ = 0 inside ν (the time-triggered reference).
@@ -71,7 +71,8 @@ impl EventTrigger {
         self.transmissions
     }
 
-    /// True while the small-command regime of (73)/(74) holds: |v| ≤ M_1 (note 6).
+    /// True while the small-command regime of (73)/(74) holds: |v| ≤ M_1
+    /// (docs/EQUATIONS.md note 6).
     pub fn small_regime(&self) -> bool {
         self.v.abs() <= self.m1
     }

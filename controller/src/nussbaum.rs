@@ -2,7 +2,7 @@
 //! deception attacks (Lemma in section II; used in (18), (34), (42), (78)).
 
 /// N(Φ) = Φ² cos Φ (section II / IV). Positive for |Φ| < π/2, so with Φ(0) = 0 the loop starts
-/// with positive feedback until Φ passes π/2 (EQUATIONS.md note 8): this is the search.
+/// with positive feedback until Φ passes π/2: this is the search (docs/EQUATIONS.md note 8).
 pub fn nussbaum(big_phi: f64) -> f64 {
     big_phi * big_phi * big_phi.cos()
 }

@@ -12,8 +12,9 @@
 //! φ̂_1 is nonincreasing by construction, and stays positive under explicit Euler while
 //! σ_{n1}·dt < 1: when ι_1 ≤ 0 the step is φ̂_1 + dt·ι_1 ≥ φ̂_1 (1 − σ_{n1} dt).
 //!
-//! ξ_1(0) (Xi1Init, note 9): `Zero` keeps ξ_1 = 0; `Match` sets ξ_1 = ž_n at the controller's
-//! first step, so h_1(0) = 0 and Υ̂_1(0) = −m_1 η_1(0) instead of the large m_1 ž_n(0).
+//! ξ_1(0) (Xi1Init, docs/EQUATIONS.md note 9): `Zero` keeps ξ_1 = 0; `Match` sets ξ_1 = ž_n at
+//! the controller's first step, so h_1(0) = 0 and Υ̂_1(0) = −m_1 η_1(0) instead of the large
+//! m_1 ž_n(0).
 
 /// Constants of the observer (49)(55)(56).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -12,7 +12,7 @@ pub fn sign(y: f64) -> f64 {
     }
 }
 
-/// `[y]^p = sign(y)|y|^p` (notation of EQUATIONS.md; the terms of (6) and (7)).
+/// `[y]^p = sign(y)|y|^p` (notation of docs/EQUATIONS.md; the terms of (6) and (7)).
 pub fn odd_power(y: f64, p: f64) -> f64 {
     sign(y) * y.abs().powf(p)
 }

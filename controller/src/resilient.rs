@@ -1,5 +1,5 @@
-//! The paper's resilient scheme (section III) for a general order n, as EQUATIONS.md
-//! "Controller" states it.
+//! The paper's resilient scheme (section III) for a general order n, as docs/EQUATIONS.md
+//! states it ("Controller, steps i = 1..n−1" and "Step n").
 //!
 //! Steps i = 1..n − 1 (virtual controls):
 //! ```text

@@ -129,7 +129,7 @@ pub struct HysteresisSpec {
 pub enum SwitchingSpec {
     /// Modes 1..M in turn, mode s held for `dwell[s−1]` seconds.
     Periodic { dwell: Vec<f64> },
-    /// Mode `modes[j]` from `times[j]` on (times increasing, times[0] = 0).
+    /// Mode `modes[j]` from `times[j]` on (times increasing, `times[0]` = 0).
     Schedule { times: Vec<f64>, modes: Vec<u32> },
     /// A random different mode after a dwell drawn uniformly in [min_dwell, max_dwell], from
     /// the scenario seed.
