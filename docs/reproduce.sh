@@ -1,43 +1,88 @@
 #!/usr/bin/env bash
-# Regenerates everything docs/REPRODUCTION.md shows: the runs, the sweep table and the figures.
+# Regenerates everything docs/REPRODUCTION.md shows: point runs, distributions over x(0),
+# basin maps, the attack-family study, the ablation, the figures and the three-process run.
 #
 #   docs/reproduce.sh                # from anywhere inside the repository
 #   OUT=/tmp/repro docs/reproduce.sh # put the run folders elsewhere (default out/reproduce)
+#   SAMPLES=200 docs/reproduce.sh    # starts per distribution cell (default 100)
 #
-# Writes the run folders (summary.json, trajectory.csv) under $OUT, the measured summaries to
-# $OUT/measured.txt, and the committed images and tables to docs/figures/.
+# Writes run folders under $OUT, the console output to $OUT/measured.txt, and the committed
+# images and tables to docs/figures/. About 10 minutes on 2 CPUs.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 out="${OUT:-out/reproduce}"
+samples="${SAMPLES:-100}"
 figs="docs/figures"
-mkdir -p "$out" "$figs/paper" "$figs/tuned"
+mkdir -p "$out" "$figs"
 
 cargo build --release --quiet
 # A private copy of the binary: other builds may replace target/release/cpsloop meanwhile.
 bin="$out/cpsloop"
 cp target/release/cpsloop "$bin"
+export RUST_LOG="${RUST_LOG:-error}"
 size=(--width 1000 --height 650)
 log="$out/measured.txt"
 : >"$log"
+presets=paper,paper-free,tuned
+controllers=paper,baseline,baseline-tuned
 
-for preset in paper tuned; do
-  # The paper's example: section-IV plant, paper attack, switching ETM, 40000 steps of 1 ms.
-  "$bin" sim --preset "$preset" --out "$out/$preset" | tee -a "$log"
-  # The time-triggered reference (a transmission every step).
-  "$bin" sim --preset "$preset" --etm time --out "$out/$preset-time" | tee -a "$log"
-  # The non-resilient baseline under the same attack (Fig. 7).
-  "$bin" sim --preset "$preset" --controller baseline --out "$out/$preset-baseline" | tee -a "$log"
-  "$bin" report "$out/$preset" --baseline "$out/$preset-baseline" \
+# 1. Point runs from the paper's x(0) = [0.5, -0.5]: every preset, the resilient scheme, both
+#    fair baselines, the time-triggered reference (δ = μ = 0) and the (74)-regime variant.
+for preset in paper paper-free tuned; do
+  for controller in paper baseline; do
+    "$bin" sim --preset "$preset" --controller "$controller" --out "$out/$preset-$controller" | tee -a "$log"
+  done
+  for etm in time time-regime; do
+    "$bin" sim --preset "$preset" --etm "$etm" --out "$out/$preset-$etm" | tee -a "$log"
+  done
+done
+"$bin" sim --controller baseline-tuned --out "$out/baseline-tuned" | tee -a "$log"
+
+# 2. Figures of the paper's Figs. 1-7 (resilient vs the gain-matched baseline).
+for preset in paper paper-free tuned; do
+  mkdir -p "$figs/$preset"
+  "$bin" report "$out/$preset-paper" --baseline "$out/$preset-baseline" \
     --out "$out/figures-$preset" "${size[@]}"
   cp "$out/figures-$preset"/*.png "$figs/$preset/"
 done
 
-# The same tuned run as three processes (lockstep): its trajectory must equal the sim's, and
-# its summary holds the latency percentiles drawn in the latency chart.
+# 3. Distributions: every preset x controller, with and without the paper attack, over
+#    $samples uniform starts in [-2, 2]^2; and the chaos test: $samples starts within 1e-9 of
+#    the paper's x(0).
+"$bin" sweep --preset $presets --controller $controllers --attack paper,none \
+  --x0-box=-2:2 --samples "$samples" --out "$out/dist-box" | tee -a "$log"
+"$bin" sweep --preset $presets --controller $controllers --attack paper \
+  --perturb 1e-9 --samples "$samples" --out "$out/dist-perturb" | tee -a "$log"
+"$bin" sweep --preset $presets --controller paper --attack paper,none \
+  --etm switching,time,time-regime --x0-box=-2:2 --samples "$samples" \
+  --out "$out/dist-etm" | tee -a "$log"
+for d in dist-box dist-perturb dist-etm; do
+  cp "$out/$d/sweep.md" "$figs/$d.md"
+  cp "$out/$d/sweep.csv" "$figs/$d.csv"
+done
+
+# 4. Basin maps on the 9x9 grid of x(0) in [-2, 2]^2.
+"$bin" basin --preset $presets --controller $controllers --out "$out/basin" | tee -a "$log"
+mkdir -p "$figs/basin"
+cp "$out/basin"/*.png "$out/basin/basin.md" "$out/basin/basin.csv" "$figs/basin/"
+
+# 5. Where resilience matters: attack families swept in magnitude.
+"$bin" resilience --out "$out/resilience" | tee -a "$log"
+mkdir -p "$figs/resilience"
+cp "$out/resilience"/*.png "$out/resilience/resilience.md" "$out/resilience/resilience.csv" \
+  "$figs/resilience/"
+
+# 6. Ablations: each departure from a printed value restored one at a time.
+for of in tuned paper-free; do
+  "$bin" ablate --of "$of" --against paper --out "$out/ablate-$of" | tee -a "$log"
+  cp "$out/ablate-$of/ablation.md" "$figs/ablation-$of.md"
+done
+
+# 7. The tuned run as three processes (lockstep): its trajectory must equal the sim's.
 "$bin" run --preset tuned --out "$out/run-tuned" | tee -a "$log"
-if cmp -s "$out/run-tuned/trajectory.csv" "$out/tuned/trajectory.csv"; then
+if cmp -s "$out/run-tuned/trajectory.csv" "$out/tuned-paper/trajectory.csv"; then
   echo "lockstep trajectory == sim trajectory (byte for byte)" | tee -a "$log"
 else
   echo "WARNING: lockstep trajectory differs from the sim's" | tee -a "$log"
@@ -45,13 +90,6 @@ fi
 "$bin" report "$out/run-tuned" --no-baseline --out "$out/figures-run" "${size[@]}"
 cp "$out/figures-run/latency.png" "$figs/latency.png"
 
-# The grid: both presets, with and without attack, every ETM strategy. The example's switching
-# is periodic and its attacks deterministic, so the seed changes nothing here (try --seeds 1,2:
-# the rows repeat exactly); it matters for random switching or random attack profiles.
-"$bin" sweep --preset paper,tuned --attack none,paper --etm switching,relative,fixed,time \
-  --seeds 1 --out "$out/sweep" | tee -a "$log"
-cp "$out/sweep/sweep.md" "$out/sweep/sweep.csv" "$figs/"
-
 echo
 echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)" | tee -a "$log"
-echo "wrote $out/ and $figs/; measured summaries in $log"
+echo "wrote $out/ and $figs/; console output in $log"
