@@ -223,11 +223,14 @@ fn divergence_stops_cleanly_with_step_and_time() {
     let run = tempfile::tempdir().unwrap();
     let sim = tempfile::tempdir().unwrap();
     let id = loop_id("diverge");
+    // A baseline with far too little gain: it diverges at t ≈ 15 s.
     let common = [
         "--scenario",
         scen,
         "--controller",
         "baseline",
+        "--set",
+        "controller.params.baseline.c=[0.05,0.05,0.05]",
         "--steps",
         "20000",
     ];
