@@ -298,3 +298,20 @@ fn every_builtin_compiles_and_describes_itself() {
         compiled(name);
     }
 }
+
+#[test]
+fn minus_square_is_minus_the_square_for_assumption1() {
+    // 1 − x1² ≤ 0 at the probe x1 = 2, written either way.
+    for a in ["-x1^2", "-x1*x1"] {
+        let text = format!(
+            "name = \"sq\"\n[[component]]\nkind = \"sensor_scale\"\na = [\"{a}\", \"0\"]\n"
+        );
+        assert!(
+            matches!(
+                from_text(&text),
+                Err(AttackError::OutsideAssumption1 { state: 1, .. })
+            ),
+            "{a}"
+        );
+    }
+}

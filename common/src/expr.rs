@@ -5,10 +5,12 @@ use exmex::prelude::*;
 use exmex::FlatEx;
 
 mod check;
-mod literals;
+mod parse;
 
 /// Most distinct variables one expression may use (they are bound on the stack).
 pub const MAX_EXPR_VARS: usize = 24;
+/// Longest expression accepted, in characters.
+pub const MAX_EXPR_CHARS: usize = 4096;
 
 /// Why an expression was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -28,6 +30,8 @@ pub enum ExprError {
     },
     #[error("`{text}` uses more than {MAX_EXPR_VARS} variables")]
     TooManyVariables { text: String },
+    #[error("expression of {chars} characters: at most {MAX_EXPR_CHARS}")]
+    TooLong { chars: usize },
 }
 
 /// A compiled expression whose variables are bound to positions of a caller's value table.
@@ -43,19 +47,23 @@ impl Expr {
     /// Compiles `text`; every variable must be one of `vars` (whose order defines the value
     /// table passed to [`Expr::eval`]).
     pub fn compile(text: &str, vars: &[&str]) -> Result<Self, ExprError> {
-        if let Some((position, message)) = check::locate_syntax_error(text) {
-            return Err(ExprError::Syntax {
-                text: text.to_string(),
-                position: Some(position),
-                message,
-            });
+        let chars = text.chars().count();
+        if chars > MAX_EXPR_CHARS {
+            return Err(ExprError::TooLong { chars });
         }
-        let flat = exmex::parse::<f64>(&literals::expand_exponents(text)).map_err(|e| {
-            ExprError::Syntax {
-                text: text.to_string(),
-                position: None,
-                message: e.msg().to_string(),
-            }
+        let syntax = |(position, message): (usize, String)| ExprError::Syntax {
+            text: text.to_string(),
+            position: Some(position),
+            message,
+        };
+        if let Some(found) = check::locate_syntax_error(text) {
+            return Err(syntax(found));
+        }
+        let normalised = parse::normalise(text).map_err(syntax)?;
+        let flat = exmex::parse::<f64>(&normalised).map_err(|e| ExprError::Syntax {
+            text: text.to_string(),
+            position: None,
+            message: e.msg().to_string(),
         })?;
         if flat.var_names().len() > MAX_EXPR_VARS {
             return Err(ExprError::TooManyVariables {
@@ -133,6 +141,68 @@ mod tests {
             "1e12 + 2.5E-3*x1",
             "errors and records show what the user wrote"
         );
+    }
+
+    #[test]
+    fn precedence_is_ordinary_maths() {
+        // x1 = 3, x2 = 2, t = 0.5; values computed by hand.
+        let vars = ["x1", "x2", "t"];
+        let at = [3.0, 2.0, 0.5];
+        let table: &[(&str, f64)] = &[
+            ("-x1^2", -9.0),
+            ("2^-1", 0.5),
+            ("-2^2", -4.0),
+            ("x1^-x2", 1.0 / 9.0),
+            ("-(x1)^2", -9.0),
+            ("(-x1)^2", 9.0),
+            ("3*-x1^2", -27.0),
+            ("-x1^2^2", -81.0),
+            ("2^3^2", 512.0),
+            ("x2^x2^-1", std::f64::consts::SQRT_2),
+            ("-2^-2", -0.25),
+            ("1 - x1^2", -8.0),
+            ("--x1", 3.0),
+            ("-+-x1", 3.0),
+            ("2 - -x1^2", 11.0),
+            ("x1 - x2 - 1", 0.0),
+            ("12/x1/x2", 2.0),
+            ("12/x1*x2", 8.0),
+            ("x1 + x2 - 4", 1.0),
+            ("-sin(t)^2", -(0.5f64.sin().powi(2))),
+            ("sin(t)^2 + cos(t)^2", 1.0),
+            ("-x1*x1", -9.0),
+            ("2*x1^2/3", 6.0),
+            ("min(x1, -x2^2) + max(1, 2)", -2.0),
+            ("-atan2(0, -1)", -std::f64::consts::PI),
+            ("1e1^-1", 0.1),
+            ("x1^2e0", 9.0),
+            ("-x1^2 + -x2^2", -13.0),
+            ("(x1 - x2)^2*-1", -1.0),
+            ("exp(-x2^2)", (-4.0f64).exp()),
+            ("sqrt x1^2", 3.0),
+        ];
+        for (text, want) in table {
+            let e = Expr::compile(text, &vars).unwrap_or_else(|e| panic!("{text}: {e}"));
+            let got = e.eval(&at);
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "{text}: {got}, want {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn out_of_range_literals_and_long_expressions_are_refused() {
+        let msg = Expr::compile("x1 + 1e400", &["x1"])
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("`1e400` is out of range"), "{msg}");
+        assert!(!msg.contains("inf"), "{msg}");
+        let long = "x1+".repeat(2000) + "1";
+        assert!(matches!(
+            Expr::compile(&long, &["x1"]),
+            Err(ExprError::TooLong { chars: 6001 })
+        ));
     }
 
     #[test]
