@@ -6,7 +6,9 @@ use cpsloop_common::profile::{AttackComponent, AttackProfileSpec, PerState, Wind
 use cpsloop_common::rng::SplitMix64;
 use cpsloop_common::MAX_ORDER;
 
-use crate::check::check_assumption1;
+use cpsloop_common::error::{Num, Sig};
+
+use crate::check::{check_assumption1, first_non_finite};
 use crate::component::Component;
 use crate::error::AttackError;
 use crate::ring::{FrameLog, FrameRing};
@@ -50,59 +52,128 @@ fn vars_for(n: usize) -> &'static [&'static str] {
     &VARS[..X_SLOT + n]
 }
 
-/// Compiler of one component (carries what every error message names).
+/// Most components one profile may have.
+pub const MAX_COMPONENTS: usize = 256;
+
+/// Which channel an expression belongs to (sensor expressions cannot read `v`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Channel {
+    Sensor,
+    Actuator,
+}
+
+/// Compiler of one component (carries what every error message names, and collects every
+/// error instead of stopping at the first).
 struct At<'a> {
     profile: &'a str,
     component: usize,
     kind: &'static str,
-    n: usize,
+    ctx: &'a CompileContext,
+    errors: Vec<AttackError>,
 }
 
 impl At<'_> {
-    fn invalid(&self, message: impl Into<String>) -> AttackError {
-        AttackError::Invalid {
+    fn invalid(&mut self, message: impl Into<String>) {
+        self.errors.push(AttackError::Invalid {
             profile: self.profile.to_string(),
             component: self.component,
             kind: self.kind,
             message: message.into(),
-        }
+        });
     }
 
-    fn expr(&self, text: &str) -> Result<Expr, AttackError> {
-        Expr::compile(text, vars_for(self.n)).map_err(|source| AttackError::Expression {
-            profile: self.profile.to_string(),
-            component: self.component,
-            kind: self.kind,
-            source,
-        })
-    }
-
-    fn list(&self, texts: &PerState) -> Result<Vec<Expr>, AttackError> {
-        match texts {
-            PerState::All(t) => {
-                let e = self.expr(t)?;
-                Ok(vec![e; self.n])
+    /// Compiles one expression and probes it for non-finite values inside `window`.
+    fn expr(
+        &mut self,
+        key: String,
+        text: &str,
+        channel: Channel,
+        window: &Option<Window>,
+    ) -> Option<Expr> {
+        let n = self.ctx.n;
+        let e = match Expr::compile(text, vars_for(n)) {
+            Ok(e) => e,
+            Err(source) => {
+                self.errors.push(AttackError::Expression {
+                    profile: self.profile.to_string(),
+                    component: self.component,
+                    kind: self.kind,
+                    key,
+                    source: Box::new(source),
+                });
+                return None;
             }
-            PerState::Each(list) if list.len() != self.n => Err(AttackError::WrongStateCount {
+        };
+        if channel == Channel::Sensor && e.uses("v") {
+            let mut allowed = vec!["t", "step"];
+            allowed.extend(&VARS[X_SLOT..X_SLOT + n]);
+            self.errors.push(AttackError::SensorUsesCommand {
                 profile: self.profile.to_string(),
                 component: self.component,
                 kind: self.kind,
-                got: list.len(),
-                n: self.n,
-            }),
-            PerState::Each(list) => list.iter().map(|t| self.expr(t)).collect(),
+                key,
+                text: text.to_string(),
+                allowed: allowed.join(", "),
+            });
+            return None;
+        }
+        if let Some(p) = first_non_finite(&e, channel, window, self.ctx) {
+            self.errors.push(AttackError::NonFinite {
+                profile: self.profile.to_string(),
+                component: self.component,
+                kind: self.kind,
+                key,
+                text: text.to_string(),
+                at: Box::new(p),
+            });
+            return None;
+        }
+        Some(e)
+    }
+
+    fn list(&mut self, name: &str, texts: &PerState, window: &Option<Window>) -> Option<Vec<Expr>> {
+        let n = self.ctx.n;
+        match texts {
+            PerState::All(t) => {
+                let e = self.expr(name.to_string(), t, Channel::Sensor, window)?;
+                Some(vec![e; n])
+            }
+            PerState::Each(list) if list.len() != n => {
+                self.errors.push(AttackError::WrongStateCount {
+                    profile: self.profile.to_string(),
+                    component: self.component,
+                    kind: self.kind,
+                    got: list.len(),
+                    n,
+                });
+                None
+            }
+            PerState::Each(list) => {
+                let compiled: Vec<Option<Expr>> = list
+                    .iter()
+                    .enumerate()
+                    .map(|(i, t)| self.expr(format!("{name}[{i}]"), t, Channel::Sensor, window))
+                    .collect();
+                compiled.into_iter().collect()
+            }
         }
     }
 
-    fn window(&self, key: &str, w: &Option<Window>) -> Result<(), AttackError> {
-        let Some(w) = w else { return Ok(()) };
+    /// Checks a window; true when it is valid.
+    fn window(&mut self, key: &str, w: &Option<Window>) -> bool {
+        let Some(w) = w else { return true };
         if !w.start.is_finite() || w.end.is_some_and(|e| !(e.is_finite() && e > w.start)) {
-            return Err(self.invalid(format!(
-                "{key} = {{ start = {}, end = {:?} }}: start finite, end finite and > start",
-                w.start, w.end
-            )));
+            let end = w
+                .end
+                .map(|e| format!(", end = {}", Num(e)))
+                .unwrap_or_default();
+            self.invalid(format!(
+                "{key} = {{ start = {}{end} }}: start finite, end finite and > start",
+                Num(w.start)
+            ));
+            return false;
         }
-        Ok(())
+        true
     }
 
     /// The random stream of this component: the scenario seed mixed with its position.
@@ -113,25 +184,19 @@ impl At<'_> {
     }
 }
 
-fn compile_component(
-    at: &At<'_>,
-    c: &AttackComponent,
-    ctx: &CompileContext,
-) -> Result<Component, AttackError> {
-    Ok(match c {
+/// Compiles one component; `None` when `at` collected an error.
+fn compile_component(at: &mut At<'_>, c: &AttackComponent) -> Option<Component> {
+    let ctx = *at.ctx;
+    match c {
         AttackComponent::SensorScale { a, window } => {
-            at.window("window", window)?;
-            Component::SensorScale {
-                a: at.list(a)?,
-                window: *window,
-            }
+            let ok = at.window("window", window);
+            let a = at.list("a", a, window)?;
+            ok.then_some(Component::SensorScale { a, window: *window })
         }
         AttackComponent::SensorBias { b, window } => {
-            at.window("window", window)?;
-            Component::SensorBias {
-                b: at.list(b)?,
-                window: *window,
-            }
+            let ok = at.window("window", window);
+            let b = at.list("b", b, window)?;
+            ok.then_some(Component::SensorBias { b, window: *window })
         }
         AttackComponent::RandomScale {
             lo,
@@ -139,16 +204,24 @@ fn compile_component(
             period,
             window,
         } => {
-            at.window("window", window)?;
+            let mut ok = at.window("window", window);
             if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                return Err(at.invalid(format!("lo = {lo}, hi = {hi}: finite with lo ≤ hi")));
+                at.invalid(format!(
+                    "lo = {}, hi = {}: finite with lo ≤ hi",
+                    Num(*lo),
+                    Num(*hi)
+                ));
+                ok = false;
             }
             let hold = match period {
                 None => 1,
                 Some(p) if p.is_finite() && *p > 0.0 => ((p / ctx.dt).round() as u64).max(1),
-                Some(p) => return Err(at.invalid(format!("period = {p}: a finite number > 0"))),
+                Some(p) => {
+                    at.invalid(format!("period = {}: a finite number > 0", Num(*p)));
+                    return None;
+                }
             };
-            Component::RandomScale {
+            ok.then(|| Component::RandomScale {
                 lo: *lo,
                 hi: *hi,
                 hold,
@@ -156,86 +229,100 @@ fn compile_component(
                 rng: at.rng(ctx.seed),
                 a: [0.0; MAX_ORDER],
                 age: None,
-            }
+            })
         }
         AttackComponent::Replay { record, play } => {
-            at.window("record", &Some(*record))?;
-            at.window("play", &Some(*play))?;
+            let ok = at.window("record", &Some(*record)) & at.window("play", &Some(*play));
+            if !ok {
+                return None;
+            }
             let Some(end) = record.end else {
-                return Err(at.invalid("record needs an end (what is recorded is replayed later)"));
+                at.invalid("record needs an end (what is recorded is replayed later)");
+                return None;
             };
             if play.start < end {
-                return Err(at.invalid(format!(
-                    "play.start = {} is before record.end = {end}: play after recording",
-                    play.start
-                )));
+                at.invalid(format!(
+                    "play.start = {} is before record.end = {}: play after recording",
+                    Num(play.start),
+                    Num(end)
+                ));
+                return None;
             }
             let frames = ((end - record.start) / ctx.dt).ceil() + 1.0;
             if frames > MAX_REPLAY_FRAMES as f64 {
-                return Err(at.invalid(format!(
-                    "record window of {} s is {frames} frames at dt = {}: at most {MAX_REPLAY_FRAMES}",
-                    end - record.start,
-                    ctx.dt
-                )));
+                at.invalid(format!(
+                    "record window of {} s is {} frames at dt = {}: at most {MAX_REPLAY_FRAMES}",
+                    Sig(end - record.start),
+                    Sig(frames),
+                    Num(ctx.dt)
+                ));
+                return None;
             }
-            Component::Replay {
+            Some(Component::Replay {
                 record: *record,
                 play: *play,
                 log: FrameLog::new(ctx.n, frames as usize),
                 played: 0,
-            }
+            })
         }
         AttackComponent::Delay {
             steps,
             channel,
             window,
         } => {
-            at.window("window", window)?;
+            let ok = at.window("window", window);
             if *steps == 0 || *steps > MAX_DELAY_STEPS {
-                return Err(at.invalid(format!(
+                at.invalid(format!(
                     "steps = {steps}: an integer in 1..={MAX_DELAY_STEPS}"
-                )));
+                ));
+                return None;
             }
             let width = match channel {
                 cpsloop_common::profile::DelayChannel::Sensor => ctx.n,
                 cpsloop_common::profile::DelayChannel::Command => 1,
             };
-            Component::Delay {
+            ok.then(|| Component::Delay {
                 steps: *steps as usize,
                 channel: *channel,
                 window: *window,
                 ring: FrameRing::new(width, *steps as usize + 1),
                 newest_step: None,
-            }
+            })
         }
         AttackComponent::Dos {
             probability,
             window,
         } => {
-            at.window("window", window)?;
+            let mut ok = at.window("window", window);
             if !(0.0..=1.0).contains(probability) {
-                return Err(at.invalid(format!("probability = {probability}: a number in [0, 1]")));
+                at.invalid(format!(
+                    "probability = {}: a number in [0, 1]",
+                    Num(*probability)
+                ));
+                ok = false;
             }
-            Component::Dos {
+            ok.then(|| Component::Dos {
                 probability: *probability,
                 window: *window,
                 rng: at.rng(ctx.seed),
                 drop_now: false,
-            }
+            })
         }
         AttackComponent::ActuatorInject { rho, window } => {
-            at.window("window", window)?;
-            Component::ActuatorInject {
-                rho: Box::new(at.expr(rho)?),
+            let ok = at.window("window", window);
+            let rho = at.expr("rho".into(), rho, Channel::Actuator, window)?;
+            ok.then(|| Component::ActuatorInject {
+                rho: Box::new(rho),
                 window: *window,
-            }
+            })
         }
-    })
+    }
 }
 
 impl CompiledProfile {
     /// Compiles `spec` for `ctx`; checks Assumption 1 over [0, horizon] unless the profile
-    /// declares itself outside it.
+    /// declares itself outside it. Every problem found is reported (one error, or
+    /// [`AttackError::Several`]).
     pub fn compile(spec: &AttackProfileSpec, ctx: &CompileContext) -> Result<Self, AttackError> {
         let bad_name = |message: String| AttackError::BadName {
             profile: spec.name.clone(),
@@ -250,15 +337,29 @@ impl CompiledProfile {
                 spec.name.len()
             )));
         }
+        if spec.components.len() > MAX_COMPONENTS {
+            return Err(AttackError::TooManyComponents {
+                profile: spec.name.clone(),
+                count: spec.components.len(),
+                max: MAX_COMPONENTS,
+            });
+        }
+        let mut errors = Vec::new();
         let mut components = Vec::with_capacity(spec.components.len());
         for (idx, c) in spec.components.iter().enumerate() {
-            let at = At {
+            let mut at = At {
                 profile: &spec.name,
                 component: idx,
                 kind: c.kind(),
-                n: ctx.n,
+                ctx,
+                errors: Vec::new(),
             };
-            components.push(compile_component(&at, c, ctx)?);
+            let compiled = compile_component(&mut at, c);
+            errors.append(&mut at.errors);
+            components.extend(compiled);
+        }
+        if let Some(e) = AttackError::collect(&spec.name, errors) {
+            return Err(e);
         }
         let p = Self {
             name: spec.name.clone(),

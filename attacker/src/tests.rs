@@ -315,3 +315,95 @@ fn minus_square_is_minus_the_square_for_assumption1() {
         );
     }
 }
+
+fn component(body: &str) -> String {
+    format!("name = \"p\"\n[[component]]\n{body}")
+}
+
+#[test]
+fn sensor_components_cannot_read_the_command() {
+    for (body, key) in [
+        ("kind = \"sensor_bias\"\nb = [\"0\", \"0.1*v\"]\n", "b[1]"),
+        ("kind = \"sensor_scale\"\na = \"v\"\n", "a"),
+    ] {
+        let err = from_text(&component(body)).unwrap_err();
+        assert!(
+            matches!(err, AttackError::SensorUsesCommand { .. }),
+            "{err}"
+        );
+        let msg = err.to_string();
+        for needle in ["component 0", key, "`v`", "allowed here: t, step, x1, x2"] {
+            assert!(msg.contains(needle), "{needle}: {msg}");
+        }
+    }
+    assert!(from_text(&component("kind = \"actuator_inject\"\nrho = \"-0.5*v\"\n")).is_ok());
+}
+
+#[test]
+fn non_finite_expressions_are_refused_with_the_point() {
+    let err = from_text(&component("kind = \"actuator_inject\"\nrho = \"0/0\"\n")).unwrap_err();
+    let msg = err.to_string();
+    for needle in [
+        "component 0 (actuator_inject)",
+        "rho = `0/0`",
+        "NaN",
+        "t = 0",
+        "x = (0, 1)",
+        "v = -1",
+    ] {
+        assert!(msg.contains(needle), "{needle}: {msg}");
+    }
+    // sqrt(x2 - 1) is NaN at the probe x2 = 0.5.
+    let err = from_text(&component(
+        "kind = \"sensor_bias\"\nb = [\"0\", \"sqrt(x2 - 1)\"]\n",
+    ))
+    .unwrap_err();
+    assert!(
+        matches!(&err, AttackError::NonFinite { component: 0, key, .. } if key == "b[1]"),
+        "{err}"
+    );
+    // Probed only where the component acts: 1/(t - 5) is finite from t = 6 on.
+    let windowed = "kind = \"sensor_bias\"\nb = \"1/(t - 5)\"\nwindow = { start = 6.0 }\n";
+    assert!(from_text(&component(windowed)).is_ok());
+    let err = from_text(&component("kind = \"sensor_bias\"\nb = \"1/(t - 5)\"\n")).unwrap_err();
+    assert!(err.to_string().contains("inf at t = 5,"), "{err}");
+}
+
+#[test]
+fn every_bad_expression_is_reported_once() {
+    let text = "name = \"many\"\n\
+        [[component]]\nkind = \"sensor_bias\"\nb = \"x1 +\"\n\
+        [[component]]\nkind = \"sensor_scale\"\na = [\"cos(t\", \"y\"]\n\
+        [[component]]\nkind = \"actuator_inject\"\nrho = \"1e400\"\n\
+        [[component]]\nkind = \"dos\"\nprobability = 2.0\nwindow = { start = 5.0, end = 1.0 }\n";
+    let err = from_text(text).unwrap_err();
+    let all = err.errors();
+    assert_eq!(all.len(), 6, "{err}");
+    let msg = err.to_string();
+    for needle in [
+        "component 0 (sensor_bias), b:",
+        "component 1 (sensor_scale), a[0]:",
+        "component 1 (sensor_scale), a[1]: unknown variable `y`",
+        "component 2 (actuator_inject), rho:",
+        "`1e400` is out of range",
+        "probability = 2: a number in [0, 1]",
+        "window = { start = 5, end = 1 }",
+    ] {
+        assert_eq!(msg.matches(needle).count(), 1, "{needle}: {msg}");
+    }
+    assert!(!msg.contains("Some("), "{msg}");
+    assert_eq!(msg.lines().count(), 7, "{msg}");
+    assert_eq!(msg.matches("profile `many`").count(), 1, "{msg}");
+}
+
+#[test]
+fn assumption1_times_are_rounded_and_profiles_are_bounded() {
+    let w = "kind = \"sensor_scale\"\na = [\"-2\", \"0\"]\nwindow = { start = 15.2 }\n";
+    let msg = from_text(&component(w)).unwrap_err().to_string();
+    assert!(msg.contains("at t = 15.2 "), "{msg}");
+    let many = "[[component]]\nkind = \"dos\"\nprobability = 0.0\n".repeat(257);
+    assert!(matches!(
+        from_text(&format!("name = \"big\"\n{many}")),
+        Err(AttackError::TooManyComponents { count: 257, .. })
+    ));
+}

@@ -64,8 +64,72 @@ impl fmt::Display for ConfigErrors {
 
 impl std::error::Error for ConfigErrors {}
 
+/// A number as a message shows it: the shortest text that reads back to the same f64, in
+/// exponent form when very large or small (`1e300`, not 301 digits), integers without `.0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if !v.is_finite() || a == 0.0 || (1e-5..1e16).contains(&a) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
+/// A computed number (a time, a probed value) rounded to 6 significant digits, so sampling
+/// noise such as `15.200000000000001` reads `15.2`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sig(pub f64);
+
+impl fmt::Display for Sig {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        if !v.is_finite() {
+            return write!(f, "{v}");
+        }
+        let rounded: f64 = format!("{v:.5e}").parse().unwrap_or(v);
+        write!(f, "{}", Num(rounded))
+    }
+}
+
+/// A list of numbers as `[a, b, …]` with [`Num`].
+pub fn num_list(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| Num(*x).to_string()).collect();
+    format!("[{}]", items.join(", "))
+}
+
+/// A point as `(a, b, …)` with [`Sig`].
+pub fn sig_point(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| Sig(*x).to_string()).collect();
+    format!("({})", items.join(", "))
+}
+
 impl From<ConfigError> for ConfigErrors {
     fn from(e: ConfigError) -> Self {
         Self(vec![e])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        assert_eq!(Num(1e300).to_string(), "1e300");
+        assert_eq!(Num(-2.0).to_string(), "-2");
+        assert_eq!(Num(0.001).to_string(), "0.001");
+        assert_eq!(Num(1.5e-7).to_string(), "1.5e-7");
+        assert_eq!(Num(f64::NAN).to_string(), "NaN");
+        assert_eq!(Sig(15.200000000000001).to_string(), "15.2");
+        assert_eq!(Sig(2.0 / 3.0).to_string(), "0.666667");
+        assert_eq!(Sig(1e-300 / 3.0).to_string(), "3.33333e-301");
+        assert_eq!(num_list(&[1.0, 0.25]), "[1, 0.25]");
+        assert_eq!(sig_point(&[0.1 + 0.2, -2.0]), "(0.3, -2)");
     }
 }

@@ -6,6 +6,7 @@ use exmex::FlatEx;
 
 mod check;
 mod parse;
+pub mod probe;
 
 /// Most distinct variables one expression may use (they are bound on the stack).
 pub const MAX_EXPR_VARS: usize = 24;
@@ -105,6 +106,11 @@ impl Expr {
 
     pub fn text(&self) -> &str {
         &self.text
+    }
+
+    /// True when the expression reads the variable `name`.
+    pub fn uses(&self, name: &str) -> bool {
+        self.flat.var_names().iter().any(|v| v == name)
     }
 }
 
