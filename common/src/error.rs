@@ -2,9 +2,10 @@
 
 use std::fmt;
 
-/// One invalid configuration value.
+/// One invalid configuration value, shown on one line as `key = value: allowed` (or
+/// `key: allowed` when there is no value, e.g. a missing key).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{key} = {value}: {allowed}")]
+#[error("{key}{}: {allowed}", if .value.is_empty() { String::new() } else { format!(" = {}", .value) })]
 pub struct ConfigError {
     /// Dotted path of the key, e.g. `controller.params.c[1]`.
     pub key: String,
@@ -20,10 +21,17 @@ impl ConfigError {
         value: impl fmt::Display,
         allowed: impl Into<String>,
     ) -> Self {
+        let one_line = |s: String| {
+            s.lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
         Self {
             key: key.into(),
-            value: value.to_string(),
-            allowed: allowed.into(),
+            value: one_line(value.to_string()),
+            allowed: one_line(allowed.into()),
         }
     }
 }
@@ -45,6 +53,10 @@ impl ConfigErrors {
         } else {
             Err(self)
         }
+    }
+    /// Appends every error of `other`.
+    pub fn extend(&mut self, other: ConfigErrors) {
+        self.0.extend(other.0);
     }
     /// True when some error names exactly this key.
     pub fn has_key(&self, key: &str) -> bool {

@@ -270,37 +270,57 @@ impl Scenario {
             "controller.preset",
             Value::String(preset_name.clone()),
         );
-        let preset = ControllerParams::preset(&preset_name).ok_or_else(|| {
-            ConfigError::new(
+        let mut errs = ConfigErrors::default();
+        let preset = ControllerParams::preset(&preset_name).unwrap_or_else(|| {
+            errs.push(ConfigError::new(
                 "controller.preset",
-                &preset_name,
+                format!("{preset_name:?}"),
                 format!("one of {}", PRESET_NAMES.join(", ")),
-            )
-        })?;
+            ));
+            ControllerParams::tuned()
+        });
         let mut params = Value::try_from(preset)
             .map_err(|e| ConfigError::new("controller.params", "preset", e.to_string()))?;
+        let mut defaults = Value::try_from(Self::paper_example())
+            .map_err(|e| ConfigError::new("scenario", "default", e.to_string()))?;
+        set_path(&mut defaults, "controller.params", params.clone());
         if let Some(Value::Table(c)) = merged.get_mut("controller") {
             if let Some(user_params) = c.remove("params") {
                 merge(&mut params, user_params);
             }
         }
         set_path(&mut merged, "controller.params", params);
-        let scenario: Scenario = serde_path_to_error::deserialize(merged).map_err(|e| {
-            let path = e.path().to_string();
-            ConfigError::new(path, "(as written)", e.into_inner().to_string())
-        })?;
-        scenario.validate()?;
-        Ok(scenario)
+        let (scenario, repaired) = deserialize_all(merged, &defaults, &mut errs);
+        if let Some(scenario) = &scenario {
+            if let Err(more) = scenario.validate() {
+                // A key repaired with its default after a type error is reported once, as
+                // written; what validation says about the stand-in value is left out.
+                errs.0.extend(
+                    more.0
+                        .into_iter()
+                        .filter(|e| !repaired.iter().any(|r| is_under(&e.key, r))),
+                );
+            }
+        }
+        errs.into_result()?;
+        scenario.ok_or_else(|| {
+            ConfigErrors::from(ConfigError::new("scenario", "", "could not be read"))
+        })
     }
 
     /// Parses a scenario file's text and resolves it (see [`Scenario::resolve`]).
     pub fn from_toml(text: &str, overrides: &[(&str, Value)]) -> Result<Self, ConfigErrors> {
         let user: Value = toml::from_str(text).map_err(|e| {
-            ConfigError::new(
-                "scenario file",
-                "(syntax)",
-                e.to_string().trim().to_string(),
-            )
+            let at = e
+                .span()
+                .map(|span| {
+                    let before = &text[..span.start.min(text.len())];
+                    let line = before.matches('\n').count() + 1;
+                    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                    format!("line {line}, column {column}")
+                })
+                .unwrap_or_default();
+            ConfigError::new("TOML syntax", at, e.message().trim().to_string())
         })?;
         Self::resolve(Some(user), overrides)
     }
@@ -309,6 +329,147 @@ impl Scenario {
     pub fn horizon(&self) -> f64 {
         self.steps as f64 * self.dt
     }
+}
+
+/// True when `key` is `prefix` or lies under it (`prefix.…` or `prefix[…`).
+fn is_under(key: &str, prefix: &str) -> bool {
+    key.strip_prefix(prefix)
+        .is_some_and(|rest| rest.is_empty() || rest.starts_with('.') || rest.starts_with('['))
+}
+
+/// A path into a TOML value.
+#[derive(Debug, Clone, PartialEq)]
+enum Seg {
+    Key(String),
+    Index(usize),
+}
+
+fn render_path(path: &[Seg]) -> String {
+    let mut out = String::new();
+    for seg in path {
+        match seg {
+            Seg::Key(k) if out.is_empty() => out.push_str(k),
+            Seg::Key(k) => {
+                out.push('.');
+                out.push_str(k);
+            }
+            Seg::Index(i) => out.push_str(&format!("[{i}]")),
+        }
+    }
+    out
+}
+
+fn lookup<'a>(v: &'a Value, path: &[Seg]) -> Option<&'a Value> {
+    path.iter().try_fold(v, |v, seg| match seg {
+        Seg::Key(k) => v.get(k.as_str()),
+        Seg::Index(i) => v.get(*i),
+    })
+}
+
+/// Replaces the value at `path` by `with` (or removes it when `with` is None); false when
+/// there is nothing at `path`.
+fn replace(v: &mut Value, path: &[Seg], with: Option<Value>) -> bool {
+    let Some((last, parents)) = path.split_last() else {
+        return false;
+    };
+    let mut cur = v;
+    for seg in parents {
+        let next = match seg {
+            Seg::Key(k) => cur.get_mut(k.as_str()),
+            Seg::Index(i) => cur.get_mut(*i),
+        };
+        match next {
+            Some(n) => cur = n,
+            None => return false,
+        }
+    }
+    match (last, cur, with) {
+        (Seg::Key(k), Value::Table(t), Some(w)) => {
+            t.insert(k.clone(), w);
+            true
+        }
+        (Seg::Key(k), Value::Table(t), None) => t.remove(k).is_some(),
+        (Seg::Index(i), Value::Array(a), Some(w)) if *i < a.len() => {
+            a[*i] = w;
+            true
+        }
+        (Seg::Index(i), Value::Array(a), None) if *i < a.len() => {
+            a.remove(*i);
+            true
+        }
+        _ => false,
+    }
+}
+
+/// A value as an error message shows it (short, on one line).
+fn render_value(v: &Value) -> String {
+    let text = match v {
+        Value::Float(f) => crate::error::Num(*f).to_string(),
+        Value::String(s) => format!("{s:?}"),
+        other => other.to_string(),
+    };
+    let text = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    if text.chars().count() > 80 {
+        format!("{}…", text.chars().take(79).collect::<String>())
+    } else {
+        text
+    }
+}
+
+/// Deserialises `merged`, collecting every serde-level error: after each one the offending
+/// value is replaced by its default (or removed when it has none, e.g. an unknown key) and
+/// deserialisation runs again. Returns the scenario (None if it could not be repaired) and the
+/// keys that were repaired.
+fn deserialize_all(
+    mut merged: Value,
+    defaults: &Value,
+    errs: &mut ConfigErrors,
+) -> (Option<Scenario>, Vec<String>) {
+    let mut repaired: Vec<String> = Vec::new();
+    for _ in 0..64 {
+        let e = match serde_path_to_error::deserialize::<_, Scenario>(merged.clone()) {
+            Ok(s) => return (Some(s), repaired),
+            Err(e) => e,
+        };
+        // An internally tagged enum hides the path below it: stop at its table.
+        let path: Vec<Seg> = e
+            .path()
+            .iter()
+            .map_while(|seg| match seg {
+                serde_path_to_error::Segment::Seq { index } => Some(Seg::Index(*index)),
+                serde_path_to_error::Segment::Map { key } => Some(Seg::Key(key.clone())),
+                _ => None,
+            })
+            .collect();
+        let message = e.into_inner().message().trim().to_string();
+        let key = render_path(&path);
+        let missing = message
+            .strip_prefix("missing field `")
+            .and_then(|m| m.strip_suffix('`'));
+        let error = match (missing, lookup(&merged, &path)) {
+            (Some(field), _) => ConfigError::new(
+                if key.is_empty() {
+                    field.to_string()
+                } else {
+                    format!("{key}.{field}")
+                },
+                "",
+                "missing: this key is required here",
+            ),
+            (None, Some(v)) => ConfigError::new(key.clone(), render_value(v), message),
+            (None, None) => ConfigError::new(key.clone(), "", message),
+        };
+        errs.push(error);
+        if path.is_empty() || repaired.contains(&key) {
+            return (None, repaired);
+        }
+        let default = lookup(defaults, &path).cloned();
+        if !replace(&mut merged, &path, default) {
+            return (None, repaired);
+        }
+        repaired.push(key);
+    }
+    (None, repaired)
 }
 
 mod validate;

@@ -138,3 +138,73 @@ fn reports_all_errors_at_once() {
     let errs = errors_of("dt = -1.0\nsteps = 0\n[plant.hysteresis]\nomega = 0.0");
     assert!(errs.0.len() >= 3, "{errs}");
 }
+
+#[test]
+fn reports_type_errors_and_value_errors_together_one_line_each() {
+    let text = "dt = \"fast\"\nsteps = 0\netm = \"sometimes\"\ndivergence_bound = -1.0\n\
+                [plant.hysteresis]\nomega = -2.0\nomgea = 2.0\n[controller.params]\nc = [1.0, \"x\"]\n";
+    let errs = errors_of(text);
+    for key in [
+        "dt",
+        "steps",
+        "etm",
+        "divergence_bound",
+        "plant.hysteresis.omega",
+        "plant.hysteresis.omgea",
+        "controller.params.c[1]",
+    ] {
+        assert!(errs.has_key(key), "{key}: {errs}");
+    }
+    assert_eq!(errs.0.len(), 7, "each once: {errs}");
+    let shown = errs.to_string();
+    assert!(!shown.contains("as written"), "{shown}");
+    assert!(!shown.lines().any(|l| l.trim().is_empty()), "{shown}");
+    assert_eq!(shown.lines().count(), 8, "{shown}");
+    assert!(
+        shown.contains("\n  - dt = \"fast\": invalid type"),
+        "{shown}"
+    );
+    assert!(
+        shown.contains("plant.hysteresis.omega = -2: a finite number > 0"),
+        "{shown}"
+    );
+    let errs = errors_of("[plant.switching]\nkind = \"random\"\nmin_dwell = 1.0\n");
+    assert!(errs.has_key("plant.switching.max_dwell"), "{errs}");
+    let errs = errors_of("steps = 10\n[plant\n");
+    assert!(errs.to_string().contains("line 2, column"), "{errs}");
+}
+
+#[test]
+fn numbers_in_messages_are_short_and_x0_is_inside_the_bound() {
+    let errs = errors_of("dt = 1e300");
+    assert!(errs.to_string().contains("dt = 1e300: "), "{errs}");
+    let errs = errors_of("[plant]\nx0 = [5000.0, 0.0]");
+    assert!(errs.has_key("plant.x0[0]"), "{errs}");
+    assert!(
+        errs.to_string().contains("divergence_bound = 1000"),
+        "{errs}"
+    );
+    assert!(
+        Scenario::from_toml("divergence_bound = 1e4\n[plant]\nx0 = [5000.0, 0.0]", &[]).is_ok()
+    );
+}
+
+#[test]
+fn plant_expressions_must_be_finite_on_the_probe_box() {
+    let errs = errors_of(
+        "[plant.model]\nkind = \"expr\"\nmodes = [[\"x1\", \"0/0\"], [\"sqrt(x1)\", \"x2\"]]",
+    );
+    let shown = errs.to_string();
+    assert!(errs.has_key("plant.model.modes[0][1]"), "{shown}");
+    assert!(errs.has_key("plant.model.modes[1][0]"), "{shown}");
+    assert!(
+        shown.contains("plant f_{1,2} = `0/0` is not finite (NaN) at t = 0, x = (0, 1)"),
+        "{shown}"
+    );
+    assert!(
+        shown.contains("f_{2,1} = `sqrt(x1)` is not finite (NaN) at t = 0, x = (-1)"),
+        "{shown}"
+    );
+    let errs = errors_of("[plant.disturbance]\nkind = \"expr\"\nd = \"1/x2\"");
+    assert!(errs.has_key("plant.disturbance.d"), "{errs}");
+}

@@ -2,7 +2,8 @@
 //! allowed, all at once, before anything runs.
 
 use super::*;
-use crate::error::{ConfigError, ConfigErrors};
+use crate::error::{num_list, sig_point, ConfigError, ConfigErrors, Num, Sig};
+use crate::expr::probe::{probe_state, probe_times, PROBE_VALUES};
 
 impl Scenario {
     /// Checks every value; reports all problems at once.
@@ -13,7 +14,7 @@ impl Scenario {
         if self.dt > 0.1 {
             e.push(ConfigError::new(
                 "dt",
-                self.dt,
+                Num(self.dt),
                 "a sample period in (0, 0.1] seconds",
             ));
         }
@@ -34,7 +35,22 @@ impl Scenario {
         validate_timeline(e, &self.timeline, self.horizon());
         positive(e, "divergence_bound", self.divergence_bound);
         positive(e, "input_bound", self.input_bound);
-        validate_plant(e, &self.plant);
+        validate_plant(e, &self.plant, self.horizon());
+        let bound = self.divergence_bound;
+        if bound.is_finite() && bound > 0.0 {
+            for (i, x) in self.plant.x0.iter().enumerate() {
+                if x.abs() > bound {
+                    e.push(ConfigError::new(
+                        format!("plant.x0[{i}]"),
+                        Num(*x),
+                        format!(
+                            "|x0| ≤ divergence_bound = {} (the run would stop as diverged at once)",
+                            Num(bound)
+                        ),
+                    ));
+                }
+            }
+        }
         let n = self.plant.order;
         if (2..=MAX_ORDER).contains(&n) {
             validate_controller(e, &self.controller.params, n);
@@ -45,13 +61,13 @@ impl Scenario {
 
 fn positive(e: &mut ConfigErrors, key: &str, v: f64) {
     if !(v.is_finite() && v > 0.0) {
-        e.push(ConfigError::new(key, v, "a finite number > 0"));
+        e.push(ConfigError::new(key, Num(v), "a finite number > 0"));
     }
 }
 
 fn finite(e: &mut ConfigErrors, key: &str, v: f64) {
     if !v.is_finite() {
-        e.push(ConfigError::new(key, v, "a finite number"));
+        e.push(ConfigError::new(key, Num(v), "a finite number"));
     }
 }
 
@@ -66,7 +82,7 @@ fn vec_len(e: &mut ConfigErrors, key: &str, v: &[f64], lens: &[usize]) -> bool {
             .join(" or ");
         e.push(ConfigError::new(
             key,
-            format!("{v:?}"),
+            num_list(v),
             format!("a list of {allowed} numbers (one per step i)"),
         ));
         false
@@ -85,13 +101,13 @@ fn validate_timeline(e: &mut ConfigErrors, timeline: &[TimelineEntry], horizon: 
         if !(entry.t.is_finite() && entry.t >= 0.0 && entry.t < horizon) {
             e.push(ConfigError::new(
                 format!("timeline[{j}].t"),
-                entry.t,
-                format!("a time in [0, {horizon}) (steps · dt)"),
+                Num(entry.t),
+                format!("a time in [0, {}) (steps · dt)", Sig(horizon)),
             ));
         } else if entry.t <= last {
             e.push(ConfigError::new(
                 format!("timeline[{j}].t"),
-                entry.t,
+                Num(entry.t),
                 "strictly increasing times",
             ));
         }
@@ -106,7 +122,25 @@ fn validate_timeline(e: &mut ConfigErrors, timeline: &[TimelineEntry], horizon: 
     }
 }
 
-fn validate_plant(e: &mut ConfigErrors, p: &PlantSpec) {
+/// Probes a compiled plant expression (value table `[t, x1, .., xn]`) for NaN/inf over
+/// t ∈ [0, T] at the probe states; returns (t, x, value) of the first such point.
+fn first_non_finite(f: &Expr, n: usize, horizon: f64) -> Option<(f64, Vec<f64>, f64)> {
+    let mut values = [0.0; MAX_ORDER + 1];
+    for t in probe_times(horizon, 100_000) {
+        values[0] = t;
+        for p in 0..PROBE_VALUES.len() {
+            let x = probe_state(p, n);
+            values[1..=n].copy_from_slice(&x[..n]);
+            let v = f.eval(&values);
+            if !v.is_finite() {
+                return Some((t, x[..n].to_vec(), v));
+            }
+        }
+    }
+    None
+}
+
+fn validate_plant(e: &mut ConfigErrors, p: &PlantSpec, horizon: f64) {
     let n = p.order;
     if !(2..=MAX_ORDER).contains(&n) {
         e.push(ConfigError::new(
@@ -119,7 +153,7 @@ fn validate_plant(e: &mut ConfigErrors, p: &PlantSpec) {
     if p.x0.len() != n {
         e.push(ConfigError::new(
             "plant.x0",
-            format!("{:?}", p.x0),
+            num_list(&p.x0),
             format!("{n} numbers (plant.order)"),
         ));
     }
@@ -164,12 +198,28 @@ fn validate_plant(e: &mut ConfigErrors, p: &PlantSpec) {
                     // Strict-feedback form: f_{σ,i} depends on t and x1..x_i only.
                     let mut vars: Vec<&str> = vec!["t"];
                     vars.extend(names[..=i.min(n - 1)].iter().map(String::as_str));
-                    if let Err(err) = Expr::compile(f, &vars) {
-                        e.push(ConfigError::new(
-                            format!("plant.model.modes[{s}][{i}]"),
-                            format!("{f:?}"),
-                            err.to_string(),
-                        ));
+                    let key = format!("plant.model.modes[{s}][{i}]");
+                    match Expr::compile(f, &vars) {
+                        Err(err) => {
+                            e.push(ConfigError::new(key, format!("{f:?}"), err.to_string()))
+                        }
+                        Ok(compiled) => {
+                            if let Some((t, x, v)) = first_non_finite(&compiled, n, horizon) {
+                                e.push(ConfigError::new(
+                                    key,
+                                    format!("{f:?}"),
+                                    format!(
+                                        "plant f_{{{},{}}} = `{f}` is not finite ({}) at t = {}, \
+                                         x = {}: it must be finite for t in [0, T], x in [-2, 2]^n",
+                                        s + 1,
+                                        i + 1,
+                                        Sig(v),
+                                        Sig(t),
+                                        sig_point(&x[..=i.min(n - 1)])
+                                    ),
+                                ));
+                            }
+                        }
                     }
                 }
             }
@@ -186,12 +236,27 @@ fn validate_plant(e: &mut ConfigErrors, p: &PlantSpec) {
         DisturbanceSpec::Expr { d } => {
             let mut vars: Vec<&str> = vec!["t"];
             vars.extend(names.iter().map(String::as_str));
-            if let Err(err) = Expr::compile(d, &vars) {
-                e.push(ConfigError::new(
+            match Expr::compile(d, &vars) {
+                Err(err) => e.push(ConfigError::new(
                     "plant.disturbance.d",
                     format!("{d:?}"),
                     err.to_string(),
-                ));
+                )),
+                Ok(compiled) => {
+                    if let Some((t, x, v)) = first_non_finite(&compiled, n, horizon) {
+                        e.push(ConfigError::new(
+                            "plant.disturbance.d",
+                            format!("{d:?}"),
+                            format!(
+                                "d = `{d}` is not finite ({}) at t = {}, x = {}: it must be \
+                                 finite for t in [0, T], x in [-2, 2]^n",
+                                Sig(v),
+                                Sig(t),
+                                sig_point(&x)
+                            ),
+                        ));
+                    }
+                }
             }
         }
         _ => {}
@@ -207,7 +272,7 @@ fn validate_plant(e: &mut ConfigErrors, p: &PlantSpec) {
             if dwell.len() != m {
                 e.push(ConfigError::new(
                     "plant.switching.dwell",
-                    format!("{dwell:?}"),
+                    num_list(dwell),
                     format!("{m} dwell times, one per mode"),
                 ));
             }
@@ -224,7 +289,7 @@ fn validate_plant(e: &mut ConfigErrors, p: &PlantSpec) {
             if times.first().is_some_and(|t| *t != 0.0) {
                 e.push(ConfigError::new(
                     "plant.switching.times[0]",
-                    times[0],
+                    Num(times[0]),
                     "0 (the schedule starts at t = 0)",
                 ));
             }
@@ -232,7 +297,7 @@ fn validate_plant(e: &mut ConfigErrors, p: &PlantSpec) {
                 if !(w[1] > w[0] && w[1].is_finite()) {
                     e.push(ConfigError::new(
                         format!("plant.switching.times[{}]", j + 1),
-                        w[1],
+                        Num(w[1]),
                         "strictly increasing finite times",
                     ));
                 }
@@ -255,7 +320,7 @@ fn validate_plant(e: &mut ConfigErrors, p: &PlantSpec) {
             if !(max_dwell.is_finite() && max_dwell >= min_dwell) {
                 e.push(ConfigError::new(
                     "plant.switching.max_dwell",
-                    max_dwell,
+                    Num(*max_dwell),
                     "a finite number ≥ min_dwell",
                 ));
             }
@@ -296,7 +361,11 @@ fn validate_controller(e: &mut ConfigErrors, c: &ControllerParams, n: usize) {
         }
     }
     if !(c.p_bar.is_finite() && c.p_bar >= 2.0) {
-        e.push(ConfigError::new(k("p_bar"), c.p_bar, "a finite number ≥ 2"));
+        e.push(ConfigError::new(
+            k("p_bar"),
+            Num(c.p_bar),
+            "a finite number ≥ 2",
+        ));
     }
     for (name, v) in [
         ("eps_lambda", c.eps_lambda),
@@ -321,14 +390,14 @@ fn validate_controller(e: &mut ConfigErrors, c: &ControllerParams, n: usize) {
     if !(c.etm.delta1 > 0.0 && c.etm.delta1 < 1.0) {
         e.push(ConfigError::new(
             k("etm.delta1"),
-            c.etm.delta1,
+            Num(c.etm.delta1),
             "a number in (0, 1)",
         ));
     }
     if !(c.etm.relative_delta >= 0.0 && c.etm.relative_delta < 1.0) {
         e.push(ConfigError::new(
             k("etm.relative_delta"),
-            c.etm.relative_delta,
+            Num(c.etm.relative_delta),
             "a number in [0, 1)",
         ));
     }
