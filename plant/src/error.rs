@@ -1,5 +1,6 @@
 //! Why a plant could not be built from its spec, or could not take a step.
 
+use cpsloop_common::error::{sig_point, Sig};
 use cpsloop_common::expr::ExprError;
 use cpsloop_common::MAX_ORDER;
 
@@ -50,4 +51,20 @@ pub enum PlantError {
     SamplePeriodChanged { step: u64, first: f64, dt: f64 },
     #[error("step {step} (t = {t}): the plant state or actuator output would become non-finite")]
     NonFiniteState { step: u64, t: f64 },
+    /// A mode dynamics f_{mode,index} evaluated to NaN or ±inf at a finite state (at the
+    /// start of the step or at an RK4 stage inside it): a model error, not a divergence.
+    #[error(
+        "step {step}: plant f_{{{mode},{index}}} is not finite at t = {}, x = {}",
+        Sig(*.t), sig_point(.x)
+    )]
+    NonFinite {
+        step: u64,
+        /// σ, 1-based.
+        mode: u32,
+        /// i, 1-based.
+        index: usize,
+        t: f64,
+        /// x1..xn where it was evaluated.
+        x: Vec<f64>,
+    },
 }

@@ -76,6 +76,40 @@ impl StrictFeedback<'_> {
     }
 }
 
+impl StrictFeedback<'_> {
+    /// Integrates as [`StrictFeedback::integrate`] does and returns the first evaluation of
+    /// f_{σ,i} at a finite state that is not finite: (i, 0-based; t; x). The error path of a
+    /// step that became non-finite (it costs a second integration).
+    pub fn first_non_finite_f(
+        &self,
+        t0: f64,
+        dt: f64,
+        substeps: u32,
+        x: &State,
+    ) -> Option<(usize, f64, State)> {
+        let n = self.n;
+        let h = dt / f64::from(substeps);
+        let mut y = *x;
+        let mut found = None;
+        for j in 0..substeps {
+            y = rk4_step(n, t0 + f64::from(j) * h, h, &y, |t, x, dx| {
+                self.derivative(t, x, dx);
+                if found.is_none() && x[..n].iter().all(|v| v.is_finite()) {
+                    let mut f = [0.0; MAX_ORDER];
+                    self.dynamics.eval(self.mode, n, &var_table(t, x), &mut f);
+                    if let Some(i) = f[..n].iter().position(|v| !v.is_finite()) {
+                        found = Some((i, t, *x));
+                    }
+                }
+            });
+            if found.is_some() {
+                break;
+            }
+        }
+        found
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -147,6 +147,15 @@ impl Plant {
         };
         let next = model.integrate(t, dt, self.substeps, &self.x);
         if !(u_s.is_finite() && next[..self.n].iter().all(|x| x.is_finite())) {
+            if let Some((i, at, x)) = model.first_non_finite_f(t, dt, self.substeps, &self.x) {
+                return Err(PlantError::NonFinite {
+                    step,
+                    mode,
+                    index: i + 1,
+                    t: at,
+                    x: x[..self.n].to_vec(),
+                });
+            }
             return Err(PlantError::NonFiniteState { step, t });
         }
         let record = PlantRecord {
@@ -351,10 +360,21 @@ mod tests {
         spec.disturbance = DisturbanceSpec::None;
         let mut p = Plant::new(&spec, 1).unwrap();
         let u0 = p.u_s();
-        assert!(matches!(
-            p.step(1.0, 0.0, 0.001),
-            Err(PlantError::NonFiniteState { step: 0, .. })
-        ));
+        let err = p.step(1.0, 0.0, 0.001).unwrap_err();
+        assert_eq!(
+            err,
+            PlantError::NonFinite {
+                step: 0,
+                mode: 1,
+                index: 2,
+                t: 0.0,
+                x: vec![0.5, -0.5]
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            "step 0: plant f_{1,2} is not finite at t = 0, x = (0.5, -0.5)"
+        );
         assert_eq!(
             (p.state(), p.time(), p.step_index(), p.u_s()),
             (&[0.5, -0.5][..], 0.0, 0, u0)
