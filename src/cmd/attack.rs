@@ -1,14 +1,16 @@
-//! `cpsloop attack list|show|set`.
+//! `cpsloop attack list|show|check|set`.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use cpsloop::load::profile_text;
 use cpsloop::swap::client::{request_swap, SwapReply};
 use cpsloop::swap::SwapAt;
-use cpsloop_attacker::{builtin, builtin_profile};
+use cpsloop_attacker::{builtin, builtin_profile, compile_text, CompileContext};
+use cpsloop_common::scenario::Scenario;
 
 #[derive(Debug, Subcommand)]
 pub enum AttackAction {
@@ -16,8 +18,21 @@ pub enum AttackAction {
     List,
     /// Print a built-in profile's TOML (a starting point for your own profile files).
     Show { name: String },
+    /// Validate a profile offline, for a scenario's order n, dt and horizon T (every error).
+    Check(CheckArgs),
     /// Swap the attack profile of a running loop (hot swap; the attacker validates it).
     Set(SetArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// A profile file (or a built-in name).
+    #[arg(value_name = "FILE")]
+    pub profile: String,
+    /// Scenario file whose n, dt, T and seed the profile is checked for (default: the built-in
+    /// paper example).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -51,9 +66,43 @@ pub fn run(action: AttackAction) -> Result<ExitCode> {
             builtin_profile(&name)?;
             print!("{}", builtin::builtin_toml(&name).unwrap_or_default());
         }
+        AttackAction::Check(a) => return check(&a),
         AttackAction::Set(a) => return set(&a),
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn check(a: &CheckArgs) -> Result<ExitCode> {
+    let scenario = match &a.scenario {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading scenario file {}", path.display()))?;
+            Scenario::from_toml(&text, &[])
+                .with_context(|| format!("scenario file {}", path.display()))?
+        }
+        None => Scenario::paper_example(),
+    };
+    let ctx = CompileContext {
+        n: scenario.plant.order,
+        dt: scenario.dt,
+        horizon: scenario.horizon(),
+        seed: scenario.seed,
+    };
+    let (text, _) = profile_text(&a.profile, None)?;
+    match compile_text(&text, &a.profile, &ctx) {
+        Ok(p) => {
+            println!("ok: {} ({} components)", p.name, p.components.len());
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(e) => {
+            let errors = e.errors();
+            eprintln!("{}: {} error(s):", a.profile, errors.len());
+            for err in errors {
+                eprintln!("  - {err}");
+            }
+            Ok(ExitCode::FAILURE)
+        }
+    }
 }
 
 fn set(a: &SetArgs) -> Result<ExitCode> {

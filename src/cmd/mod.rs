@@ -55,7 +55,8 @@ pub enum Command {
     BenchChild(bench::BenchChildArgs),
     /// Remove the stale iceoryx2 resources that crashed runs left behind.
     Clean(clean::CleanArgs),
-    /// Attack profiles: list the built-ins, show one as TOML.
+    /// Attack profiles: list the built-ins, show one as TOML, check a profile file, set one
+    /// in a running loop (hot swap).
     Attack {
         #[command(subcommand)]
         action: attack::AttackAction,

@@ -1,0 +1,63 @@
+//! `cpsloop attack check`: a profile validated offline, every error listed, exit status.
+
+mod support;
+
+use support::*;
+
+fn write(dir: &std::path::Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn check_says_ok_or_lists_every_error() {
+    let dir = std::env::temp_dir().join(format!("cpsloop-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = write(
+        &dir,
+        "good.toml",
+        "name = \"good\"\n[[component]]\nkind = \"sensor_bias\"\nb = \"0.1\"\n\
+         [[component]]\nkind = \"actuator_inject\"\nrho = \"-0.5*v\"\n",
+    );
+    let out = cpsloop(&["attack", "check", &good]);
+    assert!(out.status.success(), "{out:?}");
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim(),
+        "ok: good (2 components)"
+    );
+
+    let bad = write(
+        &dir,
+        "bad.toml",
+        "name = \"bad\"\n[[component]]\nkind = \"sensor_bias\"\nb = [\"v\", \"0/0\", \"x3\"]\n\
+         [[component]]\nkind = \"dos\"\nprobability = 3.0\n",
+    );
+    let out = cpsloop(&["attack", "check", &bad]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    // n = 2 by default: three expressions are one error; with n = 3 each is checked.
+    assert!(
+        err.contains("3 expressions, the plant has 2 states"),
+        "{err}"
+    );
+    assert!(err.contains("probability = 3"), "{err}");
+    let order3 = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/order3.toml");
+    let out = cpsloop(&["attack", "check", &bad, "--scenario", order3]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(": 3 error(s):"), "{err}");
+    for needle in ["b[0] = `v`", "b[1] = `0/0` is NaN", "probability = 3"] {
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+
+    let help = cpsloop(&["attack", "--help"]);
+    let help = String::from_utf8_lossy(&help.stdout);
+    for sub in ["list", "show", "check", "set"] {
+        assert!(
+            help.lines().any(|l| l.trim_start().starts_with(sub)),
+            "{sub}: {help}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
