@@ -37,6 +37,10 @@ pub struct SearchArgs {
     /// Half-width R of the x(0) box.
     #[arg(long, default_value_t = 2.0)]
     pub radius: f64,
+    /// Run every start of every candidate (by default a candidate whose corner, edge-midpoint
+    /// or centre start diverges is scored on those 9 starts alone).
+    #[arg(long)]
+    pub no_screen: bool,
     /// Target median transmissions.
     #[arg(long, default_value_t = 264.0)]
     pub tx_target: f64,
@@ -187,7 +191,7 @@ pub fn run(args: SearchArgs) -> Result<ExitCode> {
     // Screen on the box's corners, edge midpoints and centre (the hardest starts first).
     let g = args.grid;
     let axis = [0, g / 2, g - 1];
-    let screen: Vec<usize> = if n == 2 {
+    let screen: Vec<usize> = if n == 2 && !args.no_screen {
         axis.iter()
             .flat_map(|&i| axis.iter().map(move |&j| i * g + j))
             .collect()
