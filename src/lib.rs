@@ -16,7 +16,7 @@ pub mod parallel;
 pub mod proc;
 pub mod report;
 pub mod resilience;
-pub mod roles;
+pub mod runtime;
 pub mod search;
 pub mod sim;
 pub mod summary;

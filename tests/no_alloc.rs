@@ -1,13 +1,15 @@
 //! The loop's per-step path allocates nothing: a counting global allocator (armed only on the
-//! test's own thread) around N steps of the role adapters, called exactly as `sim::simulate`
-//! and the role processes call them, and around CSV row formatting into a reused String.
+//! test's own thread) around N steps of the production runner (the role runners `sim` and the
+//! role processes drive, here over the in-memory transport, with the telemetry join and
+//! metrics of the recorder), and around CSV row formatting into a reused String.
 //! Also what iceoryx2's ports do per frame (receive: nothing; a loaned send: one allocation).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use cpsloop::load::ScenarioOpts;
-use cpsloop::roles::{AttackerRole, ControllerRole, PlantRole};
+use cpsloop::runtime::recorder::Rows;
+use cpsloop::runtime::runner::memory::InProcess;
 use cpsloop_common::metrics::{beyond_bound, MetricsAccumulator};
 use cpsloop_common::telemetry::{write_csv_row, TrajectoryRow};
 
@@ -66,47 +68,39 @@ fn allocations_in(f: impl FnOnce()) -> (u64, usize) {
     (ALLOCATIONS.with(Cell::get), FIRST_SIZE.with(Cell::get))
 }
 
-/// The three roles of the default scenario.
+/// Keeps the last row the loop produced (storing it in a cell does not allocate).
+#[derive(Clone, Default)]
+struct LastRow(std::rc::Rc<Cell<TrajectoryRow>>);
+
+impl Rows for LastRow {
+    fn push(&mut self, row: &TrajectoryRow) -> anyhow::Result<()> {
+        self.0.set(*row);
+        Ok(())
+    }
+}
+
+/// The in-process loop of the default scenario, one row per round.
 struct Loop {
-    plant: PlantRole,
-    attacker: AttackerRole,
-    controller: ControllerRole,
+    lp: InProcess<LastRow>,
+    last: LastRow,
     n: usize,
-    k: u64,
 }
 
 impl Loop {
     fn new() -> Self {
         let loaded = ScenarioOpts::default().load().expect("default scenario");
-        let s = &loaded.scenario;
+        let last = LastRow::default();
         Self {
-            plant: PlantRole::new(s).expect("plant"),
-            attacker: AttackerRole::new(loaded.compiled_profile().expect("profile"), s.plant.order),
-            controller: ControllerRole::new(s).expect("controller"),
-            n: s.plant.order,
-            k: 0,
+            lp: InProcess::new(&loaded, last.clone()).expect("loop"),
+            last,
+            n: loaded.scenario.plant.order,
         }
     }
 
-    /// One step, the calls of `sim::simulate` (and of the role processes) in their order.
+    /// One round of the runner: one step of each role, and the row it completed.
     fn step(&mut self) -> TrajectoryRow {
-        let n = self.n;
-        let (t, x) = self.plant.sample();
-        let xa = self.attacker.on_sensor(self.k, t, &x[..n]);
-        let crec = self.controller.on_attacked(self.k, &xa[..n]);
-        let out = self.attacker.on_command(xa, crec.v);
-        let applied = if out.dropped {
-            self.plant.apply_dropped(out.rho_u)
-        } else {
-            self.plant.apply(out.v, out.rho_u)
-        };
-        let prec = applied.expect("the default scenario does not diverge");
-        self.k += 1;
-        TrajectoryRow {
-            plant: prec,
-            attack: out.record,
-            controller: crec,
-        }
+        assert!(self.lp.round().expect("round"), "the loop ended early");
+        self.last.0.get()
     }
 }
 
@@ -124,10 +118,11 @@ fn role_steps_allocate_nothing_after_warm_up() {
     });
     assert_eq!(
         count, 0,
-        "5000 role steps allocated {count} times (first allocation: {first} bytes)"
+        "5000 runner steps allocated {count} times (first allocation: {first} bytes)"
     );
-    assert_eq!(last.plant.step, 5199);
-    assert_eq!(lp.controller.rejected_frames + lp.plant.rejected_frames, 0);
+    // Telemetry is sent one step late, so rows trail the plant by one step.
+    assert_eq!(last.plant.step, 5198);
+    assert_eq!(lp.lp.recorder.counters().rejected_frames, 0);
 }
 
 #[test]

@@ -11,7 +11,7 @@ use cpsloop_common::frames::{
 
 use crate::ipc::clock::now_ns;
 use crate::ipc::WaitError;
-use crate::launcher::recorder::{stats, Latency};
+use crate::runtime::recorder::{stats, Latency};
 
 use super::report::{Hops, Stats};
 

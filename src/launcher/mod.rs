@@ -5,7 +5,6 @@
 //! A lockstep run records every step or fails: the roles' telemetry waits for room in the
 //! launcher's queues rather than drop, and any step without a row fails the run.
 
-pub mod recorder;
 pub mod supervisor;
 pub mod writer;
 
@@ -25,10 +24,10 @@ use crate::ipc::{create_node, Rx, WaitStrategy};
 use crate::load::{Loaded, ScenarioOpts};
 use crate::output::{ensure_dir, write_atomic, TrajectoryWriter};
 use crate::proc::{Mode, DEFAULT_WAIT};
+use crate::runtime::recorder::{self, stats, Recorder};
 use crate::summary::{Outage, Summary};
-use recorder::{stats, Recorder};
 use supervisor::{describe, RoleChild, RoleGroup, STOP_GRACE};
-use writer::RowSink;
+use writer::{DeferredRows, RowSink};
 
 #[derive(Debug, Clone, Args)]
 pub struct RunArgs {
@@ -132,7 +131,7 @@ impl TelemetryPorts {
     }
 
     /// Moves every queued frame into the recorder and joins the rows that are whole.
-    fn drain(&self, rec: &mut Recorder) -> Result<Drained> {
+    fn drain(&self, rec: &mut Recorder<DeferredRows>) -> Result<Drained> {
         let mut d = Drained {
             any: false,
             attacker: false,
@@ -235,7 +234,7 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let n = s.plant.order;
     let writer = TrajectoryWriter::create(&dir.join("trajectory.csv"), n)?;
     let mut rec = Recorder::new(
-        RowSink::spawn(writer)?,
+        DeferredRows::new(RowSink::spawn(writer)?),
         MetricsAccumulator::new(n, s.dt, s.steps, s.divergence_bound),
     );
 
@@ -376,7 +375,8 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let counters = rec.counters();
     let missing = std::mem::take(&mut rec.missing);
     let swaps = std::mem::take(&mut rec.swaps.swaps);
-    let (sha, metrics, latency) = rec.finish()?;
+    let (rows, metrics, latency) = rec.finish();
+    let sha = rows.finish()?;
     let m = metrics.finish();
     let mut summary = Summary::new(args.mode.name(), s, &m);
     summary.complete = failure.is_none();

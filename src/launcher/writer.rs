@@ -96,3 +96,49 @@ impl Drop for RowSink {
         }
     }
 }
+
+/// Rows kept unformatted while the loop runs, then handed to the writer thread in one batch.
+/// Formatting and hashing CSV rows in bursts on a 2-core machine took CPU from the loop
+/// (p99.9 ≈ 800 µs against ≈ 220 µs deferred), so the writer gets them after the run, or every
+/// this many rows (≈ 40 MiB) on long runs.
+const DEFER_ROWS: usize = 65_536;
+
+/// The launcher's row sink: rows deferred in batches of [`DEFER_ROWS`] to the writer thread.
+pub struct DeferredRows {
+    writer: RowSink,
+    rows: Vec<TrajectoryRow>,
+}
+
+impl DeferredRows {
+    pub fn new(writer: RowSink) -> Self {
+        Self {
+            writer,
+            rows: Vec::new(),
+        }
+    }
+
+    /// Hands the deferred rows to the writer thread.
+    fn flush(&mut self) -> Result<()> {
+        if self.rows.is_empty() {
+            return Ok(());
+        }
+        let rows = std::mem::replace(&mut self.rows, Vec::with_capacity(DEFER_ROWS));
+        self.writer.send(rows)
+    }
+
+    /// Flushes and renames the trajectory; returns its SHA-256.
+    pub fn finish(mut self) -> Result<String> {
+        self.flush()?;
+        self.writer.finish()
+    }
+}
+
+impl crate::runtime::recorder::Rows for DeferredRows {
+    fn push(&mut self, row: &TrajectoryRow) -> Result<()> {
+        self.rows.push(*row);
+        if self.rows.len() >= DEFER_ROWS {
+            self.flush()?;
+        }
+        Ok(())
+    }
+}

@@ -9,30 +9,14 @@ pub mod plant;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
-use serde::Serialize;
+use clap::Args;
 
 use crate::ipc::ports::Delivery;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::WaitStrategy;
 use crate::load::ScenarioOpts;
 
-/// Lockstep (deterministic, one frame per hop per step) or realtime (wall-clock plant).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Mode {
-    Lockstep,
-    Realtime,
-}
-
-impl Mode {
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Lockstep => "lockstep",
-            Self::Realtime => "realtime",
-        }
-    }
-}
+pub use crate::runtime::Mode;
 
 /// Environment variable through which the launcher tells the roles it starts its pid.
 pub const LAUNCHER_PID_ENV: &str = "CPSLOOP_LAUNCHER_PID";
@@ -77,6 +61,15 @@ pub struct RoleArgs {
 impl RoleArgs {
     pub fn timeout(&self) -> Duration {
         Duration::from_secs_f64(self.timeout.clamp(0.001, 86_400.0))
+    }
+
+    /// How the runner waits.
+    pub fn timing(&self) -> crate::runtime::runner::Timing {
+        crate::runtime::runner::Timing {
+            mode: self.mode,
+            wait: self.wait,
+            timeout: self.timeout(),
+        }
     }
 
     /// What this role's telemetry does when the launcher's queue is full: lockstep waits (at

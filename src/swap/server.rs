@@ -10,7 +10,8 @@ use iceoryx2::service::port_factory::request_response::PortFactory;
 
 use super::{service_name, SwapAt};
 use crate::ipc::Ipc;
-use crate::roles::AttackerRole;
+use crate::runtime::role::{AttackerRole, SwapAccepted};
+use crate::runtime::runner::SwapRequests;
 
 type Factory = PortFactory<Ipc, ProfileRequest, (), ProfileResponse, ()>;
 
@@ -49,7 +50,7 @@ impl SwapServer {
 
     /// Answers every queued request (non-blocking; about 150 ns when there is none). Call it
     /// after sensor frame k arrived and before it is processed: "next" then means step k.
-    pub fn poll(&self, role: &mut AttackerRole) -> Result<()> {
+    fn poll_requests(&self, role: &mut AttackerRole) -> Result<()> {
         while let Some(req) = self
             .server
             .receive()
@@ -71,10 +72,13 @@ impl SwapServer {
     }
 }
 
-fn answer(
-    role: &mut AttackerRole,
-    req: &ProfileRequest,
-) -> Result<crate::roles::SwapAccepted, String> {
+impl SwapRequests for SwapServer {
+    fn poll(&self, role: &mut AttackerRole) -> Result<()> {
+        self.poll_requests(role)
+    }
+}
+
+fn answer(role: &mut AttackerRole, req: &ProfileRequest) -> Result<SwapAccepted, String> {
     let text = req
         .text()
         .map_err(|e| format!("profile text is not UTF-8: {e}"))?;

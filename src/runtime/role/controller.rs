@@ -1,6 +1,7 @@
 //! The controller role: the paper's controller plus the hold-on-reject policy.
 
 use anyhow::{Context, Result};
+use cpsloop_common::frames::{CommandFrame, HopStamps};
 use cpsloop_common::scenario::Scenario;
 use cpsloop_common::telemetry::ControllerRecord;
 use cpsloop_controller::Controller;
@@ -33,6 +34,18 @@ impl ControllerRole {
             in_burst: false,
             rejected_frames: 0,
         })
+    }
+
+    /// The command frame answering step `seq` with the record `rec`.
+    pub fn command_frame(seq: u64, rec: &ControllerRecord, stamps: HopStamps) -> CommandFrame {
+        CommandFrame {
+            seq,
+            step: rec.step,
+            v: rec.v,
+            event: rec.event,
+            _pad: 0,
+            stamps,
+        }
     }
 
     /// One step on the attacked state x̌ (len n).

@@ -1,5 +1,6 @@
-//! Joins the three roles' telemetry into trajectory rows (the same rows and the same writer
-//! and metrics as `sim`), and builds the latency histograms from the hop stamps.
+//! Joins the three roles' telemetry into trajectory rows, the same join for `sim` (in-memory)
+//! and for the launcher of `run` (iceoryx2), and builds the latency histograms from the hop
+//! stamps.
 
 use std::collections::VecDeque;
 
@@ -11,7 +12,6 @@ use cpsloop_common::metrics::MetricsAccumulator;
 use cpsloop_common::telemetry::TrajectoryRow;
 use hdrhistogram::Histogram;
 
-use super::writer::RowSink;
 use crate::summary::{HopsNs, LatencyStats};
 use crate::swap::SwapTracker;
 
@@ -76,11 +76,19 @@ impl Default for Latency {
     }
 }
 
-/// Rows kept unformatted while the loop runs, then handed to the writer thread in one batch.
-/// Formatting and hashing CSV rows in bursts on a 2-core machine took CPU from the loop
-/// (p99.9 ≈ 800 µs against ≈ 220 µs deferred), so the writer gets them after the run, or every
-/// this many rows (≈ 40 MiB) on long runs.
-const DEFER_ROWS: usize = 65_536;
+/// Where joined rows go (a row is handed over once, in step order).
+pub trait Rows {
+    fn push(&mut self, row: &TrajectoryRow) -> Result<()>;
+}
+
+/// Rows handed to a closure (`sim`'s sink).
+pub struct RowFn<F>(pub F);
+
+impl<F: FnMut(&TrajectoryRow) -> Result<()>> Rows for RowFn<F> {
+    fn push(&mut self, row: &TrajectoryRow) -> Result<()> {
+        (self.0)(row)
+    }
+}
 
 /// Counters the roles report in their telemetry (cumulative; the last value wins).
 #[derive(Debug, Default, Clone, Copy)]
@@ -116,20 +124,18 @@ impl MissingSteps {
 }
 
 /// The join of plant, attacker and controller telemetry by step.
-pub struct Recorder {
+pub struct Recorder<S> {
     plant: VecDeque<PlantTelemetry>,
     attacker: VecDeque<AttackerTelemetry>,
     controller: VecDeque<ControllerTelemetry>,
     pub metrics: MetricsAccumulator,
     pub latency: Latency,
-    writer: RowSink,
-    /// Rows joined but not yet formatted (see [`DEFER_ROWS`]).
-    deferred: Vec<TrajectoryRow>,
+    sink: S,
     pub rows: u64,
     /// The plant's final telemetry frame arrived.
     pub finished: bool,
     /// Rows stopped early (divergence): metrics already say where.
-    stopped: bool,
+    pub stopped: bool,
     plant_counters: Counters,
     attacker_lost: u64,
     controller_counters: Counters,
@@ -143,16 +149,15 @@ pub struct Recorder {
     pub swaps: SwapTracker,
 }
 
-impl Recorder {
-    pub fn new(writer: RowSink, metrics: MetricsAccumulator) -> Self {
+impl<S: Rows> Recorder<S> {
+    pub fn new(sink: S, metrics: MetricsAccumulator) -> Self {
         Self {
             plant: VecDeque::new(),
             attacker: VecDeque::new(),
             controller: VecDeque::new(),
             metrics,
             latency: Latency::new(),
-            writer,
-            deferred: Vec::new(),
+            sink,
             rows: 0,
             finished: false,
             stopped: false,
@@ -235,10 +240,7 @@ impl Recorder {
                 self.stopped = true;
                 continue;
             }
-            self.deferred.push(row);
-            if self.deferred.len() >= DEFER_ROWS {
-                self.flush()?;
-            }
+            self.sink.push(&row)?;
             self.rows += 1;
             self.swaps
                 .observe(row.plant.step, row.plant.t, row.attack.profile, || {
@@ -268,20 +270,9 @@ impl Recorder {
         }
     }
 
-    /// Hands the deferred rows to the writer thread.
-    fn flush(&mut self) -> Result<()> {
-        if self.deferred.is_empty() {
-            return Ok(());
-        }
-        let rows = std::mem::replace(&mut self.deferred, Vec::with_capacity(DEFER_ROWS));
-        self.writer.send(rows)
-    }
-
-    /// Flushes and renames the trajectory; returns its SHA-256.
-    pub fn finish(mut self) -> Result<(String, MetricsAccumulator, Latency)> {
-        self.flush()?;
-        let sha = self.writer.finish()?;
-        Ok((sha, self.metrics, self.latency))
+    /// The row sink, the metrics and the latency histograms.
+    pub fn finish(self) -> (S, MetricsAccumulator, Latency) {
+        (self.sink, self.metrics, self.latency)
     }
 }
 

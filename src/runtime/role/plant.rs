@@ -1,6 +1,9 @@
-//! The plant role: the switched plant plus the reject-non-finite-command policy.
+//! The plant role: the switched plant plus the reject-non-finite-command policy, and what one
+//! step reads from and writes into frames (the sensor frame of step k, the actuator frame
+//! answering it).
 
 use anyhow::{Context, Result};
+use cpsloop_common::frames::{ActuatorFrame, HopStamps, SensorFrame, ACTUATOR_DROPPED};
 use cpsloop_common::scenario::Scenario;
 use cpsloop_common::telemetry::PlantRecord;
 use cpsloop_common::MAX_ORDER;
@@ -46,6 +49,33 @@ impl PlantRole {
         let st = self.plant.state();
         x[..st.len()].copy_from_slice(st);
         (self.plant.time(), x)
+    }
+
+    /// The sensor frame of step k: t_k, σ(t_k) and x(t_k), stamped `plant_send`.
+    pub fn sensor_frame(&mut self, k: u64, t: f64, x: [f64; MAX_ORDER], now: u64) -> SensorFrame {
+        SensorFrame {
+            seq: k,
+            step: k,
+            t,
+            mode: self.plant.mode(t),
+            n: self.plant.order() as u32,
+            x,
+            stamps: HopStamps {
+                plant_send: now,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+    }
+
+    /// One step with the actuator frame that answered it (None: nothing came in time, the held
+    /// command stays). A dropped command (DoS) keeps the held v, its ϱ_u applies.
+    pub fn on_actuator(&mut self, a: Option<&ActuatorFrame>) -> Result<PlantRecord, PlantStop> {
+        match a {
+            Some(a) if a.event & ACTUATOR_DROPPED != 0 => self.apply_dropped(a.rho_u),
+            Some(a) => self.apply(a.v, a.rho_u),
+            None => self.apply_held(),
+        }
     }
 
     /// Realtime, no answer in time: one sample period with the held command (not a rejection).

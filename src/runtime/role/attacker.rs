@@ -3,7 +3,9 @@
 
 use anyhow::Result;
 use cpsloop_attacker::{compile_text, Attacker, CompiledProfile};
-use cpsloop_common::frames::NameBytes;
+use cpsloop_common::frames::{
+    ActuatorFrame, HopStamps, NameBytes, SensorFrame, ACTUATOR_DROPPED, ACTUATOR_EVENT,
+};
 use cpsloop_common::telemetry::AttackRecord;
 use cpsloop_common::MAX_ORDER;
 
@@ -39,6 +41,8 @@ pub struct AttackerRole {
     pub attacker: Attacker,
     /// Name of the profile in force, as telemetry carries it (updated at swaps only).
     name: NameBytes,
+    /// System order n.
+    n: usize,
 }
 
 impl AttackerRole {
@@ -48,6 +52,7 @@ impl AttackerRole {
         Self {
             attacker: Attacker::new(profile, n),
             name,
+            n,
         }
     }
 
@@ -72,6 +77,16 @@ impl AttackerRole {
             );
         }
         xa
+    }
+
+    /// The sensor channel at one step: the attacked copy of the true-state frame `f`, stamped
+    /// `attacker_sensor`.
+    pub fn attack_frame(&mut self, f: &SensorFrame, now: u64) -> SensorFrame {
+        let n = self.n;
+        let mut out = *f;
+        out.x = self.on_sensor(f.step, f.t, &f.x[..n]);
+        out.stamps.attacker_sensor = now;
+        out
     }
 
     /// The actuator channel at this step: what goes on to the plant.
@@ -123,5 +138,30 @@ impl AttackerRole {
             profile: name,
             index: self.attacker.index_at(step),
         })
+    }
+}
+
+impl ActuatorOut {
+    /// The actuator frame of one step, stamped `attacker_actuator`.
+    pub fn frame(
+        &self,
+        seq: u64,
+        step: u64,
+        event: bool,
+        mut stamps: HopStamps,
+        now: u64,
+    ) -> ActuatorFrame {
+        stamps.attacker_actuator = now;
+        let flags = if event { ACTUATOR_EVENT } else { 0 }
+            | if self.dropped { ACTUATOR_DROPPED } else { 0 };
+        ActuatorFrame {
+            seq,
+            step,
+            v: self.v,
+            rho_u: self.rho_u,
+            event: flags,
+            _pad: 0,
+            stamps,
+        }
     }
 }

@@ -1,0 +1,237 @@
+//! The attacker's runner, in the loop path: sensor channel plant → controller (x → x̌) and
+//! actuator channel controller → plant (v, plus the injection ϱ_u).
+//! Lockstep: one sensor frame, then the command answering it. Realtime: forwards every
+//! sensor frame at once with the held command, and each ETM event when it arrives.
+//! Between two steps (sensor frame k received, not yet processed) it answers hot-swap
+//! requests ([`SwapRequests`]).
+
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, Result};
+use cpsloop_common::frames::{
+    ActuatorFrame, AttackerTelemetry, CommandFrame, HopStamps, SensorFrame, FLAG_STOP,
+};
+use cpsloop_common::MAX_ORDER;
+
+use super::{check_seq, Poll, Step, Wait};
+use crate::runtime::role::AttackerRole;
+use crate::runtime::transport::{FrameRx, FrameTx};
+use crate::runtime::Mode;
+
+/// Where profile-swap requests come from (polled once per step, between two steps).
+pub trait SwapRequests {
+    fn poll(&self, role: &mut AttackerRole) -> Result<()>;
+}
+
+/// No swaps but the scenario's timeline (in-process, the bench).
+pub struct NoSwaps;
+
+impl SwapRequests for NoSwaps {
+    fn poll(&self, _role: &mut AttackerRole) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// The channels of the attacker.
+pub struct AttackerPorts<SR, ST, CR, AT, T> {
+    pub sensor_true: SR,
+    pub sensor_attacked: ST,
+    pub command: CR,
+    pub actuator: AT,
+    pub telemetry: T,
+}
+
+enum Phase {
+    /// The next true-state frame.
+    Sensor,
+    /// Lockstep: the command answering sample `seq` (x̌ = `xa`).
+    Command {
+        seq: u64,
+        xa: [f64; MAX_ORDER],
+    },
+    /// Realtime: an ETM event answering sample `seq` until `until` or the next sample.
+    Event {
+        xa: [f64; MAX_ORDER],
+        until: Instant,
+    },
+    Done,
+}
+
+/// The attacker role over its four channels and telemetry, with swap requests from `W`.
+pub struct AttackerRunner<SR, ST, CR, AT, T, W> {
+    pub role: AttackerRole,
+    ports: AttackerPorts<SR, ST, CR, AT, T>,
+    swaps: W,
+    mode: Mode,
+    dt: f64,
+    now: fn() -> u64,
+    expected: u64,
+    held_v: f64,
+    phase: Phase,
+    t: AttackerTelemetry,
+    /// The telemetry of step k goes out right after the attacked frame of step k + 1, off the
+    /// loop's critical path.
+    pending: Option<AttackerTelemetry>,
+}
+
+impl<SR, ST, CR, AT, T, W> AttackerRunner<SR, ST, CR, AT, T, W>
+where
+    SR: FrameRx<SensorFrame>,
+    ST: FrameTx<SensorFrame>,
+    CR: FrameRx<CommandFrame>,
+    AT: FrameTx<ActuatorFrame>,
+    T: FrameTx<AttackerTelemetry>,
+    W: SwapRequests,
+{
+    pub fn new(
+        role: AttackerRole,
+        dt: f64,
+        mode: Mode,
+        ports: AttackerPorts<SR, ST, CR, AT, T>,
+        swaps: W,
+        now: fn() -> u64,
+    ) -> Self {
+        Self {
+            role,
+            ports,
+            swaps,
+            mode,
+            dt,
+            now,
+            expected: 0,
+            held_v: 0.0,
+            phase: Phase::Sensor,
+            t: AttackerTelemetry::default(),
+            pending: None,
+        }
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        match self.pending.take() {
+            Some(p) => self.ports.telemetry.send(&p),
+            None => Ok(()),
+        }
+    }
+
+    /// The actuator frame of `out` on its way to the plant; its record is this step's.
+    fn forward(
+        &mut self,
+        xa: [f64; MAX_ORDER],
+        v: f64,
+        seq: u64,
+        step: u64,
+        event: bool,
+        stamps: HopStamps,
+    ) -> Result<()> {
+        let out = self.role.on_command(xa, v);
+        let frame = out.frame(seq, step, event, stamps, (self.now)());
+        self.ports.actuator.send(&frame)?;
+        self.t.record = out.record;
+        Ok(())
+    }
+
+    fn on_sensor(&mut self) -> Result<Poll> {
+        let Some(f) = self.ports.sensor_true.try_recv()? else {
+            return Ok(Poll::Pending(Wait::Frame {
+                port: 0,
+                what: "true-state frames from the plant",
+            }));
+        };
+        if f.flags & FLAG_STOP != 0 {
+            self.phase = Phase::Done;
+            self.ports.sensor_attacked.send(&f)?;
+            self.flush()?;
+            return Ok(Poll::Done);
+        }
+        // Lockstep: a gap breaks the one-frame-per-step protocol. Realtime has no per-step
+        // delivery guarantee (a restarted attacker joins at whatever step the plant is at); its
+        // misses are the plant's deadline misses.
+        check_seq(self.mode, "true-state frame", self.expected, f.seq)?;
+        self.expected = f.seq + 1;
+        self.swaps.poll(&mut self.role)?;
+        let out = self.role.attack_frame(&f, (self.now)());
+        self.t.profile_name = self.role.profile_name();
+        self.ports.sensor_attacked.send(&out)?;
+        self.flush()?;
+        match self.mode {
+            Mode::Lockstep => {
+                self.phase = Phase::Command {
+                    seq: f.seq,
+                    xa: out.x,
+                }
+            }
+            Mode::Realtime => {
+                // Commands that arrived since the last sample (ETM events) update the held v.
+                while let Some(c) = self.ports.command.try_recv()? {
+                    self.held_v = c.v;
+                }
+                self.forward(out.x, self.held_v, f.seq, f.step, false, out.stamps)?;
+                self.phase = Phase::Event {
+                    xa: out.x,
+                    until: Instant::now() + Duration::from_secs_f64(self.dt * 0.8),
+                };
+            }
+        }
+        Ok(Poll::Progress)
+    }
+}
+
+impl<SR, ST, CR, AT, T, W> Step for AttackerRunner<SR, ST, CR, AT, T, W>
+where
+    SR: FrameRx<SensorFrame>,
+    ST: FrameTx<SensorFrame>,
+    CR: FrameRx<CommandFrame>,
+    AT: FrameTx<ActuatorFrame>,
+    T: FrameTx<AttackerTelemetry>,
+    W: SwapRequests,
+{
+    fn poll(&mut self) -> Result<Poll> {
+        match self.phase {
+            Phase::Done => Ok(Poll::Done),
+            Phase::Sensor => self.on_sensor(),
+            Phase::Command { seq, xa } => {
+                let Some(c) = self.ports.command.try_recv()? else {
+                    return Ok(Poll::Pending(Wait::Frame {
+                        port: 1,
+                        what: "commands from the controller",
+                    }));
+                };
+                check_seq(self.mode, "command", seq, c.seq)?;
+                self.forward(xa, c.v, c.seq, c.step, c.event != 0, c.stamps)?;
+                self.pending = Some(self.t);
+                self.phase = Phase::Sensor;
+                Ok(Poll::Progress)
+            }
+            Phase::Event { xa, until } => {
+                // Forward an event answering this sample if it comes within the period.
+                if let Some(c) = self.ports.command.try_recv()? {
+                    self.held_v = c.v;
+                    self.forward(xa, c.v, c.seq, c.step, true, c.stamps)?;
+                } else if Instant::now() < until && !self.ports.sensor_true.has_pending()? {
+                    return Ok(Poll::Pending(Wait::Moment));
+                }
+                self.pending = Some(self.t);
+                self.phase = Phase::Sensor;
+                Ok(Poll::Progress)
+            }
+        }
+    }
+
+    fn block(&self, port: usize, slice: Duration) -> Result<bool> {
+        match port {
+            0 => self.ports.sensor_true.block(slice),
+            _ => self.ports.command.block(slice),
+        }
+    }
+
+    fn interrupted(&mut self) -> anyhow::Error {
+        anyhow!("termination requested")
+    }
+
+    fn whereabouts(&self) -> String {
+        match self.phase {
+            Phase::Command { seq, .. } => format!("attacker at step {seq}"),
+            _ => format!("attacker after step {}", self.expected),
+        }
+    }
+}

@@ -1,0 +1,106 @@
+//! The controller's runner: on each attacked-state frame, one controller step; publishes the
+//! command (every step in lockstep, ETM events only in realtime) and its telemetry.
+
+use std::time::Duration;
+
+use anyhow::{anyhow, Result};
+use cpsloop_common::frames::{CommandFrame, ControllerTelemetry, SensorFrame, FLAG_STOP};
+use cpsloop_common::scenario::Scenario;
+
+use super::{check_seq, Poll, Step, Wait};
+use crate::runtime::role::ControllerRole;
+use crate::runtime::transport::{FrameRx, FrameTx};
+use crate::runtime::Mode;
+
+/// The controller role over the attacked-state channel `R`, the command channel `C` and
+/// telemetry `T`.
+pub struct ControllerRunner<R, C, T> {
+    pub role: ControllerRole,
+    attacked: R,
+    command: C,
+    telemetry: T,
+    mode: Mode,
+    n: usize,
+    now: fn() -> u64,
+    expected: u64,
+    done: bool,
+    t: ControllerTelemetry,
+}
+
+impl<R, C, T> ControllerRunner<R, C, T>
+where
+    R: FrameRx<SensorFrame>,
+    C: FrameTx<CommandFrame>,
+    T: FrameTx<ControllerTelemetry>,
+{
+    pub fn new(
+        s: &Scenario,
+        mode: Mode,
+        (attacked, command, telemetry): (R, C, T),
+        now: fn() -> u64,
+    ) -> Result<Self> {
+        Ok(Self {
+            role: ControllerRole::new(s)?,
+            attacked,
+            command,
+            telemetry,
+            mode,
+            n: s.plant.order,
+            now,
+            expected: 0,
+            done: false,
+            t: ControllerTelemetry::default(),
+        })
+    }
+}
+
+impl<R, C, T> Step for ControllerRunner<R, C, T>
+where
+    R: FrameRx<SensorFrame>,
+    C: FrameTx<CommandFrame>,
+    T: FrameTx<ControllerTelemetry>,
+{
+    fn poll(&mut self) -> Result<Poll> {
+        if self.done {
+            return Ok(Poll::Done);
+        }
+        let Some(f) = self.attacked.try_recv()? else {
+            return Ok(Poll::Pending(Wait::Frame {
+                port: 0,
+                what: "attacked-state frames from the attacker",
+            }));
+        };
+        if f.flags & FLAG_STOP != 0 {
+            self.done = true;
+            return Ok(Poll::Done);
+        }
+        // Lockstep: a gap breaks the one-frame-per-step protocol (the launcher reports the
+        // failure). Realtime: samples missed during an outage are counted by the plant.
+        check_seq(self.mode, "attacked-state frame", self.expected, f.seq)?;
+        self.expected = f.seq + 1;
+        let mut stamps = f.stamps;
+        stamps.controller_recv = (self.now)();
+        let rec = self.role.on_attacked(f.step, &f.x[..self.n]);
+        if self.mode == Mode::Lockstep || rec.event != 0 {
+            stamps.controller_send = (self.now)();
+            self.command
+                .send(&ControllerRole::command_frame(f.seq, &rec, stamps))?;
+        }
+        self.t.record = rec;
+        self.t.rejected_frames = self.role.rejected_frames;
+        self.telemetry.send(&self.t)?;
+        Ok(Poll::Progress)
+    }
+
+    fn block(&self, _port: usize, slice: Duration) -> Result<bool> {
+        self.attacked.block(slice)
+    }
+
+    fn interrupted(&mut self) -> anyhow::Error {
+        anyhow!("termination requested")
+    }
+
+    fn whereabouts(&self) -> String {
+        format!("controller after step {}", self.expected)
+    }
+}

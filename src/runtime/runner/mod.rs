@@ -1,0 +1,188 @@
+//! The runner: the per-step protocol of each role over any transport, written once.
+//!
+//! Each role's runner ([`PlantRunner`], [`AttackerRunner`], [`ControllerRunner`]) is a state
+//! machine that handles one frame per [`Step::poll`] and says what it waits for next. It owns
+//! the sequence protocol (one frame per hop per step, sequence numbers checked, the stop frame
+//! forwarded), the realtime timing (the plant's sample deadlines, the attacker's forwarding)
+//! and the telemetry (sent one step late, off the loop's critical path). Who waits, and how,
+//! is the driver's: [`drive`] waits with a [`WaitStrategy`] in a role process, with a timeout
+//! naming what it waited for and a shutdown check before every frame; [`memory::InProcess`]
+//! polls the three runners in turn over in-memory queues (`sim`), so `sim` executes the same
+//! per-step code as the three processes and lockstep reproduces it byte for byte.
+
+mod attacker;
+mod controller;
+pub mod memory;
+mod plant;
+
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+
+use crate::ipc::shutdown::Shutdown;
+use crate::ipc::{WaitError, WaitStrategy};
+use crate::runtime::Mode;
+
+pub use attacker::{AttackerPorts, AttackerRunner, NoSwaps, SwapRequests};
+pub use controller::ControllerRunner;
+pub use plant::PlantRunner;
+
+/// What a runner waits for after a poll that could not go on.
+#[derive(Debug, Clone, Copy)]
+pub enum Wait {
+    /// The next frame on receive port `port` (the runner's own numbering); the wait fails
+    /// after the timeout, naming `what`.
+    Frame { port: usize, what: &'static str },
+    /// Frames on `port` until the wall clock passes `deadline` (the realtime sample period).
+    Deadline { port: usize, deadline: Instant },
+    /// A moment (the realtime attacker between an answer and the next sample).
+    Moment,
+}
+
+/// The outcome of one poll.
+#[derive(Debug, Clone, Copy)]
+pub enum Poll {
+    /// A frame was handled: poll again.
+    Progress,
+    /// Nothing to do until [`Wait`].
+    Pending(Wait),
+    /// The role's part of the loop is over.
+    Done,
+}
+
+/// One role's runner, driven by [`drive`] or by [`memory::InProcess`].
+pub trait Step {
+    /// Handles at most one frame.
+    fn poll(&mut self) -> Result<Poll>;
+    /// Blocks until receive port `port` may have a frame or `slice` passed (false: it cannot).
+    fn block(&self, port: usize, slice: Duration) -> Result<bool>;
+    /// Termination was requested: tells the peers what they are owed (the plant's stop frame)
+    /// and returns the error the role ends with.
+    fn interrupted(&mut self) -> anyhow::Error;
+    /// Where the role is, for error context (`plant at step 17`).
+    fn whereabouts(&self) -> String;
+}
+
+/// How a role process waits.
+#[derive(Debug, Clone, Copy)]
+pub struct Timing {
+    pub mode: Mode,
+    pub wait: WaitStrategy,
+    /// Longest wait for any one frame.
+    pub timeout: Duration,
+}
+
+/// Yielding polls before sleeping ones (hybrid): enough for a peer's whole step on two cores.
+const YIELDS: u32 = 2000;
+/// Sleep between polls once a hybrid wait has yielded [`YIELDS`] times (an idle role stops
+/// burning a core).
+const IDLE_SLEEP: Duration = Duration::from_micros(50);
+/// Longest block on an event listener before the timeout and shutdown are checked.
+const EVENT_SLICE: Duration = Duration::from_millis(50);
+
+/// A wait in progress.
+struct Waiting {
+    since: Instant,
+    polls: u32,
+}
+
+/// Runs `step` to its end in this process, waiting with `timing`'s strategy; stops at once
+/// (within one frame or one wait slice) when `shutdown` is requested.
+pub fn drive(step: &mut impl Step, timing: &Timing, shutdown: &Shutdown) -> Result<()> {
+    let mut waiting: Option<Waiting> = None;
+    loop {
+        // Checked before every frame, not only when a wait gets long: a loop that never waits
+        // (lockstep at full speed) still stops at once on SIGTERM.
+        if shutdown.requested() {
+            return Err(step.interrupted());
+        }
+        match step.poll()? {
+            Poll::Done => return Ok(()),
+            Poll::Progress => waiting = None,
+            Poll::Pending(w) => {
+                let state = waiting.get_or_insert_with(|| Waiting {
+                    since: Instant::now(),
+                    polls: 0,
+                });
+                if let Err(e) = idle(step, w, state, timing) {
+                    let at = step.whereabouts();
+                    return Err(anyhow::Error::new(e).context(at));
+                }
+            }
+        }
+    }
+}
+
+/// One pause of a wait, by strategy; fails when a frame wait passes the timeout.
+fn idle(step: &impl Step, w: Wait, s: &mut Waiting, timing: &Timing) -> Result<(), WaitError> {
+    let timeout = timing.timeout;
+    let expired = |s: &Waiting, what: &'static str| -> Result<(), WaitError> {
+        if s.since.elapsed() > timeout {
+            return Err(WaitError::Timeout {
+                what,
+                after: timeout,
+            });
+        }
+        Ok(())
+    };
+    match (w, timing.wait) {
+        (Wait::Frame { port, what }, WaitStrategy::Event) => {
+            let slice = EVENT_SLICE
+                .min(timeout.saturating_sub(s.since.elapsed()))
+                .max(Duration::from_micros(100));
+            if !step.block(port, slice)? {
+                std::hint::spin_loop();
+            }
+            expired(s, what)
+        }
+        (Wait::Frame { what, .. }, WaitStrategy::Spin) => {
+            std::hint::spin_loop();
+            s.polls = s.polls.wrapping_add(1);
+            if s.polls % 4096 == 0 {
+                expired(s, what)?;
+            }
+            Ok(())
+        }
+        (Wait::Frame { what, .. }, WaitStrategy::Hybrid) => {
+            if s.polls < YIELDS {
+                std::thread::yield_now();
+            } else {
+                std::thread::sleep(IDLE_SLEEP);
+            }
+            s.polls = s.polls.saturating_add(1);
+            if s.polls % 256 == 0 || s.polls > YIELDS {
+                expired(s, what)?;
+            }
+            Ok(())
+        }
+        (Wait::Deadline { port, deadline }, WaitStrategy::Event) => {
+            // Socket receive timeouts have scheduler-tick granularity (ms): blocking on the
+            // listener would overshoot the sample deadline, and a timeout that rounds to zero
+            // blocks forever. Keep the wall clock with short sleeps instead; the listener still
+            // wakes the plant for long remaining periods.
+            let remaining = deadline.saturating_duration_since(Instant::now());
+            if remaining < Duration::from_millis(20)
+                || !step.block(port, remaining - Duration::from_millis(10))?
+            {
+                std::thread::sleep(remaining.min(IDLE_SLEEP));
+            }
+            Ok(())
+        }
+        (Wait::Deadline { .. } | Wait::Moment, WaitStrategy::Spin) => {
+            std::hint::spin_loop();
+            Ok(())
+        }
+        (Wait::Deadline { .. } | Wait::Moment, _) => {
+            std::thread::yield_now();
+            Ok(())
+        }
+    }
+}
+
+/// A sequence number that is not the expected one breaks the lockstep protocol.
+fn check_seq(mode: Mode, what: &str, expected: u64, got: u64) -> Result<()> {
+    if mode == Mode::Lockstep && got != expected {
+        anyhow::bail!("{what} out of sequence: expected {expected}, got {got}");
+    }
+    Ok(())
+}

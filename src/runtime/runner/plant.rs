@@ -1,0 +1,234 @@
+//! The plant's runner: publishes the true state each step and applies the actuator frame.
+//! Lockstep: waits for the answer to each sample. Realtime: advances on the wall clock at the
+//! sample period and applies the newest actuator frame that arrived in time.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, Result};
+use cpsloop_common::frames::{
+    ActuatorFrame, PlantTelemetry, SensorFrame, FLAG_STOP, TELEMETRY_DIVERGED, TELEMETRY_LAST,
+};
+use cpsloop_common::metrics::beyond_bound;
+use cpsloop_common::scenario::Scenario;
+
+use super::{check_seq, Poll, Step, Wait};
+use crate::runtime::role::PlantRole;
+use crate::runtime::transport::{FrameRx, FrameTx};
+use crate::runtime::Mode;
+
+/// Where the plant is within step k.
+enum Phase {
+    /// Step k's sample is next.
+    Sample,
+    /// The sensor frame of step k (sampled at `t`) is out; its answer is awaited.
+    Answer {
+        t: f64,
+        /// Realtime: the end of the sample period, and the newest answer so far.
+        deadline: Instant,
+        best: Option<(ActuatorFrame, u64)>,
+    },
+    Done,
+}
+
+/// The plant role over a sensor channel `S`, an actuator channel `A` and telemetry `T`.
+pub struct PlantRunner<S, A, T> {
+    pub role: PlantRole,
+    sensor: S,
+    actuator: A,
+    telemetry: T,
+    mode: Mode,
+    steps: u64,
+    bound: f64,
+    period: Duration,
+    /// Hop stamps (CLOCK_MONOTONIC ns; a clock of zeros in-process).
+    now: fn() -> u64,
+    /// The realtime clock's origin: the first poll.
+    started: Option<Instant>,
+    k: u64,
+    phase: Phase,
+    /// This step's telemetry, and the previous step's, sent after the next sensor frame.
+    t: PlantTelemetry,
+    pending: Option<PlantTelemetry>,
+}
+
+impl<S, A, T> PlantRunner<S, A, T>
+where
+    S: FrameTx<SensorFrame>,
+    A: FrameRx<ActuatorFrame>,
+    T: FrameTx<PlantTelemetry>,
+{
+    pub fn new(
+        s: &Scenario,
+        mode: Mode,
+        (sensor, actuator, telemetry): (S, A, T),
+        now: fn() -> u64,
+    ) -> Result<Self> {
+        Ok(Self {
+            role: PlantRole::new(s)?,
+            sensor,
+            actuator,
+            telemetry,
+            mode,
+            steps: s.steps,
+            bound: s.divergence_bound,
+            period: Duration::from_secs_f64(s.dt),
+            now,
+            started: None,
+            k: 0,
+            phase: Phase::Sample,
+            t: PlantTelemetry::default(),
+            pending: None,
+        })
+    }
+
+    /// The cumulative telemetry (counters) so far.
+    pub fn telemetry(&self) -> &PlantTelemetry {
+        &self.t
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        match self.pending.take() {
+            Some(p) => self.telemetry.send(&p),
+            None => Ok(()),
+        }
+    }
+
+    /// Ends the run at `step` (time `t`): the stop frame to the attacker, then the final
+    /// telemetry frame with `flags`.
+    fn stop(&mut self, step: u64, t: f64, flags: u32) -> Result<Poll> {
+        self.phase = Phase::Done;
+        self.flush()?;
+        self.sensor.send(&SensorFrame {
+            seq: step,
+            step,
+            t,
+            n: self.role.order() as u32,
+            flags: FLAG_STOP,
+            ..Default::default()
+        })?;
+        self.t.flags = flags;
+        self.t.record.step = step;
+        self.t.record.t = t;
+        self.telemetry.send(&self.t)?;
+        Ok(Poll::Done)
+    }
+
+    fn sample(&mut self) -> Result<Poll> {
+        let k = self.k;
+        let (t, x) = self.role.sample();
+        if k == self.steps {
+            tracing::info!(
+                steps = k,
+                rejected = self.t.rejected_frames,
+                deadline_misses = self.t.deadline_misses,
+                "plant finished"
+            );
+            return self.stop(k, t, TELEMETRY_LAST);
+        }
+        if beyond_bound(&x[..self.role.order()], self.bound) {
+            return self.stop(k, t, TELEMETRY_DIVERGED | TELEMETRY_LAST);
+        }
+        let started = *self.started.get_or_insert_with(Instant::now);
+        let frame = self.role.sensor_frame(k, t, x, (self.now)());
+        self.sensor.send(&frame)?;
+        self.flush()?;
+        self.phase = Phase::Answer {
+            t,
+            deadline: started + self.period * (k as u32 + 1).max(1),
+            best: None,
+        };
+        Ok(Poll::Progress)
+    }
+
+    /// Applies the answer to step k (None: the held command) and queues its telemetry.
+    fn apply(&mut self, t: f64, answer: Option<(ActuatorFrame, u64)>) -> Result<Poll> {
+        let k = self.k;
+        let Ok(rec) = self.role.on_actuator(answer.as_ref().map(|(a, _)| a)) else {
+            return self.stop(k, t, TELEMETRY_DIVERGED | TELEMETRY_LAST);
+        };
+        let (stamps, recv) = answer.map_or((Default::default(), 0), |(a, r)| (a.stamps, r));
+        self.t.record = rec;
+        self.t.stamps = stamps;
+        self.t.plant_recv = recv;
+        self.t.rejected_frames = self.role.rejected_frames;
+        self.t.flags = 0;
+        self.pending = Some(self.t);
+        self.k += 1;
+        self.phase = Phase::Sample;
+        Ok(Poll::Progress)
+    }
+}
+
+impl<S, A, T> Step for PlantRunner<S, A, T>
+where
+    S: FrameTx<SensorFrame>,
+    A: FrameRx<ActuatorFrame>,
+    T: FrameTx<PlantTelemetry>,
+{
+    fn poll(&mut self) -> Result<Poll> {
+        let k = self.k;
+        match &mut self.phase {
+            Phase::Done => Ok(Poll::Done),
+            Phase::Sample => self.sample(),
+            Phase::Answer { t, .. } if self.mode == Mode::Lockstep => {
+                let t = *t;
+                let Some(a) = self.actuator.try_recv()? else {
+                    return Ok(Poll::Pending(Wait::Frame {
+                        port: 0,
+                        what: "actuator frames from the attacker",
+                    }));
+                };
+                let recv = (self.now)();
+                check_seq(self.mode, "actuator frame", k, a.seq)?;
+                self.apply(t, Some((a, recv)))
+            }
+            Phase::Answer { t, deadline, best } => {
+                // An ETM event frame wins over the attacker's plain forward of the held
+                // command: the newest answer to sample k counts.
+                while let Some(a) = self.actuator.try_recv()? {
+                    if a.seq == k {
+                        *best = Some((a, (self.now)()));
+                    }
+                }
+                if Instant::now() < *deadline {
+                    return Ok(Poll::Pending(Wait::Deadline {
+                        port: 0,
+                        deadline: *deadline,
+                    }));
+                }
+                let (t, best) = (*t, best.take());
+                if best.is_none() {
+                    self.t.deadline_misses += 1;
+                }
+                self.apply(t, best)
+            }
+        }
+    }
+
+    fn block(&self, _port: usize, slice: Duration) -> Result<bool> {
+        self.actuator.block(slice)
+    }
+
+    fn interrupted(&mut self) -> anyhow::Error {
+        let k = self.k;
+        // The attacker and the launcher are owed the stop frame and the final telemetry,
+        // whether sample k is out or not.
+        let stopped = match self.phase {
+            Phase::Answer { t, .. } => self.stop(k, t, TELEMETRY_LAST).err(),
+            Phase::Sample => {
+                let t = self.role.sample().0;
+                self.stop(k, t, TELEMETRY_LAST).err()
+            }
+            Phase::Done => None,
+        };
+        let e = anyhow!("termination requested at step {k}");
+        match stopped {
+            Some(s) => s.context(e),
+            None => e,
+        }
+    }
+
+    fn whereabouts(&self) -> String {
+        format!("plant at step {}", self.k)
+    }
+}

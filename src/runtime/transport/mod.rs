@@ -1,0 +1,39 @@
+//! What the runner needs of a transport: send a frame on a channel, take the next frame of a
+//! channel if one is queued, and (for the `event` wait strategy) block until one may be.
+//! Implementations: [`memory`] (one process, what `sim` uses), iceoryx2 ([`iceoryx2`], the role
+//! processes) and Unix datagram sockets ([`uds`], the bench's baseline).
+
+pub mod iceoryx2;
+pub mod memory;
+
+use std::time::Duration;
+
+use anyhow::Result;
+
+/// Sends frames of type T on one channel.
+pub trait FrameTx<T> {
+    fn send(&self, frame: &T) -> Result<()>;
+}
+
+/// Receives frames of type T on one channel, without waiting (waiting is the runner's).
+pub trait FrameRx<T> {
+    /// One frame if any is queued.
+    fn try_recv(&self) -> Result<Option<T>>;
+    /// True when a frame is queued (without taking it).
+    fn has_pending(&self) -> Result<bool>;
+    /// Blocks until a frame may have arrived or `slice` passed. Returns false when this
+    /// channel cannot block (no event source): the runner then polls.
+    fn block(&self, slice: Duration) -> Result<bool> {
+        let _ = slice;
+        Ok(false)
+    }
+}
+
+/// A telemetry channel nobody listens to (the bench's floor roles).
+pub struct NoTelemetry;
+
+impl<T> FrameTx<T> for NoTelemetry {
+    fn send(&self, _frame: &T) -> Result<()> {
+        Ok(())
+    }
+}
