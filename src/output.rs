@@ -4,19 +4,36 @@
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::{Context, Result};
 use cpsloop_common::telemetry::{csv_header, write_csv_row, TrajectoryRow};
 use sha2::{Digest, Sha256};
 
-/// `<name>.<pid>.tmp` beside `path`: the writer's pid tells `clean` whether it is stale.
+/// Temporaries made by this process so far (two writers of one process never share one).
+static TEMPORARIES: AtomicU64 = AtomicU64::new(0);
+
+/// `<name>.<pid>.<n>.tmp` beside `path`: the writer's pid tells `clean` whether it is stale,
+/// n tells apart the temporaries of one process.
 fn tmp_path(path: &Path) -> PathBuf {
     let mut name = path
         .file_name()
         .map(|n| n.to_os_string())
         .unwrap_or_default();
-    name.push(format!(".{}.tmp", std::process::id()));
+    let n = TEMPORARIES.fetch_add(1, Ordering::Relaxed);
+    name.push(format!(".{}.{n}.tmp", std::process::id()));
     path.with_file_name(name)
+}
+
+/// Makes a rename in `path`'s folder durable (the folder's entry, not only the file's data).
+fn sync_parent(path: &Path) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    File::open(dir)
+        .and_then(|d| d.sync_all())
+        .with_context(|| format!("syncing folder {}", dir.display()))
 }
 
 /// Writes `bytes` to `path` atomically.
@@ -27,7 +44,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         f.write_all(bytes)?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)
-            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+        sync_parent(path)
     })();
     if res.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -85,6 +103,7 @@ impl TrajectoryWriter {
         std::fs::rename(&self.tmp, &self.path).with_context(|| {
             format!("renaming {} to {}", self.tmp.display(), self.path.display())
         })?;
+        sync_parent(&self.path)?;
         Ok(hex(&std::mem::take(&mut self.hash).finalize()))
     }
 }
@@ -108,13 +127,19 @@ pub fn ensure_dir(dir: &Path) -> Result<()> {
         .with_context(|| format!("creating output folder {}", dir.display()))
 }
 
-/// The pid in a temporary's name (`<name>.<pid>.tmp`), if it is one of ours.
+/// The pid in a temporary's name (`<name>.<pid>.<n>.tmp`, or `<name>.<pid>.tmp` as earlier
+/// versions wrote), if it is one of ours.
 fn tmp_owner(file_name: &str) -> Option<i32> {
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
     let stem = file_name.strip_suffix(".tmp")?;
-    let (name, pid) = stem.rsplit_once('.')?;
-    if name.is_empty() || pid.is_empty() || !pid.bytes().all(|b| b.is_ascii_digit()) {
+    let (rest, last) = stem.rsplit_once('.')?;
+    if !digits(last) || rest.is_empty() {
         return None;
     }
+    let pid = match rest.rsplit_once('.') {
+        Some((name, pid)) if !name.is_empty() && digits(pid) => pid,
+        _ => last,
+    };
     pid.parse().ok()
 }
 
@@ -162,6 +187,8 @@ mod tests {
     fn temporaries_name_their_writer() {
         assert_eq!(tmp_owner("trajectory.csv.1234.tmp"), Some(1234));
         assert_eq!(tmp_owner("summary.json.7.tmp"), Some(7));
+        assert_eq!(tmp_owner("trajectory.csv.1234.0.tmp"), Some(1234));
+        assert_eq!(tmp_owner("summary.json.7.12.tmp"), Some(7));
         for other in [
             "trajectory.csv",
             "x.tmp",

@@ -1,4 +1,4 @@
-//! `summary.json`: the contract of DESIGN.md, plus what this run was.
+//! `summary.json`: the fields every run reports, plus what this run was.
 
 use std::path::Path;
 

@@ -40,9 +40,40 @@ impl Channel {
     }
 }
 
+/// First component of every name of every loop.
+pub const ROOT: &str = "cpsloop";
+
+/// Prefix of every service and node name of loop `loop_id` (every loop when None):
+/// `cpsloop/<loop id>/` (`cpsloop/`).
+pub fn loop_prefix(loop_id: Option<&str>) -> String {
+    match loop_id {
+        Some(id) => format!("{ROOT}/{id}/"),
+        None => format!("{ROOT}/"),
+    }
+}
+
 /// Service name of `channel` in loop `loop_id`.
 pub fn service_name(loop_id: &str, channel: Channel) -> String {
-    format!("cpsloop/{loop_id}/{}", channel.suffix())
+    format!("{ROOT}/{loop_id}/{}", channel.suffix())
+}
+
+/// Suffix of a loop's hot-swap (request-response) service.
+pub const CONTROL_PROFILE: &str = "control/profile";
+
+/// Name of the hot-swap service of loop `loop_id`.
+pub fn control_service_name(loop_id: &str) -> String {
+    format!("{ROOT}/{loop_id}/{CONTROL_PROFILE}")
+}
+
+/// Node name of `role` in loop `loop_id` (what `iox2 node list` shows).
+pub fn node_name(loop_id: &str, role: &str) -> String {
+    format!("{ROOT}/{loop_id}/{role}")
+}
+
+/// Node name of an `attack set` client of loop `loop_id` in process `pid`: outside the loop's
+/// prefix, since a launcher refuses a loop id that has live nodes.
+pub fn swap_client_node_name(loop_id: &str, pid: u32) -> String {
+    format!("{ROOT}-attack-set/{loop_id}/{pid}")
 }
 
 /// Checks a loop id: 1..=64 characters of [A-Za-z0-9_-].

@@ -145,7 +145,7 @@ pub struct BenchChildArgs {
     #[arg(long)]
     pub steps: u64,
     /// Longest wait for one frame, seconds.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = crate::runtime::DEFAULT_TIMEOUT_S)]
     pub timeout: f64,
     /// Socket folder (uds).
     #[arg(long, value_name = "DIR")]
@@ -273,7 +273,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
                     loop_id: format!("bench-{pid}-floor-{name}"),
                     dir: out.join(format!("floor-iceoryx2-{name}")),
                     sockets: None,
-                    timeout: 10.0,
+                    timeout: crate::runtime::DEFAULT_TIMEOUT_S,
                 },
                 &shutdown,
             ),
@@ -292,7 +292,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
                         loop_id: format!("bench-{pid}-uds-{name}"),
                         dir: out.join(format!("floor-uds-{name}")),
                         sockets: Some(sockets.clone()),
-                        timeout: 10.0,
+                        timeout: crate::runtime::DEFAULT_TIMEOUT_S,
                     },
                     &shutdown,
                 )

@@ -213,11 +213,8 @@ impl<T: Wire> FrameRx<T> for UdsRx {
                     }
                 }
                 WaitStrategy::Hybrid => {
-                    let spin = self.waiter.spin;
-                    let yields = spin.saturating_add(self.waiter.yields);
-                    if polls < spin {
-                        std::hint::spin_loop();
-                    } else if polls < yields {
+                    let yields = self.waiter.yields;
+                    if polls < yields {
                         std::thread::yield_now();
                     } else {
                         std::thread::sleep(Duration::from_micros(50));

@@ -3,9 +3,9 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
-use cpsloop::ipc::shutdown::Shutdown;
 use cpsloop::launcher::{self, RunArgs};
 use cpsloop::proc::{self, RoleArgs};
+use cpsloop::runtime::RoleName;
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let outcome = launcher::run(args)?;
@@ -21,17 +21,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     }
 }
 
-pub fn role(name: &str, args: &RoleArgs) -> Result<ExitCode> {
-    cpsloop_common::naming::validate_loop_id(&args.loop_id)?;
-    let shutdown = Shutdown::install()?;
-    if let Some(launcher) = proc::launcher_pid()? {
-        shutdown.watch_parent(launcher)?;
-    }
-    let r = match name {
-        "plant" => proc::plant::run(args, shutdown),
-        "attacker" => proc::attacker::run(args, shutdown),
-        _ => proc::controller::run(args, shutdown),
-    };
-    r.map_err(|e| e.context(format!("{name} process (loop {})", args.loop_id)))?;
+pub fn role(role: RoleName, args: &RoleArgs) -> Result<ExitCode> {
+    proc::run_role(role, args)?;
     Ok(ExitCode::SUCCESS)
 }

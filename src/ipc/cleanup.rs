@@ -2,6 +2,7 @@
 //! /tmp/iceoryx2; iceoryx2 reports them as dead and can remove them.
 
 use anyhow::{anyhow, Result};
+use cpsloop_common::naming::loop_prefix;
 use iceoryx2::node::{DeadNodeView, NodeView};
 use iceoryx2::prelude::*;
 
@@ -14,9 +15,7 @@ struct LoopNodes {
 }
 
 fn loop_nodes(loop_id: Option<&str>) -> Result<LoopNodes> {
-    let prefix = loop_id
-        .map(|l| format!("cpsloop/{l}/"))
-        .unwrap_or_else(|| "cpsloop/".to_string());
+    let prefix = loop_prefix(loop_id);
     let mut nodes = LoopNodes {
         alive: Vec::new(),
         dead: Vec::new(),
@@ -81,7 +80,7 @@ pub fn dead_nodes(loop_id: &str) -> Result<Vec<String>> {
 
 /// Names of the services of a loop that exist now.
 pub fn loop_services(loop_id: &str) -> Result<Vec<String>> {
-    let prefix = format!("cpsloop/{loop_id}/");
+    let prefix = loop_prefix(Some(loop_id));
     let mut names = Vec::new();
     Ipc::list(Config::global_config(), |s| {
         let name = s.static_details.name().as_str().to_string();

@@ -13,10 +13,7 @@ pub use wait::{WaitError, WaitStrategy, Waiter};
 /// The iceoryx2 service flavour used everywhere (inter-process, shared memory).
 pub type Ipc = iceoryx2::prelude::ipc::Service;
 
-/// Node names: `cpsloop/<loop id>/<role>` (what `iox2 node list` shows).
-pub fn node_name(loop_id: &str, role: &str) -> String {
-    format!("cpsloop/{loop_id}/{role}")
-}
+pub use cpsloop_common::naming::node_name;
 
 /// Creates this process's node with iceoryx2's own signal handling off (we install ours, see
 /// [`shutdown`]).

@@ -3,10 +3,10 @@
 //!
 //! - `event`: the sender notifies an event service of the same name after each send; the
 //!   receiver drains its queue, then blocks on the listener (≤ 50 ms at a time).
-//! - `spin`: busy-poll the queue. With three processes on two cores it starves (DESIGN.md).
-//! - `hybrid`: poll `spin` times (default 0: on two cores every poll is CPU the peer needs),
-//!   then up to `yields` polls with `yield_now` between them (the CPU goes to whichever process
-//!   has work), then poll every 50 µs with a sleep (an idle role stops burning a core).
+//! - `spin`: busy-poll the queue. With three processes on two cores it starves.
+//! - `hybrid`: up to `yields` polls with `yield_now` between them (the CPU goes to whichever
+//!   process has work; on two cores a busy poll is CPU the peer needs), then poll every 50 µs
+//!   with a sleep (an idle role stops burning a core).
 
 use std::fmt::Debug;
 use std::time::{Duration, Instant};
@@ -53,8 +53,6 @@ pub enum WaitError {
 #[derive(Clone)]
 pub struct Waiter {
     pub strategy: WaitStrategy,
-    /// Polls before yielding (hybrid).
-    pub spin: u32,
     /// Yielding polls before sleeping ones (hybrid).
     pub yields: u32,
     pub shutdown: Shutdown,
@@ -66,7 +64,6 @@ impl Waiter {
     pub fn new(strategy: WaitStrategy, shutdown: Shutdown) -> Self {
         Self {
             strategy,
-            spin: 0,
             yields: 2000,
             shutdown,
         }
@@ -127,12 +124,6 @@ impl Waiter {
                 }
             }
             (WaitStrategy::Hybrid, _) => {
-                for _ in 0..self.spin {
-                    if let Some(f) = rx.try_recv()? {
-                        return Ok(f);
-                    }
-                    std::hint::spin_loop();
-                }
                 let mut polls: u32 = 0;
                 loop {
                     if let Some(f) = rx.try_recv()? {

@@ -45,7 +45,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Longest wait of any role for one frame, in seconds.
-    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = crate::runtime::DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
     pub timeout: f64,
     /// Restart this role if it crashes (realtime mode; only `attacker`), up to 3 times.
     #[arg(long, value_name = "ROLE", value_parser = ["attacker"])]
@@ -190,8 +190,8 @@ fn role_args(args: &RunArgs, loop_id: &str, scenario: &Path, wait: WaitStrategy)
 /// Starts the three roles; if one cannot start, the group drops and stops the others.
 fn spawn_roles(loop_id: &str, exe: &Path, role_args: &[String]) -> Result<RoleGroup> {
     let mut roles = RoleGroup::new(loop_id);
-    for role in ["controller", "attacker", "plant"] {
-        roles.spawn(role, exe, role_args)?;
+    for role in crate::runtime::RoleName::ALL {
+        roles.spawn(role.name(), exe, role_args)?;
     }
     tracing::info!(loop_id, pids = ?roles.pids(), "roles started");
     Ok(roles)

@@ -15,6 +15,7 @@ use crate::ipc::ports::Delivery;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::WaitStrategy;
 use crate::load::ScenarioOpts;
+use crate::runtime::{RoleName, DEFAULT_TIMEOUT_S};
 
 pub use crate::runtime::Mode;
 
@@ -54,7 +55,7 @@ pub struct RoleArgs {
     #[arg(long)]
     pub record: bool,
     /// Longest wait for any one frame or connection, in seconds.
-    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
     pub timeout: f64,
 }
 
@@ -82,6 +83,50 @@ impl RoleArgs {
                 shutdown: shutdown.clone(),
             },
             Mode::Realtime => Delivery::Discard,
+        }
+    }
+}
+
+/// One role process to its end: installs the termination handlers, watches the launcher
+/// that started it (if any), and runs the role.
+pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
+    cpsloop_common::naming::validate_loop_id(&args.loop_id)?;
+    let shutdown = Shutdown::install()?;
+    if let Some(launcher) = launcher_pid()? {
+        shutdown.watch_parent(launcher)?;
+    }
+    match role {
+        RoleName::Plant => plant::run(args, shutdown),
+        RoleName::Attacker => attacker::run(args, shutdown),
+        RoleName::Controller => controller::run(args, shutdown),
+    }
+    .with_context(|| format!("{} process (loop {})", role.name(), args.loop_id))
+}
+
+/// One role process of a loop (the same options as `cpsloop plant|attacker|controller`).
+#[derive(Debug, clap::Parser)]
+struct RoleCli {
+    #[command(flatten)]
+    args: RoleArgs,
+}
+
+/// `main` of a role binary: parses its options, logs to stderr (`RUST_LOG`), runs the role.
+pub fn role_binary_main(role: RoleName) -> std::process::ExitCode {
+    use clap::Parser;
+    let cli = RoleCli::parse();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
+                tracing_subscriber::EnvFilter::new("warn,iceoryx2_bb_loggers=error")
+            }),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    match run_role(role, &cli.args) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
         }
     }
 }

@@ -25,3 +25,41 @@ impl Mode {
         }
     }
 }
+
+/// Longest wait of any role for one frame or connection when none is given, in seconds.
+pub const DEFAULT_TIMEOUT_S: f64 = 10.0;
+
+/// The three roles of a loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RoleName {
+    Plant,
+    Attacker,
+    Controller,
+}
+
+impl RoleName {
+    /// In the order the launcher starts them (the plant last: the loop starts with it).
+    pub const ALL: [RoleName; 3] = [Self::Controller, Self::Attacker, Self::Plant];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Plant => "plant",
+            Self::Attacker => "attacker",
+            Self::Controller => "controller",
+        }
+    }
+}
+
+impl std::str::FromStr for RoleName {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "plant" => Ok(Self::Plant),
+            "attacker" => Ok(Self::Attacker),
+            "controller" => Ok(Self::Controller),
+            other => Err(format!(
+                "unknown role {other:?}: plant, attacker or controller"
+            )),
+        }
+    }
+}

@@ -86,7 +86,7 @@ pub fn request_swap(loop_id: &str, text: &str, at: SwapAt, timeout: Duration) ->
 /// The client's node, named outside the loop's `cpsloop/<id>/` prefix: a launcher refuses a
 /// loop id that has live nodes, and a client waiting for a loop must not block its start.
 fn client_node(loop_id: &str) -> Result<Node<Ipc>> {
-    let name = format!("cpsloop-attack-set/{loop_id}/{}", std::process::id());
+    let name = cpsloop_common::naming::swap_client_node_name(loop_id, std::process::id());
     let node_name = NodeName::new(&name).map_err(|e| anyhow!("node name {name:?}: {e:?}"))?;
     NodeBuilder::new()
         .name(&node_name)

@@ -15,13 +15,7 @@ pub mod tracker;
 
 pub use tracker::SwapTracker;
 
-/// Suffix of the hot-swap service of a loop.
-pub const SERVICE_SUFFIX: &str = "control/profile";
-
-/// Service name of the hot-swap service of loop `loop_id`.
-pub fn service_name(loop_id: &str) -> String {
-    format!("cpsloop/{loop_id}/{SERVICE_SUFFIX}")
-}
+pub use cpsloop_common::naming::control_service_name as service_name;
 
 /// When a swap takes effect.
 #[derive(Debug, Clone, Copy, PartialEq)]

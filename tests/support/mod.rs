@@ -81,8 +81,10 @@ pub fn loop_leftovers(loop_id: &str) -> Vec<String> {
 }
 
 pub fn kill(pid: i32, sig: i32) {
-    // SAFETY: sending a signal to a pid we just found; at worst it is gone (ESRCH).
-    unsafe { libc::kill(pid, sig) };
+    let pid = rustix::process::Pid::from_raw(pid).expect("a positive pid");
+    let sig = rustix::process::Signal::from_named_raw(sig).expect("a named signal");
+    // At worst the process is gone already (ESRCH).
+    let _ = rustix::process::kill_process(pid, sig);
 }
 
 /// True once the launcher's trajectory temp file in `dir` holds data: rows are being written
