@@ -14,7 +14,7 @@ pub struct CleanArgs {
     /// Only this loop (default: every cpsloop loop).
     #[arg(long = "loop", value_name = "ID")]
     pub loop_id: Option<String>,
-    /// Output folder whose stale `*.<pid>.tmp` files to remove (repeatable; default: out/run).
+    /// Output folder whose stale `*.<pid>.<n>.tmp` files to remove (repeatable; default: out/run).
     #[arg(long, value_name = "DIR")]
     pub out: Vec<PathBuf>,
 }
