@@ -9,30 +9,15 @@ pub mod plant;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
-use serde::Serialize;
+use clap::Args;
 
 use crate::ipc::ports::Delivery;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::WaitStrategy;
 use crate::load::ScenarioOpts;
+use crate::runtime::{RoleName, DEFAULT_TIMEOUT_S};
 
-/// Lockstep (deterministic, one frame per hop per step) or realtime (wall-clock plant).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Mode {
-    Lockstep,
-    Realtime,
-}
-
-impl Mode {
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Lockstep => "lockstep",
-            Self::Realtime => "realtime",
-        }
-    }
-}
+pub use crate::runtime::Mode;
 
 /// Environment variable through which the launcher tells the roles it starts its pid.
 pub const LAUNCHER_PID_ENV: &str = "CPSLOOP_LAUNCHER_PID";
@@ -70,13 +55,22 @@ pub struct RoleArgs {
     #[arg(long)]
     pub record: bool,
     /// Longest wait for any one frame or connection, in seconds.
-    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
     pub timeout: f64,
 }
 
 impl RoleArgs {
     pub fn timeout(&self) -> Duration {
         Duration::from_secs_f64(self.timeout.clamp(0.001, 86_400.0))
+    }
+
+    /// How the runner waits.
+    pub fn timing(&self) -> crate::runtime::runner::Timing {
+        crate::runtime::runner::Timing {
+            mode: self.mode,
+            wait: self.wait,
+            timeout: self.timeout(),
+        }
     }
 
     /// What this role's telemetry does when the launcher's queue is full: lockstep waits (at
@@ -89,6 +83,50 @@ impl RoleArgs {
                 shutdown: shutdown.clone(),
             },
             Mode::Realtime => Delivery::Discard,
+        }
+    }
+}
+
+/// One role process to its end: installs the termination handlers, watches the launcher
+/// that started it (if any), and runs the role.
+pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
+    cpsloop_common::naming::validate_loop_id(&args.loop_id)?;
+    let shutdown = Shutdown::install()?;
+    if let Some(launcher) = launcher_pid()? {
+        shutdown.watch_parent(launcher)?;
+    }
+    match role {
+        RoleName::Plant => plant::run(args, shutdown),
+        RoleName::Attacker => attacker::run(args, shutdown),
+        RoleName::Controller => controller::run(args, shutdown),
+    }
+    .with_context(|| format!("{} process (loop {})", role.name(), args.loop_id))
+}
+
+/// One role process of a loop (the same options as `cpsloop plant|attacker|controller`).
+#[derive(Debug, clap::Parser)]
+struct RoleCli {
+    #[command(flatten)]
+    args: RoleArgs,
+}
+
+/// `main` of a role binary: parses its options, logs to stderr (`RUST_LOG`), runs the role.
+pub fn role_binary_main(role: RoleName) -> std::process::ExitCode {
+    use clap::Parser;
+    let cli = RoleCli::parse();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
+                tracing_subscriber::EnvFilter::new("warn,iceoryx2_bb_loggers=error")
+            }),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    match run_role(role, &cli.args) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
         }
     }
 }
