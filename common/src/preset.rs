@@ -157,21 +157,23 @@ impl ControllerParams {
         }
     }
 
-    /// This project's tuning of the free choices for the paper example (n = 2), found by the
-    /// sweeps of `scenarios/tune.sh` (see scenarios/tuned-params.toml and
-    /// docs/REPRODUCTION.md): small first-step gains with Φ(0) where N(Φ) < 0 (no long
-    /// positive-feedback search), a fast command filter, a narrow robust band γ_1 and small
-    /// event thresholds μ_1 (the steady relay-like oscillation has width ≈ γ_1/μ_1 in ž_n).
+    /// Anything may move but Φ(0) = 0, so the Nussbaum gain finds the control direction by
+    /// itself. Found by `cpsloop search --space tuned` (300 candidates, then 200 of local
+    /// refinement, each on a 9×9 grid of x(0) over [−2, 2]² under the paper attack); every
+    /// departure from a printed value is ablated in docs/REPRODUCTION.md.
     pub fn tuned() -> Self {
         let mut p = Self::paper();
-        p.c = vec![0.75, 0.25];
-        p.big_phi0 = vec![2.5, 3.1];
-        p.gamma1 = 0.001;
-        p.phi0 = 2.0;
-        p.eta0 = vec![30.0];
-        p.eta1 = vec![30.0];
-        p.etm.mu1 = 0.04;
-        p.etm.delta1 = 0.3;
+        p.c = vec![0.5737, 1.311];
+        p.gamma1 = 0.005464;
+        p.phi0 = 1.239;
+        p.eta0 = vec![37.22];
+        p.eta1 = vec![7.138];
+        p.fuzzy.width = 2.315;
+        p.etm.m1 = 1.079;
+        p.etm.delta1 = 0.1056;
+        p.etm.mu1 = 0.08273;
+        p.etm.mu2 = 0.8530;
+        // Thresholds of the comparison strategies (`relative`, `fixed`): not searched.
         p.etm.relative_delta = 0.3;
         p.etm.relative_mu = 0.04;
         p.etm.fixed_mu = 0.04;
@@ -188,8 +190,19 @@ impl ControllerParams {
     /// The non-resilient baseline's own parameters, found by the same search and budget as
     /// the resilient presets (docs/REPRODUCTION.md).
     pub fn baseline_tuned() -> Self {
-        let mut p = Self::tuned();
-        p.baseline.c = Some(vec![2.0, 5.0]);
+        let mut p = Self::paper();
+        p.baseline = BaselineParams {
+            assumed_gain: 0.9041,
+            c: Some(vec![1.912, 6.511]),
+        };
+        p.k = vec![6.0, 2.269];
+        p.eta0 = vec![6.352];
+        p.eta1 = vec![74.94];
+        p.fuzzy.width = 1.614;
+        p.etm.m1 = 1.595;
+        p.etm.delta1 = 0.7402;
+        p.etm.mu1 = 0.007541;
+        p.etm.mu2 = 2.544;
         p
     }
 
