@@ -141,9 +141,11 @@ fn restart_is_refused_in_lockstep() {
 const NAN_PROFILE: &str = r#"
 name = "nan-burst"
 description = "NaN, then an absurd magnitude, on the sensor channel in two windows"
+# 0/0 on odd steps only: validation probes every 10 ms (even steps) and cannot see it, so the
+# NaN frames reach the controller at run time.
 [[component]]
 kind = "sensor_bias"
-b = ["0/0", "0"]
+b = ["0/(1 - step + 2*floor(step/2))", "0"]
 window = { start = 1.0, end = 1.25 }
 [[component]]
 kind = "sensor_bias"
@@ -190,8 +192,8 @@ fn bad_frames_are_rejected_and_nothing_non_finite_gets_through() {
         let s = summary(dir);
         assert_eq!(
             s["rejected_frames"],
-            250 + 100,
-            "every bad frame rejected, no more"
+            125 + 100,
+            "every bad frame rejected (odd steps of 1..1.25 s, all of 2..2.1 s), no more"
         );
         assert_eq!(s["diverged"], false);
         assert_eq!(s["complete"], true);

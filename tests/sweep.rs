@@ -243,10 +243,11 @@ fn a_three_start_ensemble_has_the_quantiles_of_its_runs() {
 fn diverged_starts_count_in_the_fraction_and_not_in_the_distributions() {
     let tmp = tempfile::TempDir::new().unwrap();
     let out = tmp.path().join("mc");
-    // Corners (0.5, −0.5), (0.5, 0), (2, −0.5), (2, 0): [2, 0] diverges at t ≈ 4.06 s.
+    // Corners (0.5, −0.5), (0.5, 0), (2, −0.5), (2, 0): with the paper's gains the two at
+    // x1 = 2 diverge (t ≈ 0.15 s and 0.58 s).
     let args = [
         "--preset",
-        "tuned",
+        "paper",
         "--attack",
         "paper",
         "--steps",
@@ -282,8 +283,12 @@ fn diverged_starts_count_in_the_fraction_and_not_in_the_distributions() {
     assert_eq!(num(s, "frac_band_within"), within as f64 / 4.0);
     let mut tx: Vec<f64> = kept.iter().map(|r| num(r, "transmissions")).collect();
     tx.sort_by(f64::total_cmp);
-    assert_eq!(kept.len(), 3, "the other three starts converge in 5 s");
-    assert_eq!(num(s, "transmissions_median"), tx[1]);
+    assert_eq!(
+        kept.len(),
+        2,
+        "the two starts at x1 = 0.5 stay bounded for 5 s"
+    );
+    assert_eq!(num(s, "transmissions_median"), 0.5 * (tx[0] + tx[1]));
 }
 
 #[test]
@@ -292,7 +297,7 @@ fn set_overrides_every_run_and_all_diverged_leaves_statistics_empty() {
     let out = tmp.path().join("mc");
     let args = [
         "--preset",
-        "tuned",
+        "paper",
         "--attack",
         "paper",
         "--steps",

@@ -180,11 +180,21 @@ impl ControllerParams {
         p
     }
 
-    /// Every number the paper prints kept; only what it leaves unprinted chosen (Φ(0) = 0
-    /// kept, so the Nussbaum gain finds the control direction by itself), by the search
-    /// described in docs/REPRODUCTION.md.
+    /// Every number the paper prints kept; only what it leaves unprinted chosen: Φ(0), the
+    /// fuzzy rule centres and width, ε_Λ, η_1(0) and Λ_1(0). Found by `cpsloop search --space
+    /// paper-free --no-screen` (300 candidates, each on a 9×9 grid of x(0) over [−2, 2]²); the
+    /// best still diverges from 12 of the 81 starts (docs/REPRODUCTION.md).
     pub fn paper_free() -> Self {
-        Self::paper()
+        let mut p = Self::paper();
+        p.big_phi0 = vec![1.617, 5.065];
+        p.fuzzy = FuzzyParams {
+            centres: vec![-7.014, -0.8439, 0.0, 3.753, 0.7615],
+            width: 3.155,
+        };
+        p.eps_lambda = 0.02832;
+        p.eta1_0 = -1.965;
+        p.lambda0 = vec![1.735];
+        p
     }
 
     /// The non-resilient baseline's own parameters, found by the same search and budget as
