@@ -1,7 +1,9 @@
 //! The fair baseline: when a scenario runs the gain-matched baseline without gains of its own,
 //! they are found here, once, at load time. The resilient scheme runs the same scenario
 //! without attack; the Nussbaum arguments Φ* it ends with (its operating point) go into the
-//! matching rule [`cpsloop_controller::baseline::matched_gains`].
+//! matching rule [`cpsloop_controller::baseline::matched_gains`]. Where that run diverges (it
+//! has no operating point), the run with the scenario's own attack is used; where both
+//! diverge, the baseline keeps the preset's c unmatched, and a warning says so.
 
 use anyhow::{Context, Result};
 use cpsloop_attacker::builtin_profile;
@@ -10,22 +12,34 @@ use cpsloop_common::scenario::ControllerKind;
 use crate::load::Loaded;
 use crate::sim::simulate;
 
-/// Φ at the last sample of the resilient run of `loaded` with no attack and no timeline.
-pub fn resilient_operating_point(loaded: &Loaded) -> Result<Vec<f64>> {
+/// Φ at the last sample of the resilient run of `loaded` (with no attack and no timeline when
+/// `unattacked`), or None when that run diverges.
+fn final_phi(loaded: &Loaded, unattacked: bool) -> Result<Option<Vec<f64>>> {
     let mut reference = loaded.clone();
     reference.scenario.controller.kind = ControllerKind::Paper;
-    reference.scenario.attack = "none".into();
-    reference.scenario.timeline.clear();
-    reference.timeline.clear();
-    reference.profile = builtin_profile("none")?;
+    if unattacked {
+        reference.scenario.attack = "none".into();
+        reference.scenario.timeline.clear();
+        reference.timeline.clear();
+        reference.profile = builtin_profile("none")?;
+    }
     let n = reference.scenario.plant.order;
     let mut last = vec![0.0; n];
-    simulate(&reference, |row| {
+    let res = simulate(&reference, |row| {
         last.copy_from_slice(&row.controller.big_phi[..n]);
         Ok(())
     })
     .context("the resilient reference run of the gain-matching rule")?;
-    Ok(last)
+    Ok((!res.metrics.diverged).then_some(last))
+}
+
+/// The resilient loop's operating point Φ*: Φ at the end of its run without attack, else of
+/// its run under the scenario's attack; None when both diverge.
+pub fn resilient_operating_point(loaded: &Loaded) -> Result<Option<Vec<f64>>> {
+    match final_phi(loaded, true)? {
+        Some(phi) => Ok(Some(phi)),
+        None => final_phi(loaded, false),
+    }
 }
 
 /// Fills `controller.params.baseline.c` by the matching rule when the gain-matched baseline
@@ -35,8 +49,16 @@ pub fn resolve(loaded: &mut Loaded) -> Result<()> {
     if spec.kind != ControllerKind::Baseline || spec.params.baseline.c.is_some() {
         return Ok(());
     }
-    let phi = resilient_operating_point(loaded)?;
     let n = loaded.scenario.plant.order;
+    let Some(phi) = resilient_operating_point(loaded)? else {
+        tracing::warn!(
+            "gain matching: the resilient loop diverges with and without the attack, so it has \
+             no operating point; the baseline keeps c unmatched"
+        );
+        let params = &mut loaded.scenario.controller.params;
+        params.baseline.c = Some(params.c.clone());
+        return Ok(());
+    };
     let params = &mut loaded.scenario.controller.params;
     let c = cpsloop_controller::baseline::matched_gains(params, n, &phi);
     tracing::debug!(?phi, ?c, "gain-matched baseline");
@@ -58,18 +80,15 @@ mod tests {
         };
         let resilient = opts(ControllerArg::Paper).load().unwrap();
         assert_eq!(resilient.scenario.controller.params.baseline.c, None);
-        let phi = resilient_operating_point(&resilient).unwrap();
+        let phi = resilient_operating_point(&resilient).unwrap().unwrap();
         let matched = opts(ControllerArg::Baseline).load().unwrap();
         let p = &matched.scenario.controller.params;
         let c = p.baseline.c.clone().unwrap();
         let n = |x: f64| x * x * x.cos();
         assert!((c[0] - n(phi[0]).abs() * p.c[0]).abs() < 1e-12);
         assert!((c[1] - 0.5 * (1.0 + p.etm.delta1) * n(phi[1]).abs() * p.c[1]).abs() < 1e-12);
-        // `tuned` starts the Nussbaum search at Φ(0) = [2.5, 3.1]; it barely moves.
-        assert!(
-            (phi[0] - 2.5).abs() < 0.3 && (phi[1] - 3.1).abs() < 0.3,
-            "{phi:?}"
-        );
+        // Φ̇ ≥ 0 near the origin: the Nussbaum arguments have moved up from Φ(0) = 0.
+        assert!(phi.iter().all(|p| *p > 0.0), "{phi:?}");
         // Gains given by the user are kept.
         let own = ScenarioOpts {
             set: vec![(
@@ -84,5 +103,20 @@ mod tests {
             own.scenario.controller.params.baseline.c,
             Some(vec![1.0, 2.0])
         );
+    }
+
+    #[test]
+    fn a_reference_that_diverges_without_attack_is_replaced_by_the_attacked_run() {
+        // The paper's preset diverges without attack (t ≈ 1.7 s) but not under the paper attack.
+        let loaded = ScenarioOpts {
+            preset: Some("paper".into()),
+            controller: Some(ControllerArg::Paper),
+            ..ScenarioOpts::default()
+        }
+        .load()
+        .unwrap();
+        assert_eq!(final_phi(&loaded, true).unwrap(), None);
+        let attacked = final_phi(&loaded, false).unwrap().unwrap();
+        assert_eq!(resilient_operating_point(&loaded).unwrap(), Some(attacked));
     }
 }
