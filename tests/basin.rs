@@ -18,11 +18,11 @@ fn basin(args: &[&str], out: &Path) -> Output {
 fn a_three_by_three_map_per_controller() {
     let tmp = tempfile::TempDir::new().unwrap();
     let out = tmp.path().join("b");
-    // 5 s: long enough for x(0) = (2, 0) to diverge under the paper attack.
+    // 5 s: long enough for x(0) = (2, 0) to diverge under the paper attack with the paper gains.
     let o = basin(
         &[
             "--preset",
-            "tuned",
+            "paper",
             "--controller",
             "paper,baseline",
             "--attack",
@@ -53,7 +53,7 @@ fn a_three_by_three_map_per_controller() {
     for controller in ["paper", "baseline"] {
         let map: Vec<&Vec<&str>> = rows.iter().filter(|r| r[3] == controller).collect();
         assert_eq!(map.len(), 9, "{controller}");
-        assert!(map.iter().all(|r| r[2] == "tuned"));
+        assert!(map.iter().all(|r| r[2] == "paper"));
         let xs: BTreeSet<(String, String)> = map
             .iter()
             .map(|r| (r[0].to_string(), r[1].to_string()))
@@ -66,12 +66,12 @@ fn a_three_by_three_map_per_controller() {
         }
         assert_eq!(xs, expect, "{controller}");
         let diverged = map.iter().filter(|r| r[4] == "true").count();
-        let line = format!("- tuned / {controller}: {diverged} of 9 starts diverged;");
+        let line = format!("- paper / {controller}: {diverged} of 9 starts diverged;");
         assert!(md.contains(&line), "{line} not in\n{md}");
-        let row = format!("| tuned | {controller} | paper | switching | 1 | 9 | {diverged} (");
+        let row = format!("| paper | {controller} | paper | switching | 1 | 9 | {diverged} (");
         assert!(md.contains(&row), "{row} not in\n{md}");
         for metric in ["transmissions", "band", "divergence"] {
-            let stem = out.join(format!("basin-tuned-{controller}-{metric}"));
+            let stem = out.join(format!("basin-paper-{controller}-{metric}"));
             let png = std::fs::read(stem.with_extension("png")).unwrap();
             assert!(png.len() > 1000 && png.starts_with(b"\x89PNG\r\n\x1a\n"));
             let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();

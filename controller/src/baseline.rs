@@ -151,7 +151,10 @@ mod tests {
 
     #[test]
     fn matched_gains_follow_the_rule() {
-        let p = ControllerParams::tuned();
+        // c = [0.75, 0.25], δ_1 = 0.3, φ̄ = 0.5 at Φ* = [2.5, 3.1].
+        let mut p = ControllerParams::paper();
+        p.c = vec![0.75, 0.25];
+        p.etm.delta1 = 0.3;
         let phi = [2.5, 3.1];
         let g = matched_gains(&p, 2, &phi);
         let n = |x: f64| x * x * x.cos();

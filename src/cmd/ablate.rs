@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::Args;
 use cpsloop::ablation::{departures, restore};
 use cpsloop::ensemble::{run_states, EnsembleStats, Starts};
@@ -65,20 +65,8 @@ pub fn run(args: AblateArgs) -> Result<ExitCode> {
     opts.preset = Some(args.of.clone());
     let loaded = opts.load()?;
     let n = loaded.scenario.plant.order;
-    if args.grid < 1 || !(args.radius.is_finite() && args.radius > 0.0) {
-        bail!(
-            "--grid {} --radius {}: ≥ 1 point per axis and a radius > 0",
-            args.grid,
-            args.radius
-        );
-    }
     let r = args.radius;
-    let states = Starts::Grid {
-        lo: vec![-r; n],
-        hi: vec![r; n],
-        points: vec![args.grid; n],
-    }
-    .states(n)?;
+    let states = Starts::cube_grid(n, args.grid, r)?;
     let jobs = args.jobs.unwrap_or_else(default_jobs).max(1);
     let deps = departures(&ours, &theirs);
     let mut variants = vec![(format!("`{}` as it is", args.of), ours.clone())];

@@ -174,23 +174,11 @@ pub fn run(args: SearchArgs) -> Result<ExitCode> {
     );
     let loaded = opts.load()?;
     let n = loaded.scenario.plant.order;
-    if args.grid < 2 || !(args.radius.is_finite() && args.radius > 0.0) {
-        anyhow::bail!(
-            "--grid {} --radius {}: a grid of ≥ 2 points per axis and a radius > 0",
-            args.grid,
-            args.radius
-        );
-    }
     let r = args.radius;
-    let states = Starts::Grid {
-        lo: vec![-r; n],
-        hi: vec![r; n],
-        points: vec![args.grid; n],
-    }
-    .states(n)?;
+    let states = Starts::cube_grid(n, args.grid, r)?;
     // Screen on the box's corners, edge midpoints and centre (the hardest starts first).
     let g = args.grid;
-    let axis = [0, g / 2, g - 1];
+    let axis = [0, g / 2, g.saturating_sub(1)];
     let screen: Vec<usize> = if n == 2 && !args.no_screen {
         axis.iter()
             .flat_map(|&i| axis.iter().map(move |&j| i * g + j))

@@ -2,7 +2,7 @@
 //! perturbations) in parallel, summarised as distributions instead of one number.
 
 mod starts;
-mod stats;
+pub(crate) mod stats;
 
 pub use starts::{SplitMix64, Starts, StartsError, MAX_STARTS};
 pub use stats::{quantile, Dist, EnsembleStats};

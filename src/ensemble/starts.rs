@@ -113,6 +113,25 @@ fn axis(lo: f64, hi: f64, points: usize, j: usize) -> f64 {
 }
 
 impl Starts {
+    /// `points` per axis over the cube [−radius, radius]ⁿ (what `search` and `ablate` run
+    /// every candidate from); Err names `--grid` or `--radius` when they are unusable.
+    pub fn cube_grid(n: usize, points: usize, radius: f64) -> Result<Vec<Vec<f64>>, StartsError> {
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(StartsError::Value {
+                what: "--radius",
+                value: radius,
+                allowed: " > 0",
+            });
+        }
+        check_count("--grid", points)?;
+        Self::Grid {
+            lo: vec![-radius; n],
+            hi: vec![radius; n],
+            points: vec![points; n],
+        }
+        .states(n)
+    }
+
     /// The states, each of length n; Err names the bad setting.
     pub fn states(&self, n: usize) -> Result<Vec<Vec<f64>>, StartsError> {
         match self {

@@ -84,25 +84,28 @@ impl EnsembleStats {
     }
 }
 
+/// A run with the given transmissions, band and outcome (IAE = 2 × band), for tests.
+#[cfg(test)]
+pub(crate) fn test_run(tx: u64, band: f64, diverged: bool) -> RunMetrics {
+    RunMetrics {
+        steps_run: 10,
+        transmissions: tx,
+        iae: band * 2.0,
+        ise: 0.0,
+        control_effort: 0.0,
+        max_abs_x_last_half: band,
+        min_inter_event_s: None,
+        mean_inter_event_s: None,
+        diverged,
+        diverged_step: None,
+        diverged_t: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::test_run as run;
     use super::*;
-
-    fn run(tx: u64, band: f64, diverged: bool) -> RunMetrics {
-        RunMetrics {
-            steps_run: 10,
-            transmissions: tx,
-            iae: band * 2.0,
-            ise: 0.0,
-            control_effort: 0.0,
-            max_abs_x_last_half: band,
-            min_inter_event_s: None,
-            mean_inter_event_s: None,
-            diverged,
-            diverged_step: None,
-            diverged_t: None,
-        }
-    }
 
     #[test]
     fn quantiles_interpolate_between_order_statistics() {

@@ -55,23 +55,7 @@ impl Targets {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cpsloop_common::metrics::RunMetrics;
-
-    fn run(tx: u64, band: f64, diverged: bool) -> RunMetrics {
-        RunMetrics {
-            steps_run: 1,
-            transmissions: tx,
-            iae: 0.0,
-            ise: 0.0,
-            control_effort: 0.0,
-            max_abs_x_last_half: band,
-            min_inter_event_s: None,
-            mean_inter_event_s: None,
-            diverged,
-            diverged_step: None,
-            diverged_t: None,
-        }
-    }
+    use crate::ensemble::stats::test_run as run;
 
     #[test]
     fn meeting_the_targets_scores_below_any_shortfall() {
