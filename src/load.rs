@@ -57,8 +57,9 @@ pub struct ScenarioOpts {
     /// Scenario file (TOML) merged over the built-in paper example.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
-    /// Controller preset: paper (section IV verbatim) or tuned.
-    #[arg(long, value_name = "paper|tuned")]
+    /// Controller preset: paper (section IV verbatim), paper-free (every printed number kept,
+    /// the unprinted ones searched) or tuned (anything but Φ(0) = 0 searched).
+    #[arg(long, value_name = "paper|paper-free|tuned")]
     pub preset: Option<String>,
     /// Attack profile: a built-in name (see `cpsloop attack list`) or a profile file.
     #[arg(long, value_name = "NAME|FILE")]
@@ -66,7 +67,7 @@ pub struct ScenarioOpts {
     /// Event-trigger strategy.
     #[arg(long, value_enum)]
     pub etm: Option<EtmArg>,
-    /// Resilient scheme (paper) or the non-resilient baseline.
+    /// The resilient scheme (paper), the gain-matched baseline, or the searched baseline.
     #[arg(long, value_enum)]
     pub controller: Option<ControllerArg>,
     /// Number of sample steps.

@@ -21,7 +21,7 @@ const SIZE: (u32, u32) = (1000, 860);
 
 #[derive(Debug, Clone, Args)]
 pub struct BasinArgs {
-    /// Controller presets (paper,tuned), comma-separated; default: the scenario's.
+    /// Controller presets (paper, paper-free, tuned), comma-separated; default: the scenario's.
     #[arg(long, value_name = "LIST")]
     pub preset: Option<String>,
     /// Controller kinds (as `--controller` of `sim` accepts), comma-separated; default: the

@@ -26,7 +26,7 @@ pub struct SweepArgs {
     /// Attack profiles (built-in names or files), comma-separated; default: the scenario's.
     #[arg(long, value_name = "LIST")]
     pub attack: Option<String>,
-    /// Controller presets (paper,tuned), comma-separated; default: the scenario's.
+    /// Controller presets (paper, paper-free, tuned), comma-separated; default: the scenario's.
     #[arg(long, value_name = "LIST")]
     pub preset: Option<String>,
     /// Controller kinds (as `--controller` of `sim` accepts), comma-separated; default: the
