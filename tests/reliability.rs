@@ -284,3 +284,51 @@ fn a_role_of_another_loop_cannot_join_by_accident() {
     assert!(loop_leftovers(&id).is_empty());
     assert!(loop_leftovers(&other).is_empty());
 }
+
+#[test]
+fn one_launcher_per_loop_id() {
+    let id = loop_id("twice");
+    let steps = "3000";
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let run = |dir: &tempfile::TempDir| {
+        spawn(&[
+            "run",
+            "--loop",
+            &id,
+            "--steps",
+            steps,
+            "--out",
+            dir.path().to_str().unwrap(),
+        ])
+    };
+    let (first, second) = (run(&a), run(&b));
+    let outs = [
+        (a.path(), first.wait_with_output().unwrap()),
+        (b.path(), second.wait_with_output().unwrap()),
+    ];
+    let ran: Vec<_> = outs.iter().filter(|(_, o)| o.status.success()).collect();
+    let refused: Vec<_> = outs.iter().filter(|(_, o)| !o.status.success()).collect();
+    assert_eq!(ran.len(), 1, "exactly one launcher runs");
+    assert_eq!(refused.len(), 1, "the other is refused");
+    let stderr = String::from_utf8_lossy(&refused[0].1.stderr);
+    assert!(
+        stderr.contains(&format!(
+            "loop id `{id}` is in use by another launcher (pid "
+        )),
+        "{stderr}"
+    );
+    assert!(
+        !refused[0].0.join("summary.json").exists(),
+        "the refused one wrote nothing"
+    );
+    let s = summary(ran[0].0);
+    assert_eq!(s["complete"], true);
+    let rows = String::from_utf8(read(&ran[0].0.join("trajectory.csv")))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(rows.to_string(), steps, "rows == steps");
+    assert!(loop_leftovers(&id).is_empty());
+    assert!(!std::path::Path::new(&format!("/tmp/iceoryx2/cpsloop-{id}.lock")).exists());
+}

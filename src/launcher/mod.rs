@@ -5,6 +5,7 @@
 //! A lockstep run records every step or fails: the roles' telemetry waits for room in the
 //! launcher's queues rather than drop, and any step without a row fails the run.
 
+pub mod lock;
 pub mod supervisor;
 pub mod writer;
 
@@ -224,6 +225,9 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
         );
     }
     let shutdown = Shutdown::install()?;
+    // Before anything of the loop is touched (a second launcher would remove the first's
+    // resources or fight over its services); released after the roles are reaped.
+    let _lock = lock::LoopLock::acquire(&loop_id)?;
     claim_loop_id(&loop_id)?;
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out/run"));
     ensure_dir(&dir)?;
