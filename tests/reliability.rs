@@ -332,3 +332,62 @@ fn one_launcher_per_loop_id() {
     assert!(loop_leftovers(&id).is_empty());
     assert!(!std::path::Path::new(&format!("/tmp/iceoryx2/cpsloop-{id}.lock")).exists());
 }
+
+/// f_{1,1} is finite on the probe box [−2, 2]² that validation checks, not beyond |x1| = 3,
+/// which the state passes at step 62.
+const NON_FINITE_PLANT: &str = r#"
+steps = 3000
+[plant]
+x0 = [2.9, 1.0]
+[plant.model]
+kind = "expr"
+modes = [["sqrt(9 - x1*x1)", "x2"], ["sqrt(9 - x1*x1)", "x2"]]
+"#;
+
+#[test]
+fn a_non_finite_plant_fails_the_run_and_is_not_a_divergence() {
+    let sdir = tempfile::tempdir().unwrap();
+    let scen = sdir.path().join("nonfinite.toml");
+    std::fs::write(&scen, NON_FINITE_PLANT).unwrap();
+    let scen = scen.to_str().unwrap();
+    let (run, sim) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let id = loop_id("nonfinite");
+    let runs = [
+        (
+            run.path(),
+            cpsloop(&[
+                "run",
+                "--loop",
+                &id,
+                "--scenario",
+                scen,
+                "--out",
+                run.path().to_str().unwrap(),
+            ]),
+        ),
+        (
+            sim.path(),
+            cpsloop(&[
+                "sim",
+                "--scenario",
+                scen,
+                "--out",
+                sim.path().to_str().unwrap(),
+            ]),
+        ),
+    ];
+    for (dir, out) in runs {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{stderr}");
+        let s = summary(dir);
+        assert_eq!(s["complete"], false);
+        assert_eq!(s["diverged"], false, "a model error is not a divergence");
+        let failure = s["failure"].as_str().unwrap_or_default();
+        assert!(
+            failure.contains("step 62: plant f_{1,1} is not finite at t = 0.0625, x = (3.0"),
+            "{failure}"
+        );
+        assert!(stderr.contains("plant f_{1,1} is not finite"), "{stderr}");
+    }
+    assert!(loop_leftovers(&id).is_empty());
+}

@@ -27,7 +27,7 @@ use crate::output::{ensure_dir, write_atomic, TrajectoryWriter};
 use crate::proc::{Mode, DEFAULT_WAIT};
 use crate::runtime::recorder::{self, stats, Recorder};
 use crate::summary::{Outage, Summary};
-use supervisor::{describe, RoleChild, RoleGroup, STOP_GRACE};
+use supervisor::{RoleChild, RoleGroup, STOP_GRACE};
 use writer::{DeferredRows, RowSink};
 
 #[derive(Debug, Clone, Args)]
@@ -279,12 +279,8 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
             .iter()
             .position(|c| c.status.is_some_and(|st| !st.success()))
         {
-            let c = &children[idx];
-            let why = format!(
-                "the {} process {}",
-                c.role,
-                c.status.map(|s| describe(&s)).unwrap_or_default()
-            );
+            let c = &mut children[idx];
+            let why = c.failure();
             if args.restart.iter().any(|r| r == c.role) && !rec.finished && restarts < MAX_RESTARTS
             {
                 restarts += 1;

@@ -7,7 +7,7 @@ use cpsloop_common::frames::{ActuatorFrame, HopStamps, SensorFrame, ACTUATOR_DRO
 use cpsloop_common::scenario::Scenario;
 use cpsloop_common::telemetry::PlantRecord;
 use cpsloop_common::MAX_ORDER;
-use cpsloop_plant::Plant;
+use cpsloop_plant::{Plant, PlantError};
 
 /// Plant plus its policy: a non-finite command is rejected (the held command stays).
 pub struct PlantRole {
@@ -20,10 +20,22 @@ pub struct PlantRole {
 }
 
 /// Why the plant could not take a step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum PlantStop {
     /// The integrated state would not be finite (the run has diverged).
     Diverged,
+    /// The plant itself failed: a mode dynamics f_{σ,i} not finite at a finite state (a
+    /// model error, not a divergence), or any other plant error. The run fails.
+    Failed(PlantError),
+}
+
+impl From<PlantError> for PlantStop {
+    fn from(e: PlantError) -> Self {
+        match e {
+            PlantError::NonFiniteState { .. } => PlantStop::Diverged,
+            e => PlantStop::Failed(e),
+        }
+    }
 }
 
 impl PlantRole {
@@ -82,7 +94,7 @@ impl PlantRole {
     pub fn apply_held(&mut self) -> Result<PlantRecord, PlantStop> {
         self.plant
             .step(self.held_v, self.held_rho, self.dt)
-            .map_err(|_| PlantStop::Diverged)
+            .map_err(PlantStop::from)
     }
 
     /// The attacker dropped the command (DoS): the held v stays, the injection ϱ_u applies.
@@ -110,6 +122,6 @@ impl PlantRole {
         }
         self.plant
             .step(self.held_v, self.held_rho, self.dt)
-            .map_err(|_| PlantStop::Diverged)
+            .map_err(PlantStop::from)
     }
 }

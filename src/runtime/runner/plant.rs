@@ -12,7 +12,7 @@ use cpsloop_common::metrics::beyond_bound;
 use cpsloop_common::scenario::Scenario;
 
 use super::{check_seq, Poll, Step, Wait};
-use crate::runtime::role::PlantRole;
+use crate::runtime::role::{PlantRole, PlantStop};
 use crate::runtime::transport::{FrameRx, FrameTx};
 use crate::runtime::Mode;
 
@@ -49,6 +49,8 @@ pub struct PlantRunner<S, A, T> {
     /// This step's telemetry, and the previous step's, sent after the next sensor frame.
     t: PlantTelemetry,
     pending: Option<PlantTelemetry>,
+    /// Why the plant failed (the loop was stopped, the run is incomplete).
+    failure: Option<String>,
 }
 
 impl<S, A, T> PlantRunner<S, A, T>
@@ -78,7 +80,14 @@ where
             phase: Phase::Sample,
             t: PlantTelemetry::default(),
             pending: None,
+            failure: None,
         })
+    }
+
+    /// Why the plant failed, if it did: the loop was stopped (the peers got the stop frame)
+    /// but the run is incomplete.
+    pub fn failure(&self) -> Option<&str> {
+        self.failure.as_deref()
     }
 
     /// The cumulative telemetry (counters) so far.
@@ -143,8 +152,15 @@ where
     /// Applies the answer to step k (None: the held command) and queues its telemetry.
     fn apply(&mut self, t: f64, answer: Option<(ActuatorFrame, u64)>) -> Result<Poll> {
         let k = self.k;
-        let Ok(rec) = self.role.on_actuator(answer.as_ref().map(|(a, _)| a)) else {
-            return self.stop(k, t, TELEMETRY_DIVERGED | TELEMETRY_LAST);
+        let rec = match self.role.on_actuator(answer.as_ref().map(|(a, _)| a)) {
+            Ok(rec) => rec,
+            Err(PlantStop::Diverged) => {
+                return self.stop(k, t, TELEMETRY_DIVERGED | TELEMETRY_LAST);
+            }
+            Err(PlantStop::Failed(e)) => {
+                self.failure = Some(e.to_string());
+                return self.stop(k, t, TELEMETRY_LAST);
+            }
         };
         let (stamps, recv) = answer.map_or((Default::default(), 0), |(a, r)| (a.stamps, r));
         self.t.record = rec;
