@@ -17,6 +17,8 @@ use rustix::process::{Pid, Signal};
 
 use crate::ipc::cleanup::remove_dead_nodes;
 pub use crate::proc::LAUNCHER_PID_ENV;
+use crate::runtime::runner::Stalled;
+use crate::runtime::RoleName;
 
 /// SIGTERM-to-SIGKILL grace when a [`RoleGroup`] or a [`RoleChild`] is dropped.
 pub const STOP_GRACE: Duration = Duration::from_millis(1000);
@@ -158,6 +160,30 @@ impl RoleChild {
         )
     }
 
+    /// The peer this role gave up waiting on, from its exit code ([`Stalled::exit_code`]).
+    pub fn stalled_peer(&self) -> Option<RoleName> {
+        Stalled::peer_of_exit_code(self.status?.code()?)
+    }
+
+    /// The kernel's state of a child that has not exited, in words, unless it is plainly
+    /// running or sleeping.
+    pub fn proc_state(&self) -> Option<&'static str> {
+        let stat = std::fs::read_to_string(format!("/proc/{}/stat", self.pid())).ok()?;
+        let state = stat.rsplit_once(')')?.1.trim_start().chars().next()?;
+        match state {
+            'T' => Some("stopped (SIGSTOP or SIGTSTP)"),
+            't' => Some("stopped by a tracer"),
+            'D' => Some("in uninterruptible sleep"),
+            'Z' => Some("a zombie"),
+            _ => None,
+        }
+    }
+
+    /// Whether the child is stopped (SIGSTOP, a tracer): it will not exit on its own.
+    pub fn is_stopped(&self) -> bool {
+        self.proc_state().is_some_and(|s| s.starts_with("stopped"))
+    }
+
     /// Why the role ended, in words: its exit status and its own reason line.
     pub fn failure(&mut self) -> String {
         let status = self.status.map(|s| describe(&s)).unwrap_or_default();
@@ -181,11 +207,14 @@ impl RoleChild {
         self.status
     }
 
-    /// Sends SIGTERM unless the child has already been reaped.
+    /// Sends SIGTERM unless the child has already been reaped, and SIGCONT so that a stopped
+    /// child (SIGSTOP) handles it now instead of waiting for SIGKILL.
     fn terminate(&mut self) {
         if self.poll().is_none() {
             // Not reaped yet, so the pid is still ours (not reused).
-            let _ = rustix::process::kill_process(Pid::from_child(&self.child), Signal::TERM);
+            let pid = Pid::from_child(&self.child);
+            let _ = rustix::process::kill_process(pid, Signal::TERM);
+            let _ = rustix::process::kill_process(pid, Signal::CONT);
         }
     }
 

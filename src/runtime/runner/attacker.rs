@@ -16,7 +16,7 @@ use cpsloop_common::MAX_ORDER;
 use super::{check_seq, Poll, Step, Wait};
 use crate::runtime::role::AttackerRole;
 use crate::runtime::transport::{FrameRx, FrameTx};
-use crate::runtime::Mode;
+use crate::runtime::{Mode, RoleName};
 
 /// Where profile-swap requests come from (polled once per step, between two steps).
 pub trait SwapRequests {
@@ -135,6 +135,7 @@ where
             return Ok(Poll::Pending(Wait::Frame {
                 port: 0,
                 what: "true-state frames from the plant",
+                peer: RoleName::Plant,
             }));
         };
         if f.flags & FLAG_STOP != 0 {
@@ -194,6 +195,7 @@ where
                     return Ok(Poll::Pending(Wait::Frame {
                         port: 1,
                         what: "commands from the controller",
+                        peer: RoleName::Controller,
                     }));
                 };
                 check_seq(self.mode, "command", seq, c.seq)?;

@@ -10,7 +10,7 @@ use cpsloop_common::scenario::Scenario;
 use super::{check_seq, Poll, Step, Wait};
 use crate::runtime::role::ControllerRole;
 use crate::runtime::transport::{FrameRx, FrameTx};
-use crate::runtime::Mode;
+use crate::runtime::{Mode, RoleName};
 
 /// The controller role over the attacked-state channel `R`, the command channel `C` and
 /// telemetry `T`.
@@ -68,6 +68,7 @@ where
             return Ok(Poll::Pending(Wait::Frame {
                 port: 0,
                 what: "attacked-state frames from the attacker",
+                peer: RoleName::Attacker,
             }));
         };
         if f.flags & FLAG_STOP != 0 {

@@ -14,7 +14,7 @@ use cpsloop_common::scenario::Scenario;
 use super::{check_seq, Poll, Step, Wait};
 use crate::runtime::role::{PlantRole, PlantStop};
 use crate::runtime::transport::{FrameRx, FrameTx};
-use crate::runtime::Mode;
+use crate::runtime::{Mode, RoleName};
 
 /// Where the plant is within step k.
 enum Phase {
@@ -192,6 +192,7 @@ where
                     return Ok(Poll::Pending(Wait::Frame {
                         port: 0,
                         what: "actuator frames from the attacker",
+                        peer: RoleName::Attacker,
                     }));
                 };
                 let recv = (self.now)();
