@@ -278,6 +278,10 @@ fn roles_exit_when_the_launcher_is_terminated() {
     let s = summary(dir.path());
     assert_eq!(s["complete"], false);
     assert_eq!(
+        s["failure"], "interrupted by SIGTERM",
+        "the signal is named"
+    );
+    assert_eq!(
         s["lost_frames"], 0,
         "rows recorded before the stop are whole"
     );

@@ -354,7 +354,8 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
             }
         }
         if shutdown.requested() {
-            failure = Some("interrupted by a termination signal (Ctrl-C)".into());
+            let cause = shutdown.cause().unwrap_or("a termination signal");
+            failure = Some(format!("interrupted by {cause}"));
             break;
         }
         for c in children.iter_mut() {
