@@ -391,3 +391,46 @@ fn a_non_finite_plant_fails_the_run_and_is_not_a_divergence() {
     }
     assert!(loop_leftovers(&id).is_empty());
 }
+
+const HUGE_COMMAND_PROFILE: &str = r#"
+name = "huge-u"
+description = "a finite but absurd actuator injection (1e300) in one window of 100 steps"
+[[component]]
+kind = "actuator_inject"
+rho = "1e300"
+window = { start = 1.0, end = 1.1 }
+"#;
+
+#[test]
+fn commands_beyond_input_bound_are_rejected_by_the_plant() {
+    let pdir = tempfile::tempdir().unwrap();
+    let profile = pdir.path().join("huge.toml");
+    std::fs::write(&profile, HUGE_COMMAND_PROFILE).unwrap();
+    let profile = profile.to_str().unwrap();
+    let (run, sim) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let id = loop_id("huge");
+    let common = ["--steps", "3000", "--attack", profile];
+    let mut a = vec!["run", "--loop", &id, "--out", run.path().to_str().unwrap()];
+    a.extend_from_slice(&common);
+    let mut b = vec!["sim", "--out", sim.path().to_str().unwrap()];
+    b.extend_from_slice(&common);
+    for args in [a, b] {
+        let out = cpsloop(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    for dir in [run.path(), sim.path()] {
+        let s = summary(dir);
+        assert_eq!(s["rejected_frames"], 100, "every absurd command rejected");
+        assert_eq!(s["diverged"], false);
+        assert_eq!(s["complete"], true);
+    }
+    assert_eq!(
+        read(&run.path().join("trajectory.csv")),
+        read(&sim.path().join("trajectory.csv"))
+    );
+    assert!(loop_leftovers(&id).is_empty());
+}

@@ -9,10 +9,12 @@ use cpsloop_common::telemetry::PlantRecord;
 use cpsloop_common::MAX_ORDER;
 use cpsloop_plant::{Plant, PlantError};
 
-/// Plant plus its policy: a non-finite command is rejected (the held command stays).
+/// Plant plus its policy: a non-finite command, or one beyond the scenario's `input_bound`
+/// (|v| or |ϱ_u|), is rejected (the held command stays).
 pub struct PlantRole {
     plant: Plant,
     dt: f64,
+    input_bound: f64,
     held_v: f64,
     held_rho: f64,
     in_burst: bool,
@@ -44,6 +46,7 @@ impl PlantRole {
         Ok(Self {
             plant,
             dt: s.dt,
+            input_bound: s.input_bound,
             held_v: 0.0,
             held_rho: 0.0,
             in_burst: false,
@@ -105,16 +108,20 @@ impl PlantRole {
 
     /// Applies (v, ϱ_u) over one sample period; returns the record of this step.
     pub fn apply(&mut self, v: f64, rho_u: f64) -> Result<PlantRecord, PlantStop> {
-        if v.is_finite() && rho_u.is_finite() {
+        let bounded = |u: f64| u.is_finite() && u.abs() <= self.input_bound;
+        if bounded(v) && bounded(rho_u) {
             self.held_v = v;
             self.held_rho = rho_u;
             self.in_burst = false;
         } else {
             if !self.in_burst {
+                // Once per burst of rejected frames, not per frame.
                 tracing::warn!(
                     v,
                     rho_u,
-                    "plant rejected a non-finite command; holding the last one"
+                    input_bound = self.input_bound,
+                    "plant rejected a non-finite command or one beyond input_bound; holding \
+                     the last one"
                 );
             }
             self.in_burst = true;
