@@ -434,3 +434,79 @@ fn commands_beyond_input_bound_are_rejected_by_the_plant() {
     );
     assert!(loop_leftovers(&id).is_empty());
 }
+
+/// The controller on its own, fed by a stand-in attacker: a stop frame before the last step
+/// that is neither a divergence nor a plant failure, with no termination of the controller's
+/// own, is refused (non-zero exit, named); a sequence number that cannot be followed stops it
+/// cleanly instead of wrapping.
+#[test]
+fn a_forged_stop_or_an_exhausted_sequence_ends_the_controller_with_an_error() {
+    use cpsloop::ipc::{create_node, Rx, Tx};
+    use cpsloop_common::frames::{CommandFrame, SensorFrame, FLAG_STOP};
+    use cpsloop_common::naming::Channel;
+    let forged = SensorFrame {
+        seq: 0,
+        step: 5,
+        n: 2,
+        flags: FLAG_STOP,
+        ..Default::default()
+    };
+    let last = SensorFrame {
+        seq: u64::MAX,
+        n: 2,
+        ..Default::default()
+    };
+    for (tag, mode, frame, expect) in [
+        (
+            "forged-stop",
+            "lockstep",
+            forged,
+            "refusing a stop that is not its launcher's",
+        ),
+        (
+            "seq-max",
+            "realtime",
+            last,
+            "no frame can follow it; stopping",
+        ),
+    ] {
+        let id = loop_id(tag);
+        let node = create_node(&id, "attacker").unwrap();
+        let tx = Tx::<SensorFrame>::new(&node, &id, Channel::SensorAttacked, false).unwrap();
+        let rx = Rx::<CommandFrame>::new(&node, &id, Channel::Command, false).unwrap();
+        let child = spawn(&[
+            "controller",
+            "--loop",
+            &id,
+            "--mode",
+            mode,
+            "--timeout",
+            "5",
+        ]);
+        assert!(
+            wait_for(Duration::from_secs(10), || tx.subscribers() >= 1
+                && rx.publishers() == 1),
+            "{tag}: the controller did not connect"
+        );
+        tx.update_connections().unwrap();
+        rx.update_connections().unwrap();
+        std::thread::sleep(Duration::from_millis(100));
+        tx.send(frame).unwrap();
+        let t0 = Instant::now();
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{tag}: {stderr}");
+        assert!(stderr.contains(expect), "{tag}: {stderr}");
+        assert!(
+            t0.elapsed() < Duration::from_secs(3),
+            "{tag}: {:?}",
+            t0.elapsed()
+        );
+        drop((tx, rx, node));
+        assert!(
+            loop_leftovers(&id).is_empty(),
+            "{tag}: {:?}",
+            loop_leftovers(&id)
+        );
+    }
+}

@@ -148,7 +148,13 @@ where
         // delivery guarantee (a restarted attacker joins at whatever step the plant is at); its
         // misses are the plant's deadline misses.
         check_seq(self.mode, "true-state frame", self.expected, f.seq)?;
-        self.expected = f.seq + 1;
+        let Some(next) = f.seq.checked_add(1) else {
+            anyhow::bail!(
+                "true-state frame with sequence number {}: no frame can follow it; stopping",
+                f.seq
+            );
+        };
+        self.expected = next;
         self.swaps.poll(&mut self.role)?;
         let out = self.role.attack_frame(&f, (self.now)());
         self.t.profile_name = self.role.profile_name();
