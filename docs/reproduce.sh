@@ -7,7 +7,7 @@
 #   SAMPLES=200 docs/reproduce.sh    # starts per distribution cell (default 100)
 #
 # Writes run folders under $OUT, the console output to $OUT/measured.txt, and the committed
-# images and tables to docs/figures/. About 10 minutes on 2 CPUs.
+# images and tables to docs/figures/. About 18 minutes on 2 CPUs.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -69,7 +69,7 @@ mkdir -p "$figs/basin"
 cp "$out/basin"/*.png "$out/basin/basin.md" "$out/basin/basin.csv" "$figs/basin/"
 
 # 5. Where resilience matters: attack families swept in magnitude.
-"$bin" resilience --out "$out/resilience" | tee -a "$log"
+"$bin" resilience --samples "$samples" --out "$out/resilience" | tee -a "$log"
 mkdir -p "$figs/resilience"
 cp "$out/resilience"/*.png "$out/resilience/resilience.md" "$out/resilience/resilience.csv" \
   "$figs/resilience/"
