@@ -22,11 +22,6 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
 }
 
 pub fn role(role: RoleName, args: &RoleArgs) -> Result<ExitCode> {
-    match proc::run_role(role, args) {
-        Ok(()) => Ok(ExitCode::SUCCESS),
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            Ok(proc::exit_code(&e))
-        }
-    }
+    proc::run_role(role, args)?;
+    Ok(ExitCode::SUCCESS)
 }

@@ -7,14 +7,12 @@ use cpsloop_common::frames::{ActuatorFrame, HopStamps, SensorFrame, ACTUATOR_DRO
 use cpsloop_common::scenario::Scenario;
 use cpsloop_common::telemetry::PlantRecord;
 use cpsloop_common::MAX_ORDER;
-use cpsloop_plant::{Plant, PlantError};
+use cpsloop_plant::Plant;
 
-/// Plant plus its policy: a non-finite command, or one beyond the scenario's `input_bound`
-/// (|v| or |ϱ_u|), is rejected (the held command stays).
+/// Plant plus its policy: a non-finite command is rejected (the held command stays).
 pub struct PlantRole {
     plant: Plant,
     dt: f64,
-    input_bound: f64,
     held_v: f64,
     held_rho: f64,
     in_burst: bool,
@@ -22,22 +20,10 @@ pub struct PlantRole {
 }
 
 /// Why the plant could not take a step.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PlantStop {
     /// The integrated state would not be finite (the run has diverged).
     Diverged,
-    /// The plant itself failed: a mode dynamics f_{σ,i} not finite at a finite state (a
-    /// model error, not a divergence), or any other plant error. The run fails.
-    Failed(PlantError),
-}
-
-impl From<PlantError> for PlantStop {
-    fn from(e: PlantError) -> Self {
-        match e {
-            PlantError::NonFiniteState { .. } => PlantStop::Diverged,
-            e => PlantStop::Failed(e),
-        }
-    }
 }
 
 impl PlantRole {
@@ -46,7 +32,6 @@ impl PlantRole {
         Ok(Self {
             plant,
             dt: s.dt,
-            input_bound: s.input_bound,
             held_v: 0.0,
             held_rho: 0.0,
             in_burst: false,
@@ -97,7 +82,7 @@ impl PlantRole {
     pub fn apply_held(&mut self) -> Result<PlantRecord, PlantStop> {
         self.plant
             .step(self.held_v, self.held_rho, self.dt)
-            .map_err(PlantStop::from)
+            .map_err(|_| PlantStop::Diverged)
     }
 
     /// The attacker dropped the command (DoS): the held v stays, the injection ϱ_u applies.
@@ -108,20 +93,16 @@ impl PlantRole {
 
     /// Applies (v, ϱ_u) over one sample period; returns the record of this step.
     pub fn apply(&mut self, v: f64, rho_u: f64) -> Result<PlantRecord, PlantStop> {
-        let bounded = |u: f64| u.is_finite() && u.abs() <= self.input_bound;
-        if bounded(v) && bounded(rho_u) {
+        if v.is_finite() && rho_u.is_finite() {
             self.held_v = v;
             self.held_rho = rho_u;
             self.in_burst = false;
         } else {
             if !self.in_burst {
-                // Once per burst of rejected frames, not per frame.
                 tracing::warn!(
                     v,
                     rho_u,
-                    input_bound = self.input_bound,
-                    "plant rejected a non-finite command or one beyond input_bound; holding \
-                     the last one"
+                    "plant rejected a non-finite command; holding the last one"
                 );
             }
             self.in_burst = true;
@@ -129,6 +110,6 @@ impl PlantRole {
         }
         self.plant
             .step(self.held_v, self.held_rho, self.dt)
-            .map_err(PlantStop::from)
+            .map_err(|_| PlantStop::Diverged)
     }
 }
