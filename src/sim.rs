@@ -21,6 +21,8 @@ pub struct SimResult {
     pub rejected_frames: u64,
     /// Attack-profile swaps (from the scenario's timeline).
     pub swaps: Vec<crate::summary::Swap>,
+    /// Why the run failed (the plant stopped the loop on an error; the rows end there).
+    pub failure: Option<String>,
 }
 
 /// Runs the loop in-process, handing each row to `sink`.
@@ -30,6 +32,7 @@ pub fn simulate(
 ) -> Result<SimResult> {
     let mut lp = InProcess::new(loaded, RowFn(sink))?;
     lp.run()?;
+    let failure = lp.plant.failure().map(str::to_string);
     let counters = lp.recorder.counters();
     let swaps = std::mem::take(&mut lp.recorder.swaps.swaps);
     let (_, metrics, _) = lp.recorder.finish();
@@ -37,6 +40,7 @@ pub fn simulate(
         metrics: metrics.finish(),
         rejected_frames: counters.rejected_frames,
         swaps,
+        failure,
     })
 }
 
@@ -51,6 +55,8 @@ pub fn run_sim(loaded: &Loaded, dir: &Path) -> Result<Summary> {
     let mut summary = Summary::new("sim", &loaded.scenario, &res.metrics);
     summary.rejected_frames = res.rejected_frames;
     summary.swaps = res.swaps.clone();
+    summary.complete = res.failure.is_none();
+    summary.failure = res.failure.clone();
     summary.trajectory_sha256 = sha;
     summary.wall_s = started.elapsed().as_secs_f64();
     summary.write(dir)?;

@@ -278,6 +278,10 @@ fn roles_exit_when_the_launcher_is_terminated() {
     let s = summary(dir.path());
     assert_eq!(s["complete"], false);
     assert_eq!(
+        s["failure"], "interrupted by SIGTERM",
+        "the signal is named"
+    );
+    assert_eq!(
         s["lost_frames"], 0,
         "rows recorded before the stop are whole"
     );
@@ -383,4 +387,51 @@ fn a_full_disk_fails_the_run_without_orphans_or_a_file_that_looks_complete() {
         "left {:?}",
         loop_leftovers(&id)
     );
+}
+
+/// A role stopped (SIGSTOP) for longer than `--timeout` fails the run naming that role, not
+/// the peer that gave up waiting on it: lockstep follows whom each role waited on, realtime
+/// (where nobody waits on the controller) notices its telemetry stopped.
+#[test]
+fn a_hung_role_is_named_in_both_modes() {
+    let _g = serial();
+    for (mode, role) in [
+        ("lockstep", "controller"),
+        ("realtime", "controller"),
+        ("lockstep", "plant"),
+    ] {
+        let tag = format!("hang-{mode}-{role}");
+        let (dir, id, child) = start_only(
+            &tag,
+            &["--mode", mode, "--steps", "100000000", "--timeout", "1"],
+        );
+        // Let the loop run a moment first.
+        std::thread::sleep(Duration::from_millis(1500));
+        let pid = role_pids(role, &id)[0];
+        kill(pid, libc::SIGSTOP);
+        let stopped = Instant::now();
+        let out = child.wait_with_output().unwrap();
+        let took = stopped.elapsed();
+        kill(pid, libc::SIGCONT);
+        println!("{mode}: a stopped {role} named after {took:?}");
+        assert!(!out.status.success(), "{tag}");
+        let s = summary(dir.path());
+        assert_eq!(s["complete"], false, "{tag}");
+        let failure = s["failure"].as_str().unwrap_or_default();
+        assert!(
+            failure.starts_with(&format!("the {role} stopped making progress")),
+            "{tag}: {failure}"
+        );
+        assert!(failure.contains("stopped (SIGSTOP"), "{tag}: {failure}");
+        assert!(took < Duration::from_secs(5), "{tag}: took {took:?}");
+        assert!(
+            time_until_gone(&[pid]).is_some(),
+            "{tag}: the stopped {role} was reaped"
+        );
+        assert!(
+            loop_leftovers(&id).is_empty(),
+            "{tag}: {:?}",
+            loop_leftovers(&id)
+        );
+    }
 }

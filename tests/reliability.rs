@@ -286,3 +286,229 @@ fn a_role_of_another_loop_cannot_join_by_accident() {
     assert!(loop_leftovers(&id).is_empty());
     assert!(loop_leftovers(&other).is_empty());
 }
+
+#[test]
+fn one_launcher_per_loop_id() {
+    let id = loop_id("twice");
+    let steps = "3000";
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let run = |dir: &tempfile::TempDir| {
+        spawn(&[
+            "run",
+            "--loop",
+            &id,
+            "--steps",
+            steps,
+            "--out",
+            dir.path().to_str().unwrap(),
+        ])
+    };
+    let (first, second) = (run(&a), run(&b));
+    let outs = [
+        (a.path(), first.wait_with_output().unwrap()),
+        (b.path(), second.wait_with_output().unwrap()),
+    ];
+    let ran: Vec<_> = outs.iter().filter(|(_, o)| o.status.success()).collect();
+    let refused: Vec<_> = outs.iter().filter(|(_, o)| !o.status.success()).collect();
+    assert_eq!(ran.len(), 1, "exactly one launcher runs");
+    assert_eq!(refused.len(), 1, "the other is refused");
+    let stderr = String::from_utf8_lossy(&refused[0].1.stderr);
+    assert!(
+        stderr.contains(&format!(
+            "loop id `{id}` is in use by another launcher (pid "
+        )),
+        "{stderr}"
+    );
+    assert!(
+        !refused[0].0.join("summary.json").exists(),
+        "the refused one wrote nothing"
+    );
+    let s = summary(ran[0].0);
+    assert_eq!(s["complete"], true);
+    let rows = String::from_utf8(read(&ran[0].0.join("trajectory.csv")))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(rows.to_string(), steps, "rows == steps");
+    assert!(loop_leftovers(&id).is_empty());
+    assert!(!std::path::Path::new(&format!("/tmp/iceoryx2/cpsloop-{id}.lock")).exists());
+}
+
+/// f_{1,1} is finite on the probe box [−2, 2]² that validation checks, not beyond |x1| = 3,
+/// which the state passes at step 62.
+const NON_FINITE_PLANT: &str = r#"
+steps = 3000
+[plant]
+x0 = [2.9, 1.0]
+[plant.model]
+kind = "expr"
+modes = [["sqrt(9 - x1*x1)", "x2"], ["sqrt(9 - x1*x1)", "x2"]]
+"#;
+
+#[test]
+fn a_non_finite_plant_fails_the_run_and_is_not_a_divergence() {
+    let sdir = tempfile::tempdir().unwrap();
+    let scen = sdir.path().join("nonfinite.toml");
+    std::fs::write(&scen, NON_FINITE_PLANT).unwrap();
+    let scen = scen.to_str().unwrap();
+    let (run, sim) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let id = loop_id("nonfinite");
+    let runs = [
+        (
+            run.path(),
+            cpsloop(&[
+                "run",
+                "--loop",
+                &id,
+                "--scenario",
+                scen,
+                "--out",
+                run.path().to_str().unwrap(),
+            ]),
+        ),
+        (
+            sim.path(),
+            cpsloop(&[
+                "sim",
+                "--scenario",
+                scen,
+                "--out",
+                sim.path().to_str().unwrap(),
+            ]),
+        ),
+    ];
+    for (dir, out) in runs {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{stderr}");
+        let s = summary(dir);
+        assert_eq!(s["complete"], false);
+        assert_eq!(s["diverged"], false, "a model error is not a divergence");
+        let failure = s["failure"].as_str().unwrap_or_default();
+        assert!(
+            failure.contains("step 62: plant f_{1,1} is not finite at t = 0.0625, x = (3.0"),
+            "{failure}"
+        );
+        assert!(stderr.contains("plant f_{1,1} is not finite"), "{stderr}");
+    }
+    assert!(loop_leftovers(&id).is_empty());
+}
+
+const HUGE_COMMAND_PROFILE: &str = r#"
+name = "huge-u"
+description = "a finite but absurd actuator injection (1e300) in one window of 100 steps"
+[[component]]
+kind = "actuator_inject"
+rho = "1e300"
+window = { start = 1.0, end = 1.1 }
+"#;
+
+#[test]
+fn commands_beyond_input_bound_are_rejected_by_the_plant() {
+    let pdir = tempfile::tempdir().unwrap();
+    let profile = pdir.path().join("huge.toml");
+    std::fs::write(&profile, HUGE_COMMAND_PROFILE).unwrap();
+    let profile = profile.to_str().unwrap();
+    let (run, sim) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let id = loop_id("huge");
+    let common = ["--steps", "3000", "--attack", profile];
+    let mut a = vec!["run", "--loop", &id, "--out", run.path().to_str().unwrap()];
+    a.extend_from_slice(&common);
+    let mut b = vec!["sim", "--out", sim.path().to_str().unwrap()];
+    b.extend_from_slice(&common);
+    for args in [a, b] {
+        let out = cpsloop(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    for dir in [run.path(), sim.path()] {
+        let s = summary(dir);
+        assert_eq!(s["rejected_frames"], 100, "every absurd command rejected");
+        assert_eq!(s["diverged"], false);
+        assert_eq!(s["complete"], true);
+    }
+    assert_eq!(
+        read(&run.path().join("trajectory.csv")),
+        read(&sim.path().join("trajectory.csv"))
+    );
+    assert!(loop_leftovers(&id).is_empty());
+}
+
+/// The controller on its own, fed by a stand-in attacker: a stop frame before the last step
+/// that is neither a divergence nor a plant failure, with no termination of the controller's
+/// own, is refused (non-zero exit, named); a sequence number that cannot be followed stops it
+/// cleanly instead of wrapping.
+#[test]
+fn a_forged_stop_or_an_exhausted_sequence_ends_the_controller_with_an_error() {
+    use cpsloop::ipc::{create_node, Rx, Tx};
+    use cpsloop_common::frames::{CommandFrame, SensorFrame, FLAG_STOP};
+    use cpsloop_common::naming::Channel;
+    let forged = SensorFrame {
+        seq: 0,
+        step: 5,
+        n: 2,
+        flags: FLAG_STOP,
+        ..Default::default()
+    };
+    let last = SensorFrame {
+        seq: u64::MAX,
+        n: 2,
+        ..Default::default()
+    };
+    for (tag, mode, frame, expect) in [
+        (
+            "forged-stop",
+            "lockstep",
+            forged,
+            "refusing a stop that is not its launcher's",
+        ),
+        (
+            "seq-max",
+            "realtime",
+            last,
+            "no frame can follow it; stopping",
+        ),
+    ] {
+        let id = loop_id(tag);
+        let node = create_node(&id, "attacker").unwrap();
+        let tx = Tx::<SensorFrame>::new(&node, &id, Channel::SensorAttacked, false).unwrap();
+        let rx = Rx::<CommandFrame>::new(&node, &id, Channel::Command, false).unwrap();
+        let child = spawn(&[
+            "controller",
+            "--loop",
+            &id,
+            "--mode",
+            mode,
+            "--timeout",
+            "5",
+        ]);
+        assert!(
+            wait_for(Duration::from_secs(10), || tx.subscribers() >= 1
+                && rx.publishers() == 1),
+            "{tag}: the controller did not connect"
+        );
+        tx.update_connections().unwrap();
+        rx.update_connections().unwrap();
+        std::thread::sleep(Duration::from_millis(100));
+        tx.send(frame).unwrap();
+        let t0 = Instant::now();
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{tag}: {stderr}");
+        assert!(stderr.contains(expect), "{tag}: {stderr}");
+        assert!(
+            t0.elapsed() < Duration::from_secs(3),
+            "{tag}: {:?}",
+            t0.elapsed()
+        );
+        drop((tx, rx, node));
+        assert!(
+            loop_leftovers(&id).is_empty(),
+            "{tag}: {:?}",
+            loop_leftovers(&id)
+        );
+    }
+}

@@ -46,6 +46,12 @@ pub struct SensorFrame {
 
 /// Sensor-frame flag: the run ends here (all steps done, divergence or shutdown).
 pub const FLAG_STOP: u32 = 1;
+/// With [`FLAG_STOP`] before the last step: the run diverged.
+pub const FLAG_STOP_DIVERGED: u32 = 2;
+/// With [`FLAG_STOP`] before the last step: the plant failed (its process reports why).
+pub const FLAG_STOP_FAILED: u32 = 4;
+/// With [`FLAG_STOP`] before the last step: the plant was asked to terminate.
+pub const FLAG_STOP_INTERRUPTED: u32 = 8;
 
 /// Telemetry of the plant: its record plus what only the plant knows of the loop.
 #[repr(C)]

@@ -22,6 +22,11 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
 }
 
 pub fn role(role: RoleName, args: &RoleArgs) -> Result<ExitCode> {
-    proc::run_role(role, args)?;
-    Ok(ExitCode::SUCCESS)
+    match proc::run_role(role, args) {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            Ok(proc::exit_code(&e))
+        }
+    }
 }

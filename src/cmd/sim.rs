@@ -23,5 +23,9 @@ pub fn run(args: SimArgs) -> Result<ExitCode> {
     let summary = run_sim(&loaded, &dir)?;
     println!("{}", summary.human());
     println!("  wrote {}/summary.json and trajectory.csv", dir.display());
+    if let Some(why) = &summary.failure {
+        eprintln!("error: {why}");
+        return Ok(ExitCode::FAILURE);
+    }
     Ok(ExitCode::SUCCESS)
 }

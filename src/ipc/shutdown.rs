@@ -2,7 +2,7 @@
 //! (ports and nodes are dropped, iceoryx2 removes their files). A role started by the launcher
 //! also sets it when its parent changes (the launcher died), see [`Shutdown::watch_parent`].
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -11,16 +11,20 @@ use anyhow::{Context, Result};
 /// How often a role compares its parent pid with the launcher's.
 const PARENT_CHECK: Duration = Duration::from_millis(50);
 
-/// Set once a termination signal arrived.
+/// What [`Shutdown::request`] stores (no signal has this number).
+const REQUESTED: usize = usize::MAX;
+
+/// Set once a termination signal arrived: 0 until then, else the signal's number (or
+/// [`REQUESTED`]).
 #[derive(Clone)]
-pub struct Shutdown(Arc<AtomicBool>);
+pub struct Shutdown(Arc<AtomicUsize>);
 
 impl Shutdown {
     /// Installs the handlers (idempotent per process).
     pub fn install() -> Result<Self> {
-        let flag = Arc::new(AtomicBool::new(false));
+        let flag = Arc::new(AtomicUsize::new(0));
         for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-            signal_hook::flag::register(sig, Arc::clone(&flag))
+            signal_hook::flag::register_usize(sig, Arc::clone(&flag), sig as usize)
                 .context("installing signal handlers")?;
         }
         Ok(Self(flag))
@@ -28,16 +32,29 @@ impl Shutdown {
 
     /// A flag no signal sets (tests, benches).
     pub fn never() -> Self {
-        Self(Arc::new(AtomicBool::new(false)))
+        Self(Arc::new(AtomicUsize::new(0)))
     }
 
     pub fn requested(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
+        self.0.load(Ordering::Relaxed) != 0
+    }
+
+    /// What asked this process to stop, in words (None: nothing yet).
+    pub fn cause(&self) -> Option<&'static str> {
+        match self.0.load(Ordering::Relaxed) {
+            0 => None,
+            s if s == signal_hook::consts::SIGINT as usize => Some("SIGINT (Ctrl-C)"),
+            s if s == signal_hook::consts::SIGTERM as usize => Some("SIGTERM"),
+            _ => Some("a shutdown request"),
+        }
     }
 
     /// Asks every wait of this process to stop, as a termination signal does.
     pub fn request(&self) {
-        self.0.store(true, Ordering::Relaxed);
+        // A signal that came first stays the cause.
+        let _ = self
+            .0
+            .compare_exchange(0, REQUESTED, Ordering::Relaxed, Ordering::Relaxed);
     }
 
     /// Requests shutdown as soon as this process's parent is no longer `parent` (it died and

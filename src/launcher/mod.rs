@@ -5,6 +5,7 @@
 //! A lockstep run records every step or fails: the roles' telemetry waits for room in the
 //! launcher's queues rather than drop, and any step without a row fails the run.
 
+pub mod lock;
 pub mod supervisor;
 pub mod writer;
 
@@ -25,8 +26,9 @@ use crate::load::{Loaded, ScenarioOpts};
 use crate::output::{ensure_dir, write_atomic, TrajectoryWriter};
 use crate::proc::{Mode, DEFAULT_WAIT};
 use crate::runtime::recorder::{self, stats, Recorder};
+use crate::runtime::RoleName;
 use crate::summary::{Outage, Summary};
-use supervisor::{describe, RoleChild, RoleGroup, STOP_GRACE};
+use supervisor::{RoleChild, RoleGroup, STOP_GRACE};
 use writer::{DeferredRows, RowSink};
 
 #[derive(Debug, Clone, Args)]
@@ -118,7 +120,9 @@ struct TelemetryPorts {
 /// What one drain of the telemetry queues found.
 struct Drained {
     any: bool,
+    plant: bool,
     attacker: bool,
+    controller: bool,
 }
 
 impl TelemetryPorts {
@@ -134,11 +138,14 @@ impl TelemetryPorts {
     fn drain(&self, rec: &mut Recorder<DeferredRows>) -> Result<Drained> {
         let mut d = Drained {
             any: false,
+            plant: false,
             attacker: false,
+            controller: false,
         };
         while let Some(t) = self.plant.try_recv()? {
             rec.push_plant(t);
             d.any = true;
+            d.plant = true;
         }
         while let Some(t) = self.attacker.try_recv()? {
             rec.push_attacker(t);
@@ -148,6 +155,7 @@ impl TelemetryPorts {
         while let Some(t) = self.controller.try_recv()? {
             rec.push_controller(t);
             d.any = true;
+            d.controller = true;
         }
         rec.join()?;
         Ok(d)
@@ -168,6 +176,65 @@ fn claim_loop_id(loop_id: &str) -> Result<()> {
         bail!("--loop {loop_id}: already in use by running nodes {alive:?}; choose another id");
     }
     Ok(())
+}
+
+/// How long the launcher waits for the peer a failed role waited on to give up too.
+/// Roles waiting on one stalled peer time out within milliseconds of each other.
+const STALL_CHAIN_GRACE: Duration = Duration::from_millis(500);
+
+/// Names the role that stopped making progress, given the first role that gave up waiting
+/// (`first`). A role waiting on a stalled peer times out within moments of the others, so
+/// the launcher follows whom each waited on until it reaches one that does not exit: that one
+/// hangs (its kernel state is added, e.g. stopped). A peer that failed on its own is named
+/// with its own reason.
+fn name_the_stalled(children: &mut RoleGroup, first: usize) -> String {
+    let first_why = children[first].failure();
+    let mut seen = vec![children[first].role];
+    let mut peer = children[first].stalled_peer();
+    let until = Instant::now() + STALL_CHAIN_GRACE;
+    while let Some(p) = peer {
+        let Some(i) = children.iter().position(|c| c.role == p.name()) else {
+            break;
+        };
+        if seen.contains(&children[i].role) {
+            break; // they waited on each other: no single culprit
+        }
+        seen.push(children[i].role);
+        // A stopped process will not exit: no need to wait for it.
+        while children[i].poll().is_none() && !children[i].is_stopped() && Instant::now() < until {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let c = &mut children[i];
+        match c.poll() {
+            None => {
+                let state = c
+                    .proc_state()
+                    .map(|s| format!(" (its process is {s})"))
+                    .unwrap_or_default();
+                return format!("the {} stopped making progress{state}: {first_why}", c.role);
+            }
+            Some(st) if !st.success() => match c.stalled_peer() {
+                Some(next) => peer = Some(next),
+                None => return format!("{}; then {first_why}", c.failure()),
+            },
+            Some(_) => break,
+        }
+    }
+    first_why
+}
+
+/// Realtime: the attacker or controller whose telemetry stopped for `silence` while the plant
+/// (the loop's clock) went on; nobody waits on the controller in realtime (it answers only
+/// on events), so its silence is the only sign it hangs.
+fn silent_role(seen: &[(RoleName, Instant); 3], silence: Duration) -> Option<(RoleName, Duration)> {
+    let plant = seen.iter().find(|(r, _)| *r == RoleName::Plant)?.1;
+    if plant.elapsed() > silence {
+        return None;
+    }
+    seen.iter()
+        .filter(|(r, _)| *r != RoleName::Plant)
+        .map(|(r, t)| (*r, t.elapsed()))
+        .find(|(_, quiet)| *quiet > silence)
 }
 
 /// The command line every role gets.
@@ -224,6 +291,9 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
         );
     }
     let shutdown = Shutdown::install()?;
+    // Before anything of the loop is touched (a second launcher would remove the first's
+    // resources or fight over its services); released after the roles are reaped.
+    let _lock = lock::LoopLock::acquire(&loop_id)?;
     claim_loop_id(&loop_id)?;
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out/run"));
     ensure_dir(&dir)?;
@@ -252,20 +322,40 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let mut outage: Option<PendingOutage> = None;
     let mut outages: Vec<Outage> = Vec::new();
     let mut restarts = 0u32;
+    let silence = Duration::from_secs_f64(args.timeout.max(0.1));
+    // When each role's telemetry last arrived (from the loop's first telemetry on).
+    let mut seen: Option<[(RoleName, Instant); 3]> = None;
     loop {
         let drained = ports.drain(&mut rec)?;
         let got = drained.any;
         if got {
             last_progress = Instant::now();
+            let now = last_progress;
+            let s = seen.get_or_insert_with(|| RoleName::ALL.map(|r| (r, now)));
+            for (role, at) in s.iter_mut() {
+                let this = match role {
+                    RoleName::Plant => drained.plant,
+                    RoleName::Attacker => drained.attacker,
+                    RoleName::Controller => drained.controller,
+                };
+                if this {
+                    *at = now;
+                }
+            }
         }
         if let (true, Some(o)) = (drained.attacker, outage.as_ref()) {
             let misses = rec.counters().deadline_misses;
             outages.push(o.close(misses));
             tracing::info!(outage = ?outages.last(), "attacker is back");
             outage = None;
+            // Silence during the outage was the outage's, not a hang.
+            if let Some(s) = seen.as_mut() {
+                s.iter_mut().for_each(|(_, at)| *at = Instant::now());
+            }
         }
         if shutdown.requested() {
-            failure = Some("interrupted by a termination signal (Ctrl-C)".into());
+            let cause = shutdown.cause().unwrap_or("a termination signal");
+            failure = Some(format!("interrupted by {cause}"));
             break;
         }
         for c in children.iter_mut() {
@@ -275,12 +365,8 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
             .iter()
             .position(|c| c.status.is_some_and(|st| !st.success()))
         {
-            let c = &children[idx];
-            let why = format!(
-                "the {} process {}",
-                c.role,
-                c.status.map(|s| describe(&s)).unwrap_or_default()
-            );
+            let c = &mut children[idx];
+            let why = c.failure();
             if args.restart.iter().any(|r| r == c.role) && !rec.finished && restarts < MAX_RESTARTS
             {
                 restarts += 1;
@@ -301,10 +387,33 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
                     }
                 }
                 last_progress = Instant::now();
+                seen = None;
                 continue;
             }
-            failure = Some(why);
+            failure = Some(if c.stalled_peer().is_some() {
+                name_the_stalled(&mut children, idx)
+            } else {
+                why
+            });
             break;
+        }
+        if let (Mode::Realtime, false, None, Some(s)) =
+            (args.mode, rec.finished, outage.as_ref(), seen.as_ref())
+        {
+            if let Some((role, quiet)) = silent_role(s, silence) {
+                let state = children
+                    .iter()
+                    .find(|c| c.role == role.name())
+                    .and_then(|c| c.proc_state())
+                    .map(|s| format!(" (its process is {s})"))
+                    .unwrap_or_default();
+                failure = Some(format!(
+                    "the {} stopped making progress{state}: no telemetry from it for {quiet:.1?} \
+                     while the plant ran on",
+                    role.name()
+                ));
+                break;
+            }
         }
         if last_dead_check.elapsed() > DEAD_NODE_CHECK {
             last_dead_check = Instant::now();

@@ -5,8 +5,11 @@
 //! [`LAUNCHER_PID_ENV`]), and [`RoleGroup`] stops and reaps every child when it is dropped, so
 //! every return path of the launcher, `?` included, ends its roles.
 
+use std::io::BufRead;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::process::{Child, ChildStderr, Command, ExitStatus, Stdio};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
@@ -14,11 +17,63 @@ use rustix::process::{Pid, Signal};
 
 use crate::ipc::cleanup::remove_dead_nodes;
 pub use crate::proc::LAUNCHER_PID_ENV;
+use crate::runtime::runner::Stalled;
+use crate::runtime::RoleName;
 
 /// SIGTERM-to-SIGKILL grace when a [`RoleGroup`] or a [`RoleChild`] is dropped.
 pub const STOP_GRACE: Duration = Duration::from_millis(1000);
 /// How often a stop checks whether the children have exited.
 const STOP_POLL: Duration = Duration::from_millis(5);
+/// How long [`RoleChild::reason`] waits for an exited child's last stderr lines.
+const REASON_WAIT: Duration = Duration::from_millis(500);
+
+/// Copies a role's stderr to the launcher's, line by line, and keeps the last `error: …`
+/// line: the role's own reason for failing, relayed into `summary.failure`.
+struct StderrRelay {
+    reason: Arc<Mutex<Option<String>>>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl StderrRelay {
+    fn start(role: &'static str, stderr: ChildStderr) -> Result<Self> {
+        let reason = Arc::new(Mutex::new(None));
+        let keep = Arc::clone(&reason);
+        let thread = std::thread::Builder::new()
+            .name(format!("{role}-stderr"))
+            .spawn(move || {
+                for line in std::io::BufReader::new(stderr).lines() {
+                    let Ok(line) = line else { break };
+                    eprintln!("{line}");
+                    if let Some(why) = line.strip_prefix("error: ") {
+                        if let Ok(mut r) = keep.lock() {
+                            *r = Some(why.to_string());
+                        }
+                    }
+                }
+            })
+            .with_context(|| format!("starting the {role} stderr relay"))?;
+        Ok(Self {
+            reason,
+            thread: Some(thread),
+        })
+    }
+
+    /// The last reason line, after waiting (at most `wait`) for the stream to end.
+    fn reason(&mut self, wait: Duration) -> Option<String> {
+        let until = Instant::now() + wait;
+        if let Some(t) = &self.thread {
+            while !t.is_finished() && Instant::now() < until {
+                std::thread::sleep(Duration::from_millis(2));
+            }
+        }
+        if self.thread.as_ref().is_some_and(JoinHandle::is_finished) {
+            if let Some(t) = self.thread.take() {
+                let _ = t.join();
+            }
+        }
+        self.reason.lock().ok().and_then(|r| r.clone())
+    }
+}
 
 /// One spawned role.
 pub struct RoleChild {
@@ -27,6 +82,7 @@ pub struct RoleChild {
     pub status: Option<ExitStatus>,
     /// It had to be killed with SIGKILL (its iceoryx2 resources are left behind).
     pub killed: bool,
+    stderr: Option<StderrRelay>,
 }
 
 /// Why a role ended, in words (exit code or signal).
@@ -66,23 +122,75 @@ impl RoleChild {
         Self::spawn_command(role, cmd)
     }
 
-    /// Starts `cmd` (stdin and stdout closed, stderr shared) as the process of `role`, bound
-    /// to this process's lifetime.
+    /// Starts `cmd` (stdin and stdout closed, stderr relayed to this process's) as the
+    /// process of `role`, bound to this process's lifetime.
     pub fn spawn_command(role: &'static str, mut cmd: Command) -> Result<Self> {
         cmd.env(LAUNCHER_PID_ENV, std::process::id().to_string());
         die_with_parent(&mut cmd);
         let child = cmd
             .stdin(Stdio::null())
             .stdout(Stdio::null())
-            .stderr(Stdio::inherit())
+            .stderr(Stdio::piped())
             .spawn()
             .with_context(|| format!("starting the {role} process"))?;
-        Ok(Self {
+        let mut me = Self {
             role,
+            stderr: None,
             child,
             status: None,
             killed: false,
-        })
+        };
+        // From here on a failure drops `me`, which stops and reaps the child.
+        if let Some(err) = me.child.stderr.take() {
+            me.stderr = Some(StderrRelay::start(role, err)?);
+        }
+        Ok(me)
+    }
+
+    /// The role's own reason for failing: its last `error: …` line on stderr, without the
+    /// `<role> process (loop …): ` prefix every role error carries.
+    pub fn reason(&mut self) -> Option<String> {
+        let why = self.stderr.as_mut()?.reason(REASON_WAIT)?;
+        let prefix = format!("{} process (loop ", self.role);
+        Some(
+            match why.strip_prefix(&prefix).and_then(|r| r.split_once("): ")) {
+                Some((_, rest)) => rest.to_string(),
+                None => why,
+            },
+        )
+    }
+
+    /// The peer this role gave up waiting on, from its exit code ([`Stalled::exit_code`]).
+    pub fn stalled_peer(&self) -> Option<RoleName> {
+        Stalled::peer_of_exit_code(self.status?.code()?)
+    }
+
+    /// The kernel's state of a child that has not exited, in words, unless it is plainly
+    /// running or sleeping.
+    pub fn proc_state(&self) -> Option<&'static str> {
+        let stat = std::fs::read_to_string(format!("/proc/{}/stat", self.pid())).ok()?;
+        let state = stat.rsplit_once(')')?.1.trim_start().chars().next()?;
+        match state {
+            'T' => Some("stopped (SIGSTOP or SIGTSTP)"),
+            't' => Some("stopped by a tracer"),
+            'D' => Some("in uninterruptible sleep"),
+            'Z' => Some("a zombie"),
+            _ => None,
+        }
+    }
+
+    /// Whether the child is stopped (SIGSTOP, a tracer): it will not exit on its own.
+    pub fn is_stopped(&self) -> bool {
+        self.proc_state().is_some_and(|s| s.starts_with("stopped"))
+    }
+
+    /// Why the role ended, in words: its exit status and its own reason line.
+    pub fn failure(&mut self) -> String {
+        let status = self.status.map(|s| describe(&s)).unwrap_or_default();
+        match self.reason() {
+            Some(r) => format!("the {} process {status}: {r}", self.role),
+            None => format!("the {} process {status}", self.role),
+        }
     }
 
     pub fn pid(&self) -> u32 {
@@ -99,11 +207,14 @@ impl RoleChild {
         self.status
     }
 
-    /// Sends SIGTERM unless the child has already been reaped.
+    /// Sends SIGTERM unless the child has already been reaped, and SIGCONT so that a stopped
+    /// child (SIGSTOP) handles it now instead of waiting for SIGKILL.
     fn terminate(&mut self) {
         if self.poll().is_none() {
             // Not reaped yet, so the pid is still ours (not reused).
-            let _ = rustix::process::kill_process(Pid::from_child(&self.child), Signal::TERM);
+            let pid = Pid::from_child(&self.child);
+            let _ = rustix::process::kill_process(pid, Signal::TERM);
+            let _ = rustix::process::kill_process(pid, Signal::CONT);
         }
     }
 

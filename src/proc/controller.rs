@@ -1,6 +1,8 @@
 //! The controller process: its iceoryx2 ports around the controller's runner.
 
-use anyhow::Result;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Result};
 use cpsloop_common::frames::{CommandFrame, ControllerTelemetry, SensorFrame};
 use cpsloop_common::naming::Channel;
 
@@ -38,5 +40,22 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
     tx.update_connections()?;
     tel.update_connections()?;
     let mut controller = ControllerRunner::new(s, args.mode, (rx, tx, tel), now_ns)?;
-    drive(&mut controller, &args.timing(), &shutdown)
+    drive(&mut controller, &args.timing(), &shutdown)?;
+    if let Some(why) = controller.unexpected_stop() {
+        // The plant stops the loop when its launcher terminates the roles: then this role's
+        // own termination follows within moments. Without it the stop is not the launcher's.
+        let until = Instant::now() + OWN_SHUTDOWN_GRACE;
+        while !shutdown.requested() && Instant::now() < until {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        if shutdown.requested() {
+            bail!("termination requested ({why})");
+        }
+        tracing::warn!("{why}, with no termination of this controller: not its launcher's");
+        bail!("{why}, with no termination of this controller: refusing a stop that is not its launcher's");
+    }
+    Ok(())
 }
+
+/// How long after an unexpected stop frame the controller waits for its own termination.
+const OWN_SHUTDOWN_GRACE: Duration = Duration::from_millis(500);

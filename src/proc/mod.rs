@@ -103,6 +103,15 @@ pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
     .with_context(|| format!("{} process (loop {})", role.name(), args.loop_id))
 }
 
+/// The exit code of a role that failed with `e`: [`Stalled::exit_code`] when it gave up
+/// waiting on a peer, 1 otherwise.
+pub fn exit_code(e: &anyhow::Error) -> std::process::ExitCode {
+    match crate::runtime::runner::Stalled::find(e) {
+        Some(s) => std::process::ExitCode::from(s.exit_code()),
+        None => std::process::ExitCode::FAILURE,
+    }
+}
+
 /// One role process of a loop (the same options as `cpsloop plant|attacker|controller`).
 #[derive(Debug, clap::Parser)]
 struct RoleCli {
@@ -126,7 +135,7 @@ pub fn role_binary_main(role: RoleName) -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
+            exit_code(&e)
         }
     }
 }

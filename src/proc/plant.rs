@@ -1,6 +1,6 @@
 //! The plant process: its iceoryx2 ports around the plant's runner.
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use cpsloop_common::frames::{ActuatorFrame, PlantTelemetry, SensorFrame};
 use cpsloop_common::naming::Channel;
 
@@ -39,6 +39,9 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
     tel.update_connections()?;
     let mut plant = PlantRunner::new(s, args.mode, (tx, rx, tel), now_ns)?;
     drive(&mut plant, &args.timing(), &shutdown)?;
+    if let Some(why) = plant.failure() {
+        bail!("{why}");
+    }
     if !args.record {
         println!(
             "plant: {} steps done (loop {}), {} deadline misses",

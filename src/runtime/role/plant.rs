@@ -7,12 +7,14 @@ use cpsloop_common::frames::{ActuatorFrame, HopStamps, SensorFrame, ACTUATOR_DRO
 use cpsloop_common::scenario::Scenario;
 use cpsloop_common::telemetry::PlantRecord;
 use cpsloop_common::MAX_ORDER;
-use cpsloop_plant::Plant;
+use cpsloop_plant::{Plant, PlantError};
 
-/// Plant plus its policy: a non-finite command is rejected (the held command stays).
+/// Plant plus its policy: a non-finite command, or one beyond the scenario's `input_bound`
+/// (|v| or |ϱ_u|), is rejected (the held command stays).
 pub struct PlantRole {
     plant: Plant,
     dt: f64,
+    input_bound: f64,
     held_v: f64,
     held_rho: f64,
     in_burst: bool,
@@ -20,10 +22,22 @@ pub struct PlantRole {
 }
 
 /// Why the plant could not take a step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum PlantStop {
     /// The integrated state would not be finite (the run has diverged).
     Diverged,
+    /// The plant itself failed: a mode dynamics f_{σ,i} not finite at a finite state (a
+    /// model error, not a divergence), or any other plant error. The run fails.
+    Failed(PlantError),
+}
+
+impl From<PlantError> for PlantStop {
+    fn from(e: PlantError) -> Self {
+        match e {
+            PlantError::NonFiniteState { .. } => PlantStop::Diverged,
+            e => PlantStop::Failed(e),
+        }
+    }
 }
 
 impl PlantRole {
@@ -32,6 +46,7 @@ impl PlantRole {
         Ok(Self {
             plant,
             dt: s.dt,
+            input_bound: s.input_bound,
             held_v: 0.0,
             held_rho: 0.0,
             in_burst: false,
@@ -82,7 +97,7 @@ impl PlantRole {
     pub fn apply_held(&mut self) -> Result<PlantRecord, PlantStop> {
         self.plant
             .step(self.held_v, self.held_rho, self.dt)
-            .map_err(|_| PlantStop::Diverged)
+            .map_err(PlantStop::from)
     }
 
     /// The attacker dropped the command (DoS): the held v stays, the injection ϱ_u applies.
@@ -93,16 +108,20 @@ impl PlantRole {
 
     /// Applies (v, ϱ_u) over one sample period; returns the record of this step.
     pub fn apply(&mut self, v: f64, rho_u: f64) -> Result<PlantRecord, PlantStop> {
-        if v.is_finite() && rho_u.is_finite() {
+        let bounded = |u: f64| u.is_finite() && u.abs() <= self.input_bound;
+        if bounded(v) && bounded(rho_u) {
             self.held_v = v;
             self.held_rho = rho_u;
             self.in_burst = false;
         } else {
             if !self.in_burst {
+                // Once per burst of rejected frames, not per frame.
                 tracing::warn!(
                     v,
                     rho_u,
-                    "plant rejected a non-finite command; holding the last one"
+                    input_bound = self.input_bound,
+                    "plant rejected a non-finite command or one beyond input_bound; holding \
+                     the last one"
                 );
             }
             self.in_burst = true;
@@ -110,6 +129,6 @@ impl PlantRole {
         }
         self.plant
             .step(self.held_v, self.held_rho, self.dt)
-            .map_err(|_| PlantStop::Diverged)
+            .map_err(PlantStop::from)
     }
 }

@@ -16,7 +16,7 @@ use cpsloop_common::MAX_ORDER;
 use super::{check_seq, Poll, Step, Wait};
 use crate::runtime::role::AttackerRole;
 use crate::runtime::transport::{FrameRx, FrameTx};
-use crate::runtime::Mode;
+use crate::runtime::{Mode, RoleName};
 
 /// Where profile-swap requests come from (polled once per step, between two steps).
 pub trait SwapRequests {
@@ -135,6 +135,7 @@ where
             return Ok(Poll::Pending(Wait::Frame {
                 port: 0,
                 what: "true-state frames from the plant",
+                peer: RoleName::Plant,
             }));
         };
         if f.flags & FLAG_STOP != 0 {
@@ -147,7 +148,13 @@ where
         // delivery guarantee (a restarted attacker joins at whatever step the plant is at); its
         // misses are the plant's deadline misses.
         check_seq(self.mode, "true-state frame", self.expected, f.seq)?;
-        self.expected = f.seq + 1;
+        let Some(next) = f.seq.checked_add(1) else {
+            anyhow::bail!(
+                "true-state frame with sequence number {}: no frame can follow it; stopping",
+                f.seq
+            );
+        };
+        self.expected = next;
         self.swaps.poll(&mut self.role)?;
         let out = self.role.attack_frame(&f, (self.now)());
         self.t.profile_name = self.role.profile_name();
@@ -194,6 +201,7 @@ where
                     return Ok(Poll::Pending(Wait::Frame {
                         port: 1,
                         what: "commands from the controller",
+                        peer: RoleName::Controller,
                     }));
                 };
                 check_seq(self.mode, "command", seq, c.seq)?;

@@ -4,13 +4,15 @@
 use std::time::Duration;
 
 use anyhow::{anyhow, Result};
-use cpsloop_common::frames::{CommandFrame, ControllerTelemetry, SensorFrame, FLAG_STOP};
+use cpsloop_common::frames::{
+    CommandFrame, ControllerTelemetry, SensorFrame, FLAG_STOP, FLAG_STOP_DIVERGED, FLAG_STOP_FAILED,
+};
 use cpsloop_common::scenario::Scenario;
 
 use super::{check_seq, Poll, Step, Wait};
 use crate::runtime::role::ControllerRole;
 use crate::runtime::transport::{FrameRx, FrameTx};
-use crate::runtime::Mode;
+use crate::runtime::{Mode, RoleName};
 
 /// The controller role over the attacked-state channel `R`, the command channel `C` and
 /// telemetry `T`.
@@ -23,7 +25,11 @@ pub struct ControllerRunner<R, C, T> {
     n: usize,
     now: fn() -> u64,
     expected: u64,
+    /// The run's last step (a stop frame there is the planned end).
+    steps: u64,
     done: bool,
+    /// A stop frame that was not the planned end, a divergence or a plant failure.
+    unexpected_stop: Option<String>,
     t: ControllerTelemetry,
 }
 
@@ -48,9 +54,20 @@ where
             n: s.plant.order,
             now,
             expected: 0,
+            steps: s.steps,
             done: false,
+            unexpected_stop: None,
             t: ControllerTelemetry::default(),
         })
+    }
+}
+
+impl<R, C, T> ControllerRunner<R, C, T> {
+    /// A stop frame that ended this controller although it was neither the run's last step,
+    /// a divergence nor a plant failure (an interrupted plant, or a forged frame): its
+    /// description. The process decides whether its own termination explains it.
+    pub fn unexpected_stop(&self) -> Option<&str> {
+        self.unexpected_stop.as_deref()
     }
 }
 
@@ -68,16 +85,30 @@ where
             return Ok(Poll::Pending(Wait::Frame {
                 port: 0,
                 what: "attacked-state frames from the attacker",
+                peer: RoleName::Attacker,
             }));
         };
         if f.flags & FLAG_STOP != 0 {
             self.done = true;
+            if f.step != self.steps && f.flags & (FLAG_STOP_DIVERGED | FLAG_STOP_FAILED) == 0 {
+                self.unexpected_stop = Some(format!(
+                    "a stop frame (flags {:#x}) at step {} came from the attacker \
+                     (sensor/attacked), before the run's last step {}",
+                    f.flags, f.step, self.steps
+                ));
+            }
             return Ok(Poll::Done);
         }
         // Lockstep: a gap breaks the one-frame-per-step protocol (the launcher reports the
         // failure). Realtime: samples missed during an outage are counted by the plant.
         check_seq(self.mode, "attacked-state frame", self.expected, f.seq)?;
-        self.expected = f.seq + 1;
+        let Some(next) = f.seq.checked_add(1) else {
+            anyhow::bail!(
+                "attacked-state frame with sequence number {}: no frame can follow it; stopping",
+                f.seq
+            );
+        };
+        self.expected = next;
         let mut stamps = f.stamps;
         stamps.controller_recv = (self.now)();
         let rec = self.role.on_attacked(f.step, &f.x[..self.n]);

@@ -21,7 +21,7 @@ use anyhow::Result;
 
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::{WaitError, WaitStrategy};
-use crate::runtime::Mode;
+use crate::runtime::{Mode, RoleName};
 
 pub use attacker::{AttackerPorts, AttackerRunner, NoSwaps, SwapRequests};
 pub use controller::ControllerRunner;
@@ -30,9 +30,13 @@ pub use plant::PlantRunner;
 /// What a runner waits for after a poll that could not go on.
 #[derive(Debug, Clone, Copy)]
 pub enum Wait {
-    /// The next frame on receive port `port` (the runner's own numbering); the wait fails
-    /// after the timeout, naming `what`.
-    Frame { port: usize, what: &'static str },
+    /// The next frame on receive port `port` (the runner's own numbering) from `peer`; the
+    /// wait fails after the timeout with [`Stalled`], naming `what` and the peer.
+    Frame {
+        port: usize,
+        what: &'static str,
+        peer: RoleName,
+    },
     /// Frames on `port` until the wall clock passes `deadline` (the realtime sample period).
     Deadline { port: usize, deadline: Instant },
     /// A moment (the realtime attacker between an answer and the next sample).
@@ -61,6 +65,46 @@ pub trait Step {
     fn interrupted(&mut self) -> anyhow::Error;
     /// Where the role is, for error context (`plant at step 17`).
     fn whereabouts(&self) -> String;
+}
+
+/// A role gave up waiting for a frame: `peer` made no progress for `after`. A role process
+/// that ends with it exits with [`Stalled::exit_code`], so its launcher knows whom it waited
+/// on without parsing messages.
+#[derive(Debug, thiserror::Error)]
+#[error("nothing arrived on {what} for {after:?} (waiting on the {})", peer.name())]
+pub struct Stalled {
+    pub peer: RoleName,
+    pub what: &'static str,
+    pub after: Duration,
+}
+
+/// Exit code of a role that gave up waiting on the plant; +1 the attacker, +2 the controller.
+pub const STALLED_EXIT_BASE: u8 = 20;
+
+impl Stalled {
+    pub fn exit_code(&self) -> u8 {
+        STALLED_EXIT_BASE
+            + match self.peer {
+                RoleName::Plant => 0,
+                RoleName::Attacker => 1,
+                RoleName::Controller => 2,
+            }
+    }
+
+    /// The peer a role exiting with `code` waited on.
+    pub fn peer_of_exit_code(code: i32) -> Option<RoleName> {
+        match code - i32::from(STALLED_EXIT_BASE) {
+            0 => Some(RoleName::Plant),
+            1 => Some(RoleName::Attacker),
+            2 => Some(RoleName::Controller),
+            _ => None,
+        }
+    }
+
+    /// The stall somewhere in `e`'s chain of causes.
+    pub fn find(e: &anyhow::Error) -> Option<&Stalled> {
+        e.chain().find_map(|c| c.downcast_ref::<Stalled>())
+    }
 }
 
 /// How a role process waits.
@@ -106,7 +150,13 @@ pub fn drive(step: &mut impl Step, timing: &Timing, shutdown: &Shutdown) -> Resu
                 });
                 if let Err(e) = idle(step, w, state, timing) {
                     let at = step.whereabouts();
-                    return Err(anyhow::Error::new(e).context(at));
+                    let e = match (e, w) {
+                        (WaitError::Timeout { what, after }, Wait::Frame { peer, .. }) => {
+                            anyhow::Error::new(Stalled { peer, what, after })
+                        }
+                        (e, _) => anyhow::Error::new(e),
+                    };
+                    return Err(e.context(at));
                 }
             }
         }
@@ -126,7 +176,7 @@ fn idle(step: &impl Step, w: Wait, s: &mut Waiting, timing: &Timing) -> Result<(
         Ok(())
     };
     match (w, timing.wait) {
-        (Wait::Frame { port, what }, WaitStrategy::Event) => {
+        (Wait::Frame { port, what, .. }, WaitStrategy::Event) => {
             let slice = EVENT_SLICE
                 .min(timeout.saturating_sub(s.since.elapsed()))
                 .max(Duration::from_micros(100));

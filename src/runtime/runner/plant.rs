@@ -6,15 +6,16 @@ use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Result};
 use cpsloop_common::frames::{
-    ActuatorFrame, PlantTelemetry, SensorFrame, FLAG_STOP, TELEMETRY_DIVERGED, TELEMETRY_LAST,
+    ActuatorFrame, PlantTelemetry, SensorFrame, FLAG_STOP, FLAG_STOP_DIVERGED, FLAG_STOP_FAILED,
+    FLAG_STOP_INTERRUPTED, TELEMETRY_DIVERGED, TELEMETRY_LAST,
 };
 use cpsloop_common::metrics::beyond_bound;
 use cpsloop_common::scenario::Scenario;
 
 use super::{check_seq, Poll, Step, Wait};
-use crate::runtime::role::PlantRole;
+use crate::runtime::role::{PlantRole, PlantStop};
 use crate::runtime::transport::{FrameRx, FrameTx};
-use crate::runtime::Mode;
+use crate::runtime::{Mode, RoleName};
 
 /// Where the plant is within step k.
 enum Phase {
@@ -49,6 +50,8 @@ pub struct PlantRunner<S, A, T> {
     /// This step's telemetry, and the previous step's, sent after the next sensor frame.
     t: PlantTelemetry,
     pending: Option<PlantTelemetry>,
+    /// Why the plant failed (the loop was stopped, the run is incomplete).
+    failure: Option<String>,
 }
 
 impl<S, A, T> PlantRunner<S, A, T>
@@ -78,7 +81,14 @@ where
             phase: Phase::Sample,
             t: PlantTelemetry::default(),
             pending: None,
+            failure: None,
         })
+    }
+
+    /// Why the plant failed, if it did: the loop was stopped (the peers got the stop frame)
+    /// but the run is incomplete.
+    pub fn failure(&self) -> Option<&str> {
+        self.failure.as_deref()
     }
 
     /// The cumulative telemetry (counters) so far.
@@ -93,9 +103,9 @@ where
         }
     }
 
-    /// Ends the run at `step` (time `t`): the stop frame to the attacker, then the final
-    /// telemetry frame with `flags`.
-    fn stop(&mut self, step: u64, t: f64, flags: u32) -> Result<Poll> {
+    /// Ends the run at `step` (time `t`): the stop frame (with `why`, a `FLAG_STOP_*` reason,
+    /// 0 at the last step) to the attacker, then the final telemetry frame with `flags`.
+    fn stop(&mut self, step: u64, t: f64, flags: u32, why: u32) -> Result<Poll> {
         self.phase = Phase::Done;
         self.flush()?;
         self.sensor.send(&SensorFrame {
@@ -103,7 +113,7 @@ where
             step,
             t,
             n: self.role.order() as u32,
-            flags: FLAG_STOP,
+            flags: FLAG_STOP | why,
             ..Default::default()
         })?;
         self.t.flags = flags;
@@ -123,10 +133,15 @@ where
                 deadline_misses = self.t.deadline_misses,
                 "plant finished"
             );
-            return self.stop(k, t, TELEMETRY_LAST);
+            return self.stop(k, t, TELEMETRY_LAST, 0);
         }
         if beyond_bound(&x[..self.role.order()], self.bound) {
-            return self.stop(k, t, TELEMETRY_DIVERGED | TELEMETRY_LAST);
+            return self.stop(
+                k,
+                t,
+                TELEMETRY_DIVERGED | TELEMETRY_LAST,
+                FLAG_STOP_DIVERGED,
+            );
         }
         let started = *self.started.get_or_insert_with(Instant::now);
         let frame = self.role.sensor_frame(k, t, x, (self.now)());
@@ -143,8 +158,20 @@ where
     /// Applies the answer to step k (None: the held command) and queues its telemetry.
     fn apply(&mut self, t: f64, answer: Option<(ActuatorFrame, u64)>) -> Result<Poll> {
         let k = self.k;
-        let Ok(rec) = self.role.on_actuator(answer.as_ref().map(|(a, _)| a)) else {
-            return self.stop(k, t, TELEMETRY_DIVERGED | TELEMETRY_LAST);
+        let rec = match self.role.on_actuator(answer.as_ref().map(|(a, _)| a)) {
+            Ok(rec) => rec,
+            Err(PlantStop::Diverged) => {
+                return self.stop(
+                    k,
+                    t,
+                    TELEMETRY_DIVERGED | TELEMETRY_LAST,
+                    FLAG_STOP_DIVERGED,
+                );
+            }
+            Err(PlantStop::Failed(e)) => {
+                self.failure = Some(e.to_string());
+                return self.stop(k, t, TELEMETRY_LAST, FLAG_STOP_FAILED);
+            }
         };
         let (stamps, recv) = answer.map_or((Default::default(), 0), |(a, r)| (a.stamps, r));
         self.t.record = rec;
@@ -176,6 +203,7 @@ where
                     return Ok(Poll::Pending(Wait::Frame {
                         port: 0,
                         what: "actuator frames from the attacker",
+                        peer: RoleName::Attacker,
                     }));
                 };
                 let recv = (self.now)();
@@ -214,10 +242,10 @@ where
         // The attacker and the launcher are owed the stop frame and the final telemetry,
         // whether sample k is out or not.
         let stopped = match self.phase {
-            Phase::Answer { t, .. } => self.stop(k, t, TELEMETRY_LAST).err(),
+            Phase::Answer { t, .. } => self.stop(k, t, TELEMETRY_LAST, FLAG_STOP_INTERRUPTED).err(),
             Phase::Sample => {
                 let t = self.role.sample().0;
-                self.stop(k, t, TELEMETRY_LAST).err()
+                self.stop(k, t, TELEMETRY_LAST, FLAG_STOP_INTERRUPTED).err()
             }
             Phase::Done => None,
         };
