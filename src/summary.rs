@@ -47,6 +47,12 @@ pub struct Swap {
     pub step: u64,
     pub t: f64,
     pub profile: String,
+    /// The profile's index in trajectory.csv's `profile` column (the one `attack set`
+    /// answered with).
+    pub index: u32,
+    /// The iceoryx2 node id (hex) of the `attack set` client that sent it; null for the
+    /// scenario's timeline.
+    pub sender: Option<String>,
 }
 
 /// One outage of a role (e.g. the attacker restarted in realtime mode).

@@ -125,8 +125,20 @@ fn swap_at_a_step_equals_the_timeline_sim_byte_for_byte() {
         "the hot-swapped run differs from the sim with the same swap in its timeline"
     );
     let (rs, ss) = (summary(&run_dir), summary(&sim_dir));
-    let want = serde_json::json!([{"step": 45000, "t": 45.0, "profile": "paper"}]);
+    let sender = rs["swaps"][0]["sender"]
+        .as_str()
+        .unwrap_or_default()
+        .to_string();
+    assert_eq!(
+        sender.len(),
+        32,
+        "the hot swap names its client's node: {sender:?}"
+    );
+    let want = serde_json::json!([{"step": 45000, "t": 45.0, "profile": "paper", "index": 1,
+        "sender": sender}]);
     assert_eq!(rs["swaps"], want);
+    let want = serde_json::json!([{"step": 45000, "t": 45.0, "profile": "paper", "index": 1,
+        "sender": null}]);
     assert_eq!(ss["swaps"], want);
     assert_eq!(rs["lost_frames"], 0);
     assert_eq!(rs["steps_run"], 60000);
@@ -177,7 +189,7 @@ fn attack_set_without_a_loop_says_so() {
     let out = cpsloop(&["attack", "set", "paper", "--loop", &loop_id("absent")]);
     assert!(!out.status.success());
     assert!(
-        stderr(&out).contains("no attacker serves loop"),
+        stderr(&out).contains("is the loop running?"),
         "{}",
         stderr(&out)
     );
@@ -187,4 +199,179 @@ fn attack_set_without_a_loop_says_so() {
         "{}",
         stderr(&out)
     );
+}
+
+#[test]
+fn two_swaps_at_one_step_keep_the_books_straight() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let id = loop_id("same-step");
+    let mut child = spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "60000",
+        "--attack",
+        "none",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    let first = attack_set(&id, &["bias", "--at-step", "50000"]);
+    assert!(first.status.success(), "{}", stderr(&first));
+    assert!(
+        stdout(&first).contains("profile index 1"),
+        "{}",
+        stdout(&first)
+    );
+    let later = attack_set(&id, &["paper", "--at-step", "55000"]);
+    assert!(
+        stdout(&later).contains("profile index 2"),
+        "{}",
+        stdout(&later)
+    );
+    let second = attack_set(&id, &["sign-flip", "--at-step", "50000"]);
+    let said = stdout(&second);
+    assert!(said.contains("profile index 3"), "{said}");
+    assert!(
+        said.contains("replaces the swap to `bias` (profile index 1)"),
+        "{said}"
+    );
+    let status = cpsloop(&["attack", "status", "--loop", &id]);
+    let shown = stdout(&status);
+    assert!(status.status.success(), "{}", stderr(&status));
+    assert!(
+        shown.contains("in force: `none` (profile index 0)"),
+        "{shown}"
+    );
+    assert!(
+        shown.contains("pending: `sign-flip` (profile index 3) from step 50000"),
+        "{shown}"
+    );
+    assert!(
+        shown.contains("pending: `paper` (profile index 2) from step 55000"),
+        "{shown}"
+    );
+    assert!(
+        !shown.contains("bias"),
+        "the replaced swap is not pending: {shown}"
+    );
+    assert!(child.wait().unwrap().success());
+    let s = summary(&run_dir);
+    let swaps: Vec<(u64, u64, String)> = s["swaps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| {
+            (
+                w["step"].as_u64().unwrap(),
+                w["index"].as_u64().unwrap(),
+                w["profile"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    // Each swap that took effect is listed once, with the index its answer gave, and that
+    // index is what trajectory.csv carries from its step on.
+    assert_eq!(
+        swaps,
+        vec![
+            (50000, 3, "sign-flip".to_string()),
+            (55000, 2, "paper".to_string())
+        ]
+    );
+    for (step, profile) in profile_column(&run_dir) {
+        let want = match step {
+            0..50000 => 0,
+            50000..55000 => 3,
+            _ => 2,
+        };
+        assert_eq!(profile, want, "step {step}");
+    }
+}
+
+#[test]
+fn a_swap_without_the_run_token_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let id = loop_id("no-token");
+    let mut child = spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "30000",
+        "--attack",
+        "none",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    // Wait until the loop serves swaps (its token file appears with it).
+    let ok = attack_set(&id, &["none"]);
+    assert!(ok.status.success(), "{}", stderr(&ok));
+    // A token file with another token: `attack set` itself sees that the server is not the
+    // one of that token and sends nothing.
+    let forged = dir.path().join("forged.token");
+    std::fs::write(&forged, "0".repeat(32)).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&forged, std::fs::Permissions::from_mode(0o600)).unwrap();
+    let out = cpsloop(&[
+        "attack",
+        "set",
+        "sign-flip",
+        "--loop",
+        &id,
+        "--token-file",
+        forged.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("is not this loop's attacker"),
+        "{}",
+        stderr(&out)
+    );
+    // A rogue client built from the frame types, with a wrong token: the attacker refuses.
+    let answer = rogue_swap(&id, "sign-flip");
+    assert_eq!(answer.accepted, 0);
+    assert!(
+        answer.message().contains("does not carry this run's token"),
+        "{}",
+        answer.message()
+    );
+    assert!(child.wait().unwrap().success());
+    let s = summary(&run_dir);
+    let profiles: Vec<&str> = s["swaps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|w| w["profile"].as_str())
+        .collect();
+    assert!(!profiles.contains(&"sign-flip"), "{profiles:?}");
+}
+
+/// Sends a swap request with a zero token straight through iceoryx2 and returns the answer.
+fn rogue_swap(id: &str, profile: &str) -> cpsloop_common::frames::ProfileResponse {
+    use cpsloop_common::frames::{ProfileRequest, ProfileResponse, SWAP_AT_NEXT, TOKEN_BYTES};
+    use iceoryx2::prelude::*;
+    let text = cpsloop_attacker::builtin::builtin_toml(profile).unwrap();
+    let node = NodeBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<ipc::Service>()
+        .unwrap();
+    let name = ServiceName::new(&format!("cpsloop/{id}/control/profile")).unwrap();
+    let service = node
+        .service_builder(&name)
+        .request_response::<ProfileRequest, ProfileResponse>()
+        .open()
+        .unwrap();
+    let client = service.client_builder().create().unwrap();
+    let req = ProfileRequest::new(text, SWAP_AT_NEXT, 0, 0.0, [b'0'; TOKEN_BYTES]).unwrap();
+    let pending = client.send_copy(req).unwrap();
+    let started = Instant::now();
+    loop {
+        if let Some(r) = pending.receive().unwrap() {
+            return *r.payload();
+        }
+        assert!(started.elapsed() < Duration::from_secs(10), "no answer");
+        std::thread::sleep(Duration::from_millis(1));
+    }
 }

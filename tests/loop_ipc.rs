@@ -161,7 +161,7 @@ fn a_second_publisher_on_the_command_service_is_refused() {
         wait_for(Duration::from_secs(20), || rows_started(dir.path())),
         "no rows recorded"
     );
-    let node = cpsloop::ipc::create_node(&id, "rogue").unwrap();
+    let node = cpsloop::ipc::create_node(&id, "rogue", None).unwrap();
     let rogue = cpsloop::ipc::Tx::<CommandFrame>::new(&node, &id, Channel::Command, false);
     let err = rogue
         .err()

@@ -199,7 +199,7 @@ fn iceoryx2_ports_per_step() {
     use cpsloop_common::naming::Channel;
 
     let id = format!("noalloc-{}", std::process::id());
-    let node = create_node(&id, "test").expect("node");
+    let node = create_node(&id, "test", None).expect("node");
     let rx = Rx::<SensorFrame>::new(&node, &id, Channel::SensorTrue, false).expect("rx");
     let tx = Tx::<SensorFrame>::new(&node, &id, Channel::SensorAttacked, false).expect("tx");
     let rx2 = Rx::<SensorFrame>::new(&node, &id, Channel::SensorAttacked, false).expect("rx2");

@@ -473,7 +473,7 @@ fn a_forged_stop_or_an_exhausted_sequence_ends_the_controller_with_an_error() {
         ),
     ] {
         let id = loop_id(tag);
-        let node = create_node(&id, "attacker").unwrap();
+        let node = create_node(&id, "attacker", None).unwrap();
         let tx = Tx::<SensorFrame>::new(&node, &id, Channel::SensorAttacked, false).unwrap();
         let rx = Rx::<CommandFrame>::new(&node, &id, Channel::Command, false).unwrap();
         let child = spawn(&[

@@ -93,6 +93,11 @@ pub enum AttackError {
     },
     #[error("swap at step {requested} refused: the attacker is already at step {next}")]
     SwapInPast { requested: u64, next: u64 },
+    #[error(
+        "swap refused: {} profiles were scheduled in this run, the most there can be",
+        u32::MAX
+    )]
+    TooManySwaps,
     /// More than one problem in one profile (each is one of the other variants).
     #[error("{}", Several(.profile, .errors))]
     Several {

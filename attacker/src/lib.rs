@@ -71,13 +71,23 @@ pub struct AppliedSwap {
     pub index: u32,
 }
 
+/// A swap put in the schedule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scheduled {
+    /// Its index in the records' `profile` column.
+    pub index: u32,
+    /// The swap pending at the same step that it replaced: (index, profile name).
+    pub replaced: Option<(u32, String)>,
+}
+
 /// The attacker of one loop.
 #[derive(Debug, Clone)]
 pub struct Attacker {
     n: usize,
     profile: CompiledProfile,
-    /// Every profile put in force, in order (index 0: the launch profile); a swap always
-    /// appends, so the index in the records changes exactly at swaps.
+    /// Every profile scheduled, in the order it was scheduled (index 0: the launch profile).
+    /// A profile's index is given when it is scheduled and never changes, so the index the
+    /// records carry is the one a swap request was answered with.
     names: Vec<String>,
     profile_index: u32,
     schedule: Schedule,
@@ -117,7 +127,8 @@ impl Attacker {
         self.profile_index
     }
 
-    /// Every profile put in force so far (the index of the records points here).
+    /// Every profile scheduled so far (the index of the records points here), including
+    /// pending ones and ones replaced before their step.
     pub fn profile_names(&self) -> &[String] {
         &self.names
     }
@@ -137,9 +148,11 @@ impl Attacker {
         self.schedule.len()
     }
 
-    /// The profile index a swap scheduled at `step` will have (if no earlier one is added).
-    pub fn index_at(&self, step: u64) -> u32 {
-        (self.names.len() - 1 + self.schedule.due_by(step)) as u32
+    /// The pending swaps: (step, index, profile name), in step order.
+    pub fn pending(&self) -> impl Iterator<Item = (u64, u32, &str)> {
+        self.schedule
+            .iter()
+            .map(|s| (s.step, s.index, s.profile.name.as_str()))
     }
 
     /// The swap applied by the last [`Attacker::on_sensor`], if it applied one.
@@ -147,24 +160,33 @@ impl Attacker {
         self.last_swap.as_ref()
     }
 
-    /// Puts `profile` in force from step `step` on (before that step's sensor frame).
-    pub fn schedule(&mut self, step: u64, profile: CompiledProfile) -> Result<(), AttackError> {
+    /// Puts `profile` in force from step `step` on (before that step's sensor frame). A swap
+    /// already pending at that step is replaced (it never takes effect).
+    pub fn schedule(
+        &mut self,
+        step: u64,
+        profile: CompiledProfile,
+    ) -> Result<Scheduled, AttackError> {
         if step < self.next_step {
             return Err(AttackError::SwapInPast {
                 requested: step,
                 next: self.next_step,
             });
         }
-        self.schedule.insert(step, profile);
-        Ok(())
+        let index = u32::try_from(self.names.len()).map_err(|_| AttackError::TooManySwaps)?;
+        self.names.push(profile.name.clone());
+        let replaced = self
+            .schedule
+            .insert(step, index, profile)
+            .map(|old| (old.index, old.profile.name));
+        Ok(Scheduled { index, replaced })
     }
 
     fn apply_due_swaps(&mut self, step: u64, t: f64) {
         self.last_swap = None;
         while let Some(s) = self.schedule.pop_due(step) {
             self.profile = s.profile;
-            self.names.push(self.profile.name.clone());
-            self.profile_index = (self.names.len() - 1) as u32;
+            self.profile_index = s.index;
             self.last_swap = Some(AppliedSwap {
                 step,
                 t,

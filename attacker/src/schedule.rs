@@ -7,19 +7,44 @@ use crate::profile::CompiledProfile;
 #[derive(Debug, Clone)]
 pub struct ScheduledSwap {
     pub step: u64,
+    /// Its index in the records' `profile` column, given when it was scheduled.
+    pub index: u32,
     pub profile: CompiledProfile,
 }
 
-/// Pending swaps, sorted by step (equal steps keep their scheduling order: the last wins).
+/// Pending swaps, sorted by step, at most one per step (a later one at the same step replaces
+/// the earlier).
 #[derive(Debug, Clone, Default)]
 pub struct Schedule {
     pending: Vec<ScheduledSwap>,
 }
 
 impl Schedule {
-    pub fn insert(&mut self, step: u64, profile: CompiledProfile) {
-        let at = self.pending.partition_point(|s| s.step <= step);
-        self.pending.insert(at, ScheduledSwap { step, profile });
+    /// Schedules `profile` at `step`; returns the swap it replaced there, if any.
+    pub fn insert(
+        &mut self,
+        step: u64,
+        index: u32,
+        profile: CompiledProfile,
+    ) -> Option<ScheduledSwap> {
+        let new = ScheduledSwap {
+            step,
+            index,
+            profile,
+        };
+        let at = self.pending.partition_point(|s| s.step < step);
+        match self.pending.get_mut(at) {
+            Some(old) if old.step == step => Some(std::mem::replace(old, new)),
+            _ => {
+                self.pending.insert(at, new);
+                None
+            }
+        }
+    }
+
+    /// The pending swaps, in step order.
+    pub fn iter(&self) -> impl Iterator<Item = &ScheduledSwap> {
+        self.pending.iter()
     }
 
     /// The next swap due at or before `step`, removed from the schedule.
@@ -29,11 +54,6 @@ impl Schedule {
         } else {
             None
         }
-    }
-
-    /// Number of pending swaps due at or before `step`.
-    pub fn due_by(&self, step: u64) -> usize {
-        self.pending.partition_point(|s| s.step <= step)
     }
 
     pub fn len(&self) -> usize {

@@ -211,8 +211,10 @@ fn swaps_take_effect_exactly_at_their_step() {
             next: 10
         })
     ));
-    a.schedule(12, compiled("paper")).unwrap();
-    a.schedule(10, compiled("bias")).unwrap();
+    // Indices follow the order of scheduling, not of taking effect: the index a request is
+    // answered with is the one the records carry.
+    assert_eq!(a.schedule(12, compiled("paper")).unwrap().index, 1);
+    assert_eq!(a.schedule(10, compiled("bias")).unwrap().index, 2);
     assert_eq!(a.pending_swaps(), 2);
     let mut seen = Vec::new();
     for k in 10..14 {
@@ -227,13 +229,34 @@ fn swaps_take_effect_exactly_at_their_step() {
             a.profile_index()
         );
     }
-    assert_eq!(seen[0].0, 1);
+    assert_eq!(seen[0].0, 2);
     assert_eq!(seen[0].1, "bias");
     assert_eq!(seen[0].2.as_ref().map(|s| s.step), Some(10));
     assert_eq!(seen[1].2, None);
     assert_eq!(seen[2].1, "paper");
-    assert_eq!(seen[2].2.as_ref().map(|s| s.index), Some(2));
-    assert_eq!(a.profile_names(), &["none", "bias", "paper"]);
+    assert_eq!(seen[2].2.as_ref().map(|s| s.index), Some(1));
+    assert_eq!(a.profile_names(), &["none", "paper", "bias"]);
+}
+
+#[test]
+fn a_second_swap_at_the_same_step_replaces_the_first() {
+    let mut a = Attacker::new(compiled("none"), 2);
+    let first = a.schedule(5, compiled("bias")).unwrap();
+    assert_eq!(first.replaced, None);
+    let second = a.schedule(5, compiled("paper")).unwrap();
+    assert_eq!(second.index, 2);
+    assert_eq!(second.replaced, Some((1, "bias".to_string())));
+    assert_eq!(a.pending_swaps(), 1);
+    assert_eq!(a.pending().collect::<Vec<_>>(), vec![(5, 2, "paper")]);
+    let mut changes = Vec::new();
+    for k in 0..8 {
+        a.on_sensor(k, k as f64 * DT, &[1.0, 1.0]);
+        if let Some(s) = a.last_swap() {
+            changes.push((s.step, s.index, a.profile_name().to_string()));
+        }
+    }
+    // One swap took effect, with the index its request was answered with.
+    assert_eq!(changes, vec![(5, 2, "paper".to_string())]);
 }
 
 #[test]

@@ -86,6 +86,9 @@ pub struct AttackerTelemetry {
     pub lost_frames: u64,
     /// Name of the profile in force (`record.profile` is its index), for `summary.swaps`.
     pub profile_name: NameBytes,
+    /// The iceoryx2 node id of the client that sent the profile in force (high, low 64 bits;
+    /// 0 for the launch profile and the scenario's timeline).
+    pub sender: [u64; 2],
 }
 
 /// Longest profile name a frame carries, in bytes.
@@ -137,6 +140,8 @@ fn fit(s: &str, max: usize) -> usize {
 
 /// Largest profile text a hot-swap request carries, in bytes.
 pub const PROFILE_TEXT_BYTES: usize = 16384;
+/// Length of a run token in a frame (ASCII hex digits).
+pub const TOKEN_BYTES: usize = 32;
 /// Largest answer text of a hot-swap response, in bytes.
 pub const SWAP_MESSAGE_BYTES: usize = 1024;
 
@@ -145,6 +150,8 @@ pub const SWAP_MESSAGE_BYTES: usize = 1024;
 pub const SWAP_AT_NEXT: u32 = 0;
 pub const SWAP_AT_STEP: u32 = 1;
 pub const SWAP_AT_TIME: u32 = 2;
+/// Not a swap: asks for the profile in force and the pending swaps (`cpsloop attack status`).
+pub const SWAP_STATUS: u32 = 3;
 
 /// Hot-swap request (`cpsloop attack set` → attacker): the profile's TOML text itself, so the
 /// attacker validates exactly what the client read.
@@ -156,12 +163,20 @@ pub struct ProfileRequest {
     pub at_t: f64,
     pub at_kind: u32,
     pub len: u32,
+    /// The run's token (see the README's "Security model"): a request without it is refused.
+    pub token: [u8; TOKEN_BYTES],
     pub text: [u8; PROFILE_TEXT_BYTES],
 }
 
 impl ProfileRequest {
     /// None when `text` is longer than [`PROFILE_TEXT_BYTES`].
-    pub fn new(text: &str, at_kind: u32, at_step: u64, at_t: f64) -> Option<Self> {
+    pub fn new(
+        text: &str,
+        at_kind: u32,
+        at_step: u64,
+        at_t: f64,
+        token: [u8; TOKEN_BYTES],
+    ) -> Option<Self> {
         if text.len() > PROFILE_TEXT_BYTES {
             return None;
         }
@@ -170,6 +185,7 @@ impl ProfileRequest {
             at_t,
             at_kind,
             len: text.len() as u32,
+            token,
             text: [0; PROFILE_TEXT_BYTES],
         };
         r.text[..text.len()].copy_from_slice(text.as_bytes());
@@ -194,10 +210,14 @@ pub struct ProfileResponse {
     pub t: f64,
     /// 1 accepted, 0 refused (then `message` says why).
     pub accepted: u32,
-    /// Index the profile will have in the trajectory's `profile` column.
+    /// Index the profile has in the trajectory's `profile` column (fixed when accepted).
     pub index: u32,
     pub len: u32,
-    pub _pad: u32,
+    /// Index of the swap pending at the same step that this one replaced (0: none; the launch
+    /// profile, index 0, is never pending).
+    pub replaced: u32,
+    /// Name of the profile it replaced.
+    pub replaced_name: NameBytes,
     pub message: [u8; SWAP_MESSAGE_BYTES],
 }
 
@@ -210,7 +230,8 @@ impl ProfileResponse {
             accepted: accepted as u32,
             index,
             len: len as u32,
-            _pad: 0,
+            replaced: 0,
+            replaced_name: NameBytes::default(),
             message: [0; SWAP_MESSAGE_BYTES],
         };
         r.message[..len].copy_from_slice(&message.as_bytes()[..len]);

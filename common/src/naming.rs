@@ -27,6 +27,27 @@ impl Channel {
         Self::TelemetryController,
     ];
 
+    /// The role that publishes on the channel (the only publisher it may have).
+    pub fn publisher_role(self) -> &'static str {
+        match self {
+            Self::SensorTrue | Self::TelemetryPlant => "plant",
+            Self::SensorAttacked | Self::Actuator | Self::TelemetryAttacker => "attacker",
+            Self::Command | Self::TelemetryController => "controller",
+        }
+    }
+
+    /// The roles that may subscribe to the channel.
+    pub fn subscriber_roles(self) -> &'static [&'static str] {
+        match self {
+            Self::SensorTrue | Self::Command => &["attacker"],
+            Self::SensorAttacked => &["controller"],
+            Self::Actuator => &["plant"],
+            Self::TelemetryPlant | Self::TelemetryAttacker | Self::TelemetryController => {
+                &["launcher"]
+            }
+        }
+    }
+
     pub fn suffix(self) -> &'static str {
         match self {
             Self::SensorTrue => "sensor/true",
@@ -65,9 +86,24 @@ pub fn control_service_name(loop_id: &str) -> String {
     format!("{ROOT}/{loop_id}/{CONTROL_PROFILE}")
 }
 
-/// Node name of `role` in loop `loop_id` (what `iox2 node list` shows).
-pub fn node_name(loop_id: &str, role: &str) -> String {
-    format!("{ROOT}/{loop_id}/{role}")
+/// Node name of `role` in loop `loop_id` (what `iox2 node list` shows); a role started by a
+/// launcher carries the launcher's run token after an `@`.
+pub fn node_name(loop_id: &str, role: &str, token: Option<&str>) -> String {
+    match token {
+        Some(t) => format!("{ROOT}/{loop_id}/{role}@{t}"),
+        None => format!("{ROOT}/{loop_id}/{role}"),
+    }
+}
+
+/// The role of a node name of loop `loop_id` and its token (None without one), or None when
+/// the name is not of that loop.
+pub fn node_role<'a>(loop_id: &str, name: &'a str) -> Option<(&'a str, Option<&'a str>)> {
+    let rest = name.strip_prefix(ROOT)?.strip_prefix('/')?;
+    let rest = rest.strip_prefix(loop_id)?.strip_prefix('/')?;
+    Some(match rest.split_once('@') {
+        Some((role, token)) => (role, Some(token)),
+        None => (rest, None),
+    })
 }
 
 /// Node name of an `attack set` client of loop `loop_id` in process `pid`: outside the loop's
@@ -107,5 +143,21 @@ mod tests {
         assert!(validate_loop_id("run-7_b").is_ok());
         assert!(validate_loop_id("a/b").is_err());
         assert!(validate_loop_id("").is_err());
+    }
+
+    #[test]
+    fn node_names_carry_the_role_and_the_token() {
+        let with = node_name("v", "plant", Some("ab12"));
+        assert_eq!(with, "cpsloop/v/plant@ab12");
+        assert_eq!(node_role("v", &with), Some(("plant", Some("ab12"))));
+        assert_eq!(
+            node_role("v", "cpsloop/v/attacker"),
+            Some(("attacker", None))
+        );
+        assert_eq!(node_role("v", "cpsloop/vv/attacker"), None);
+        assert_eq!(node_role("v", "rogue"), None);
+        for c in Channel::ALL {
+            assert!(!c.subscriber_roles().contains(&c.publisher_role()));
+        }
     }
 }

@@ -54,7 +54,7 @@ pub fn run_role(
     timeout: Duration,
     shutdown: Shutdown,
 ) -> Result<Option<PlantOutcome>> {
-    let node = create_node(loop_id, &format!("floor-{}", role.name()))?;
+    let node = create_node(loop_id, &format!("floor-{}", role.name()), None)?;
     let ev = wait.uses_events();
     let waiter = Waiter::new(wait, shutdown.clone());
     let w = &waiter;

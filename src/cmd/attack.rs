@@ -1,4 +1,4 @@
-//! `cpsloop attack list|show|check|set`.
+//! `cpsloop attack list|show|check|set|status`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,7 +7,7 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use cpsloop::load::profile_text;
-use cpsloop::swap::client::{request_swap, SwapReply};
+use cpsloop::swap::client::{load_token, request_status, request_swap, SwapReply};
 use cpsloop::swap::SwapAt;
 use cpsloop_attacker::{builtin, builtin_profile, compile_text, CompileContext};
 use cpsloop_common::scenario::Scenario;
@@ -22,6 +22,21 @@ pub enum AttackAction {
     Check(CheckArgs),
     /// Swap the attack profile of a running loop (hot swap; the attacker validates it).
     Set(SetArgs),
+    /// Show the profile in force in a running loop and its pending swaps.
+    Status(StatusArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct StatusArgs {
+    /// Loop id of the running loop (`cpsloop run --loop ID`).
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: String,
+    /// The run's token file (default: the loop's, /tmp/iceoryx2/cpsloop-<ID>.token).
+    #[arg(long, value_name = "FILE")]
+    pub token_file: Option<PathBuf>,
+    /// Longest wait for the attacker's answer, in seconds.
+    #[arg(long, default_value_t = 5.0, value_name = "SECONDS")]
+    pub timeout: f64,
 }
 
 #[derive(Debug, Args)]
@@ -49,6 +64,10 @@ pub struct SetArgs {
     /// Take effect at the first step with t ≥ T seconds.
     #[arg(long, value_name = "T")]
     pub at_time: Option<f64>,
+    /// The run's token file (default: the loop's, /tmp/iceoryx2/cpsloop-<ID>.token; the
+    /// launcher also writes it as run.token into its output folder).
+    #[arg(long, value_name = "FILE")]
+    pub token_file: Option<PathBuf>,
     /// Longest wait for the attacker's answer, in seconds.
     #[arg(long, default_value_t = 5.0, value_name = "SECONDS")]
     pub timeout: f64,
@@ -68,6 +87,11 @@ pub fn run(action: AttackAction) -> Result<ExitCode> {
         }
         AttackAction::Check(a) => return check(&a),
         AttackAction::Set(a) => return set(&a),
+        AttackAction::Status(a) => {
+            let token = load_token(&a.loop_id, a.token_file.as_deref())?;
+            let timeout = Duration::from_secs_f64(a.timeout.clamp(0.01, 3600.0));
+            println!("{}", request_status(&a.loop_id, &token, timeout)?);
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -113,17 +137,26 @@ fn set(a: &SetArgs) -> Result<ExitCode> {
         (None, None) => SwapAt::Next,
     };
     let timeout = Duration::from_secs_f64(a.timeout.clamp(0.01, 3600.0));
-    match request_swap(&a.loop_id, &text, at, timeout)? {
+    let token = load_token(&a.loop_id, a.token_file.as_deref())?;
+    match request_swap(&a.loop_id, &token, &text, at, timeout)? {
         SwapReply::Accepted {
             step,
             t,
             index,
             profile,
+            replaced,
         } => {
+            let t = (t * 1e9).round() / 1e9;
             println!(
                 "accepted: profile `{profile}` in force from step {step} (t = {t} s), \
                  profile index {index} in trajectory.csv"
             );
+            if let Some((old, name)) = replaced {
+                println!(
+                    "it replaces the swap to `{name}` (profile index {old}) that was pending \
+                     at the same step: that one never takes effect"
+                );
+            }
             Ok(ExitCode::SUCCESS)
         }
         SwapReply::Refused(reason) => {

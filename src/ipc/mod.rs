@@ -4,7 +4,10 @@
 pub mod cleanup;
 pub mod clock;
 pub mod ports;
+pub mod qos;
+pub mod roll_call;
 pub mod shutdown;
+pub mod token;
 pub mod wait;
 
 pub use ports::{Rx, Tx};
@@ -15,11 +18,19 @@ pub type Ipc = iceoryx2::prelude::ipc::Service;
 
 pub use cpsloop_common::naming::node_name;
 
+/// Folder of a loop's lock and token files (iceoryx2's own default folder).
+pub const RUN_DIR: &str = "/tmp/iceoryx2";
+
 /// Creates this process's node with iceoryx2's own signal handling off (we install ours, see
-/// [`shutdown`]).
-pub fn create_node(loop_id: &str, role: &str) -> anyhow::Result<iceoryx2::prelude::Node<Ipc>> {
+/// [`shutdown`]). With the launcher's run token its name ends in `@<token>`, which is how its
+/// peers tell it from other processes ([`roll_call`]).
+pub fn create_node(
+    loop_id: &str,
+    role: &str,
+    token: Option<&token::RunToken>,
+) -> anyhow::Result<iceoryx2::prelude::Node<Ipc>> {
     use iceoryx2::prelude::*;
-    let name = node_name(loop_id, role);
+    let name = node_name(loop_id, role, token.map(token::RunToken::as_str));
     let node_name =
         NodeName::new(&name).map_err(|e| anyhow::anyhow!("node name {name:?}: {e:?}"))?;
     NodeBuilder::new()

@@ -17,6 +17,8 @@ use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::event::PortFactory as EventFactory;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
 
+use super::qos::{require_exact, MAX_NODES};
+use super::roll_call::{Port, PortKind};
 use super::shutdown::Shutdown;
 use super::Ipc;
 
@@ -25,6 +27,10 @@ pub const DATA_BUFFER: usize = 16;
 /// Queue depth of telemetry (the launcher drains it; what a full queue does is the
 /// publisher's [`Delivery`]).
 pub const TELEMETRY_BUFFER: usize = 8192;
+/// Subscribers a channel may have: its role, a recorder and two spare.
+const MAX_SUBSCRIBERS: usize = 4;
+/// Samples a subscriber may hold at once (ours take one at a time).
+const BORROWED_SAMPLES: usize = 2;
 
 fn is_telemetry(c: Channel) -> bool {
     matches!(
@@ -50,40 +56,67 @@ pub fn open_pubsub<T: Debug + ZeroCopySend + Copy + 'static>(
     } else {
         (DATA_BUFFER, true)
     };
+    let name = service_name(loop_id, channel);
     let service = node
         .service_builder(&sname(loop_id, channel)?)
         .publish_subscribe::<T>()
         .max_publishers(1)
-        .max_subscribers(4)
+        .max_subscribers(MAX_SUBSCRIBERS)
+        .max_nodes(MAX_NODES)
         .history_size(0)
         .subscriber_max_buffer_size(buffer)
+        .subscriber_max_borrowed_samples(BORROWED_SAMPLES)
         .enable_safe_overflow(overflow)
         .open_or_create()
-        .map_err(|e| anyhow!("opening service {}: {e:?}", service_name(loop_id, channel)))?;
-    // QoS on open are minimums: a service someone else created with room for more publishers
-    // would let a rogue one in, so refuse it.
-    let max = service.static_config().max_publishers();
-    if max != 1 {
-        anyhow::bail!(
-            "service {} allows {max} publishers, not 1: refusing it",
-            service_name(loop_id, channel)
-        );
-    }
+        .map_err(|e| anyhow!("opening service {name}: {e:?}"))?;
+    let c = service.static_config();
+    require_exact(
+        &name,
+        &[
+            ("max_publishers", 1, c.max_publishers()),
+            ("max_subscribers", MAX_SUBSCRIBERS, c.max_subscribers()),
+            ("max_nodes", MAX_NODES, c.max_nodes()),
+            ("history_size", 0, c.history_size()),
+            (
+                "subscriber_max_buffer_size",
+                buffer,
+                c.subscriber_max_buffer_size(),
+            ),
+            (
+                "subscriber_max_borrowed_samples",
+                BORROWED_SAMPLES,
+                c.subscriber_max_borrowed_samples(),
+            ),
+            (
+                "enable_safe_overflow",
+                usize::from(overflow),
+                usize::from(c.has_safe_overflow()),
+            ),
+        ],
+    )?;
     Ok(service)
 }
 
 fn open_event(node: &Node<Ipc>, loop_id: &str, channel: Channel) -> Result<EventFactory<Ipc>> {
-    node.service_builder(&sname(loop_id, channel)?)
+    let name = service_name(loop_id, channel);
+    let service = node
+        .service_builder(&sname(loop_id, channel)?)
         .event()
         .max_notifiers(1)
-        .max_listeners(4)
+        .max_listeners(MAX_SUBSCRIBERS)
+        .max_nodes(MAX_NODES)
         .open_or_create()
-        .map_err(|e| {
-            anyhow!(
-                "opening event service {}: {e:?}",
-                service_name(loop_id, channel)
-            )
-        })
+        .map_err(|e| anyhow!("opening event service {name}: {e:?}"))?;
+    let c = service.static_config();
+    require_exact(
+        &format!("{name} (event)"),
+        &[
+            ("max_notifiers", 1, c.max_notifiers()),
+            ("max_listeners", MAX_SUBSCRIBERS, c.max_listeners()),
+            ("max_nodes", MAX_NODES, c.max_nodes()),
+        ],
+    )?;
+    Ok(service)
 }
 
 /// What a telemetry publisher does when its subscriber's queue is full.
@@ -230,6 +263,11 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
         self.service.dynamic_config().number_of_subscribers()
     }
 
+    /// Every port on this channel's service, ours included.
+    pub fn ports(&self) -> Vec<Port> {
+        ports_of(&self.service, self.channel)
+    }
+
     pub fn update_connections(&self) -> Result<()> {
         self.publisher
             .update_connections()
@@ -295,9 +333,40 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
         self.service.dynamic_config().number_of_publishers()
     }
 
+    /// Every port on this channel's service, ours included.
+    pub fn ports(&self) -> Vec<Port> {
+        ports_of(&self.service, self.channel)
+    }
+
     pub fn update_connections(&self) -> Result<()> {
         self.subscriber
             .update_connections()
             .map_err(|e| anyhow!("update_connections on {:?}: {e:?}", self.channel))
     }
+}
+
+/// The publishers and subscribers of a channel's service, with their nodes.
+fn ports_of<T: Debug + ZeroCopySend + Copy + 'static>(
+    service: &PubSubFactory<Ipc, T, ()>,
+    channel: Channel,
+) -> Vec<Port> {
+    let mut ports = Vec::new();
+    let config = service.dynamic_config();
+    config.list_publishers(|p| {
+        ports.push(Port {
+            channel,
+            kind: PortKind::Publisher,
+            node: p.node_id.value(),
+        });
+        CallbackProgression::Continue
+    });
+    config.list_subscribers(|p| {
+        ports.push(Port {
+            channel,
+            kind: PortKind::Subscriber,
+            node: p.node_id.value(),
+        });
+        CallbackProgression::Continue
+    });
+    ports
 }

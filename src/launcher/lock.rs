@@ -17,7 +17,7 @@ use rustix::fs::{flock, FlockOperation};
 use rustix::io::Errno;
 
 /// The folder of the lock files (iceoryx2's own default folder).
-pub const LOCK_DIR: &str = "/tmp/iceoryx2";
+pub use crate::ipc::RUN_DIR as LOCK_DIR;
 
 /// How long a launcher that found the lock taken waits for its owner to write its pid.
 const PID_WAIT: Duration = Duration::from_millis(200);

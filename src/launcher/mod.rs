@@ -21,6 +21,7 @@ use cpsloop_common::naming::{validate_loop_id, Channel};
 
 use crate::ipc::cleanup::{alive_nodes, dead_nodes, remove_dead_nodes};
 use crate::ipc::shutdown::Shutdown;
+use crate::ipc::token::{token_path, RunToken, TokenFile};
 use crate::ipc::{create_node, Rx, WaitStrategy};
 use crate::load::{Loaded, ScenarioOpts};
 use crate::output::{ensure_dir, write_atomic, TrajectoryWriter};
@@ -28,7 +29,7 @@ use crate::proc::{Mode, DEFAULT_WAIT};
 use crate::runtime::recorder::{self, stats, Recorder};
 use crate::runtime::RoleName;
 use crate::summary::{Outage, Summary};
-use supervisor::{RoleChild, RoleGroup, STOP_GRACE};
+use supervisor::{RoleGroup, STOP_GRACE};
 use writer::{DeferredRows, RowSink};
 
 #[derive(Debug, Clone, Args)]
@@ -255,8 +256,13 @@ fn role_args(args: &RunArgs, loop_id: &str, scenario: &Path, wait: WaitStrategy)
 }
 
 /// Starts the three roles; if one cannot start, the group drops and stops the others.
-fn spawn_roles(loop_id: &str, exe: &Path, role_args: &[String]) -> Result<RoleGroup> {
-    let mut roles = RoleGroup::new(loop_id);
+fn spawn_roles(
+    loop_id: &str,
+    token: &RunToken,
+    exe: &Path,
+    role_args: &[String],
+) -> Result<RoleGroup> {
+    let mut roles = RoleGroup::new(loop_id, token);
     for role in crate::runtime::RoleName::ALL {
         roles.spawn(role.name(), exe, role_args)?;
     }
@@ -298,8 +304,15 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out/run"));
     ensure_dir(&dir)?;
     let role_scenario = write_role_scenario(&loaded, &dir)?;
+    // The roles' proof of membership and the key to the swap service; `attack set` finds it
+    // in the loop's token file, a user also in the run folder.
+    let token = RunToken::generate()?;
+    let _token_files = (
+        TokenFile::write(&token_path(&loop_id), &token)?,
+        TokenFile::write(&dir.join("run.token"), &token)?,
+    );
 
-    let node = create_node(&loop_id, "launcher")?;
+    let node = create_node(&loop_id, "launcher", Some(&token))?;
     let ports = TelemetryPorts::open(&node, &loop_id)?;
     let n = s.plant.order;
     let writer = TrajectoryWriter::create(&dir.join("trajectory.csv"), n)?;
@@ -312,7 +325,7 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let role_args = role_args(args, &loop_id, &role_scenario, wait);
     // Declared last, so dropped first: any early return stops and reaps the roles before the
     // ports and the node go.
-    let mut children = spawn_roles(&loop_id, &exe, &role_args)?;
+    let mut children = spawn_roles(&loop_id, &token, &exe, &role_args)?;
 
     let progress_timeout = Duration::from_secs_f64(args.timeout.max(0.1)) + Duration::from_secs(2);
     let mut last_progress = Instant::now();
@@ -378,9 +391,8 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
                     since: Instant::now(),
                     misses_at_start: rec.counters().deadline_misses,
                 });
-                let role = c.role;
-                match RoleChild::spawn(role, &exe, &role_args) {
-                    Ok(new) => children[idx] = new,
+                match children.respawn(idx, &exe, &role_args) {
+                    Ok(()) => {}
                     Err(e) => {
                         failure = Some(format!("{why}; restarting it failed: {e:#}"));
                         break;

@@ -16,6 +16,7 @@ use anyhow::{Context, Result};
 use rustix::process::{Pid, Signal};
 
 use crate::ipc::cleanup::remove_dead_nodes;
+use crate::ipc::token::{RunToken, RUN_TOKEN_ENV};
 pub use crate::proc::LAUNCHER_PID_ENV;
 use crate::runtime::runner::Stalled;
 use crate::runtime::RoleName;
@@ -116,9 +117,15 @@ fn die_with_parent(cmd: &mut Command) {
 }
 
 impl RoleChild {
-    pub fn spawn(role: &'static str, exe: &std::path::Path, args: &[String]) -> Result<Self> {
+    /// Starts `exe role args…` with the run's `token` in its environment.
+    pub fn spawn(
+        role: &'static str,
+        exe: &std::path::Path,
+        args: &[String],
+        token: &RunToken,
+    ) -> Result<Self> {
         let mut cmd = Command::new(exe);
-        cmd.arg(role).args(args);
+        cmd.arg(role).args(args).env(RUN_TOKEN_ENV, token.as_str());
         Self::spawn_command(role, cmd)
     }
 
@@ -250,13 +257,16 @@ impl Drop for RoleChild {
 /// The roles of one loop; dropping it stops and reaps them all (see [`RoleGroup::stop_all`]).
 pub struct RoleGroup {
     loop_id: String,
+    token: RunToken,
     children: Vec<RoleChild>,
 }
 
 impl RoleGroup {
-    pub fn new(loop_id: &str) -> Self {
+    /// The roles of loop `loop_id`, started with the run's `token`.
+    pub fn new(loop_id: &str, token: &RunToken) -> Self {
         Self {
             loop_id: loop_id.to_string(),
+            token: token.clone(),
             children: Vec::new(),
         }
     }
@@ -268,7 +278,15 @@ impl RoleGroup {
         exe: &std::path::Path,
         args: &[String],
     ) -> Result<()> {
-        self.children.push(RoleChild::spawn(role, exe, args)?);
+        self.children
+            .push(RoleChild::spawn(role, exe, args, &self.token)?);
+        Ok(())
+    }
+
+    /// Starts `role` again in place of child `index` (which has exited).
+    pub fn respawn(&mut self, index: usize, exe: &std::path::Path, args: &[String]) -> Result<()> {
+        let role = self.children[index].role;
+        self.children[index] = RoleChild::spawn(role, exe, args, &self.token)?;
         Ok(())
     }
 

@@ -5,20 +5,21 @@ use anyhow::Result;
 use cpsloop_common::frames::{ActuatorFrame, AttackerTelemetry, CommandFrame, SensorFrame};
 use cpsloop_common::naming::Channel;
 
-use super::connect::wait_until;
+use super::connect::join_loop;
 use super::RoleArgs;
 use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
+use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Rx, Tx};
 use crate::runtime::role::AttackerRole;
 use crate::runtime::runner::{drive, AttackerPorts, AttackerRunner};
 use crate::swap::server::SwapServer;
 
-pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
+pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
     let loaded = args.scenario.load()?;
     let attacker = AttackerRole::from_loaded(&loaded)?;
-    let node = create_node(&args.loop_id, "attacker")?;
-    let swaps = SwapServer::new(&node, &args.loop_id)?;
+    let node = create_node(&args.loop_id, "attacker", token)?;
+    let swaps = SwapServer::new(&node, &args.loop_id, token)?;
     let ev = args.wait.uses_events();
     let id = &args.loop_id;
     let ports = AttackerPorts {
@@ -33,16 +34,28 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
             args.telemetry_delivery(&shutdown),
         )?,
     };
-    wait_until(
+    join_loop(
         "the plant and the controller (all four data channels)",
         args.timeout(),
         &shutdown,
+        &args.loop_id,
+        token,
         || {
             ports.sensor_true.publishers() == 1
                 && ports.sensor_attacked.subscribers() >= 1
                 && ports.command.publishers() == 1
                 && ports.actuator.subscribers() >= 1
                 && (!args.record || ports.telemetry.subscribers() >= 1)
+        },
+        || {
+            [
+                ports.sensor_true.ports(),
+                ports.sensor_attacked.ports(),
+                ports.command.ports(),
+                ports.actuator.ports(),
+                ports.telemetry.ports(),
+            ]
+            .concat()
         },
     )?;
     ports.sensor_true.update_connections()?;

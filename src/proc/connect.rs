@@ -1,10 +1,13 @@
-//! Waiting until every port of a role is connected before step 0, so no first sample is lost.
+//! Joining the loop before step 0: waiting until every port of a role is connected, so no
+//! first sample is lost, then checking that every port on its services is this loop's.
 
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Result};
 
+use crate::ipc::roll_call::{self, Port};
 use crate::ipc::shutdown::Shutdown;
+use crate::ipc::token::RunToken;
 
 /// Polls `ready` every millisecond until it holds; fails after `timeout` naming `what`.
 pub fn wait_until(
@@ -24,4 +27,20 @@ pub fn wait_until(
         std::thread::sleep(Duration::from_millis(1));
     }
     Ok(())
+}
+
+/// Waits until `ready` holds (see [`wait_until`]), then checks that every port on the role's
+/// services (`ports`) belongs to this loop ([`roll_call`]).
+pub fn join_loop(
+    what: &str,
+    timeout: Duration,
+    shutdown: &Shutdown,
+    loop_id: &str,
+    token: Option<&RunToken>,
+    ready: impl FnMut() -> bool,
+    ports: impl FnOnce() -> Vec<Port>,
+) -> Result<()> {
+    tracing::info!(loop_id, "waiting for {what}");
+    wait_until(what, timeout, shutdown, ready)?;
+    roll_call::check(loop_id, token, &ports())
 }

@@ -6,17 +6,18 @@ use anyhow::{bail, Result};
 use cpsloop_common::frames::{CommandFrame, ControllerTelemetry, SensorFrame};
 use cpsloop_common::naming::Channel;
 
-use super::connect::wait_until;
+use super::connect::join_loop;
 use super::RoleArgs;
 use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
+use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Rx, Tx};
 use crate::runtime::runner::{drive, ControllerRunner};
 
-pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
+pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
     let loaded = args.scenario.load()?;
     let s = &loaded.scenario;
-    let node = create_node(&args.loop_id, "controller")?;
+    let node = create_node(&args.loop_id, "controller", token)?;
     let ev = args.wait.uses_events();
     let rx = Rx::<SensorFrame>::new(&node, &args.loop_id, Channel::SensorAttacked, ev)?;
     let tx = Tx::<CommandFrame>::new(&node, &args.loop_id, Channel::Command, ev)?;
@@ -26,15 +27,18 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
         Channel::TelemetryController,
         args.telemetry_delivery(&shutdown),
     )?;
-    wait_until(
+    join_loop(
         "the attacker (sensor/attacked publisher, command subscriber)",
         args.timeout(),
         &shutdown,
+        &args.loop_id,
+        token,
         || {
             rx.publishers() == 1
                 && tx.subscribers() >= 1
                 && (!args.record || tel.subscribers() >= 1)
         },
+        || [rx.ports(), tx.ports(), tel.ports()].concat(),
     )?;
     rx.update_connections()?;
     tx.update_connections()?;

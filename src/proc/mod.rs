@@ -13,6 +13,7 @@ use clap::Args;
 
 use crate::ipc::ports::Delivery;
 use crate::ipc::shutdown::Shutdown;
+use crate::ipc::token::RunToken;
 use crate::ipc::WaitStrategy;
 use crate::load::ScenarioOpts;
 use crate::runtime::{RoleName, DEFAULT_TIMEOUT_S};
@@ -95,10 +96,12 @@ pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
     if let Some(launcher) = launcher_pid()? {
         shutdown.watch_parent(launcher)?;
     }
+    let token = RunToken::from_env()?;
+    let token = token.as_ref();
     match role {
-        RoleName::Plant => plant::run(args, shutdown),
-        RoleName::Attacker => attacker::run(args, shutdown),
-        RoleName::Controller => controller::run(args, shutdown),
+        RoleName::Plant => plant::run(args, shutdown, token),
+        RoleName::Attacker => attacker::run(args, shutdown, token),
+        RoleName::Controller => controller::run(args, shutdown, token),
     }
     .with_context(|| format!("{} process (loop {})", role.name(), args.loop_id))
 }

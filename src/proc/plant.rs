@@ -4,17 +4,18 @@ use anyhow::{bail, Result};
 use cpsloop_common::frames::{ActuatorFrame, PlantTelemetry, SensorFrame};
 use cpsloop_common::naming::Channel;
 
-use super::connect::wait_until;
+use super::connect::join_loop;
 use super::RoleArgs;
 use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
+use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Rx, Tx};
 use crate::runtime::runner::{drive, PlantRunner};
 
-pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
+pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
     let loaded = args.scenario.load()?;
     let s = &loaded.scenario;
-    let node = create_node(&args.loop_id, "plant")?;
+    let node = create_node(&args.loop_id, "plant", token)?;
     let ev = args.wait.uses_events();
     let tx = Tx::<SensorFrame>::new(&node, &args.loop_id, Channel::SensorTrue, ev)?;
     let rx = Rx::<ActuatorFrame>::new(&node, &args.loop_id, Channel::Actuator, ev)?;
@@ -24,15 +25,18 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown) -> Result<()> {
         Channel::TelemetryPlant,
         args.telemetry_delivery(&shutdown),
     )?;
-    wait_until(
+    join_loop(
         "the attacker (sensor/true subscriber, actuator publisher)",
         args.timeout(),
         &shutdown,
+        &args.loop_id,
+        token,
         || {
             tx.subscribers() >= 1
                 && rx.publishers() == 1
                 && (!args.record || tel.subscribers() >= 1)
         },
+        || [tx.ports(), rx.ports(), tel.ports()].concat(),
     )?;
     tx.update_connections()?;
     rx.update_connections()?;

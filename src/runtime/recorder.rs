@@ -228,6 +228,7 @@ impl<S: Rows> Recorder<S> {
                 controller: c.record,
             };
             let profile_name = a.profile_name;
+            let sender = (u128::from(a.sender[0]) << 64) | u128::from(a.sender[1]);
             self.plant.pop_front();
             self.attacker.pop_front();
             self.controller.pop_front();
@@ -244,7 +245,7 @@ impl<S: Rows> Recorder<S> {
             self.rows += 1;
             self.swaps
                 .observe(row.plant.step, row.plant.t, row.attack.profile, || {
-                    profile_name.as_str().to_string()
+                    (profile_name.as_str().to_string(), sender)
                 });
         }
         Ok(())

@@ -11,14 +11,23 @@ pub struct SwapTracker {
 
 impl SwapTracker {
     /// One recorded row: its step, time and profile index; `name` gives the profile's name
-    /// (only asked for when the index changed).
-    pub fn observe(&mut self, step: u64, t: f64, index: u32, name: impl FnOnce() -> String) {
+    /// and the node id of its sender (0: none), only asked for when the index changed.
+    pub fn observe(
+        &mut self,
+        step: u64,
+        t: f64,
+        index: u32,
+        name: impl FnOnce() -> (String, u128),
+    ) {
         if index != self.last {
             self.last = index;
+            let (profile, sender) = name();
             self.swaps.push(Swap {
                 step,
                 t,
-                profile: name(),
+                profile,
+                index,
+                sender: (sender != 0).then(|| format!("{sender:032x}")),
             });
         }
     }

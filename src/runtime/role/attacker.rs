@@ -2,7 +2,7 @@
 //! scenario's timeline, hot-swap requests), shared by `sim` and the attacker process.
 
 use anyhow::Result;
-use cpsloop_attacker::{compile_text, Attacker, CompiledProfile};
+use cpsloop_attacker::{compile_text, Attacker, CompileContext, CompiledProfile};
 use cpsloop_common::frames::{
     ActuatorFrame, HopStamps, NameBytes, SensorFrame, ACTUATOR_DROPPED, ACTUATOR_EVENT,
 };
@@ -32,8 +32,10 @@ pub struct SwapAccepted {
     /// t = step · dt.
     pub t: f64,
     pub profile: String,
-    /// Its index in the trajectory's `profile` column (unless an earlier swap is added).
+    /// Its index in the trajectory's `profile` column (fixed when it is accepted).
     pub index: u32,
+    /// The swap pending at the same step that this one replaced: (index, profile name).
+    pub replaced: Option<(u32, String)>,
 }
 
 /// Attacker adapter (the attack itself is the profile's business).
@@ -43,6 +45,10 @@ pub struct AttackerRole {
     name: NameBytes,
     /// System order n.
     n: usize,
+    /// The client node of every hot-swapped profile: (profile index, node id).
+    senders: Vec<(u32, u128)>,
+    /// The sender of the profile in force.
+    sender: u128,
 }
 
 impl AttackerRole {
@@ -53,13 +59,18 @@ impl AttackerRole {
             attacker: Attacker::new(profile, n),
             name,
             n,
+            senders: Vec::new(),
+            sender: 0,
         }
     }
 
     /// The attacker of a scenario: its profile, and its timeline scheduled.
     pub fn from_loaded(loaded: &Loaded) -> Result<Self> {
         let mut role = Self::new(loaded.compiled_profile()?, loaded.scenario.plant.order);
-        for (step, profile) in loaded.compiled_timeline()? {
+        let mut timeline = loaded.compiled_timeline()?;
+        // In time order, so the timeline's indices rise with time.
+        timeline.sort_by_key(|(step, _)| *step);
+        for (step, profile) in timeline {
             role.attacker.schedule(step, profile)?;
         }
         Ok(role)
@@ -67,8 +78,14 @@ impl AttackerRole {
 
     pub fn on_sensor(&mut self, step: u64, t: f64, x: &[f64]) -> [f64; MAX_ORDER] {
         let xa = self.attacker.on_sensor(step, t, x);
-        if self.attacker.last_swap().is_some() {
+        if let Some(swap) = self.attacker.last_swap() {
+            let index = swap.index;
             self.name = NameBytes::new(self.attacker.profile_name());
+            self.sender = self
+                .senders
+                .iter()
+                .find(|(i, _)| *i == index)
+                .map_or(0, |(_, s)| *s);
             tracing::info!(
                 step,
                 t,
@@ -106,8 +123,18 @@ impl AttackerRole {
     }
 
     /// Validates a profile's text for this loop and schedules it; Err(reason) leaves the
-    /// running profile (and the schedule) as they were.
+    /// running profile (and the schedule) as they were. In one go, for callers that validate
+    /// on the step path (tests, the in-process loop); the attacker process validates in a
+    /// thread of its own ([`crate::swap::server`]).
     pub fn request_swap(&mut self, text: &str, at: SwapAt) -> Result<SwapAccepted, String> {
+        self.swap_step(at)?;
+        let profile = compile_text(text, "the requested profile", &self.attacker.context())
+            .map_err(|e| e.to_string())?;
+        self.schedule_swap(at, profile, 0)
+    }
+
+    /// The step a swap requested for `at` takes effect at, if it can still be scheduled.
+    pub fn swap_step(&self, at: SwapAt) -> Result<u64, String> {
         let ctx = self.attacker.context();
         let steps = step_at_time(ctx.horizon, ctx.dt);
         let next = self.attacker.next_step();
@@ -127,17 +154,64 @@ impl AttackerRole {
                 "step {step} is past the end of the run ({steps} steps)"
             ));
         }
-        let profile = compile_text(text, "requested profile", &ctx).map_err(|e| e.to_string())?;
+        Ok(step)
+    }
+
+    /// Schedules a validated `profile` for `at`, sent by the client node `sender` (0: none).
+    pub fn schedule_swap(
+        &mut self,
+        at: SwapAt,
+        profile: CompiledProfile,
+        sender: u128,
+    ) -> Result<SwapAccepted, String> {
+        let step = self.swap_step(at)?;
         let name = profile.name.clone();
-        self.attacker
+        let scheduled = self
+            .attacker
             .schedule(step, profile)
             .map_err(|e| e.to_string())?;
+        if sender != 0 {
+            self.senders.push((scheduled.index, sender));
+        }
         Ok(SwapAccepted {
             step,
-            t: step as f64 * ctx.dt,
+            t: step as f64 * self.attacker.context().dt,
             profile: name,
-            index: self.attacker.index_at(step),
+            index: scheduled.index,
+            replaced: scheduled.replaced,
         })
+    }
+
+    /// What compiling a requested profile needs (the loop's n, dt, horizon and seed).
+    pub fn compile_context(&self) -> CompileContext {
+        self.attacker.context()
+    }
+
+    /// The client node that sent the profile in force (0: the launch profile or timeline).
+    pub fn sender(&self) -> u128 {
+        self.sender
+    }
+
+    /// The profile in force and the pending swaps, in words (`cpsloop attack status`).
+    pub fn status(&self) -> String {
+        let a = &self.attacker;
+        let mut out = format!(
+            "in force: `{}` (profile index {}), next step {}",
+            a.profile_name(),
+            a.profile_index(),
+            a.next_step()
+        );
+        let dt = a.context().dt;
+        for (step, index, name) in a.pending() {
+            out.push_str(&format!(
+                "\npending: `{name}` (profile index {index}) from step {step} (t = {} s)",
+                (step as f64 * dt * 1e9).round() / 1e9
+            ));
+        }
+        if a.pending_swaps() == 0 {
+            out.push_str("\nno swap pending");
+        }
+        out
     }
 }
 

@@ -20,14 +20,14 @@ use crate::runtime::{Mode, RoleName};
 
 /// Where profile-swap requests come from (polled once per step, between two steps).
 pub trait SwapRequests {
-    fn poll(&self, role: &mut AttackerRole) -> Result<()>;
+    fn poll(&mut self, role: &mut AttackerRole) -> Result<()>;
 }
 
 /// No swaps but the scenario's timeline (in-process, the bench).
 pub struct NoSwaps;
 
 impl SwapRequests for NoSwaps {
-    fn poll(&self, _role: &mut AttackerRole) -> Result<()> {
+    fn poll(&mut self, _role: &mut AttackerRole) -> Result<()> {
         Ok(())
     }
 }
@@ -158,6 +158,8 @@ where
         self.swaps.poll(&mut self.role)?;
         let out = self.role.attack_frame(&f, (self.now)());
         self.t.profile_name = self.role.profile_name();
+        let sender = self.role.sender();
+        self.t.sender = [(sender >> 64) as u64, sender as u64];
         self.ports.sensor_attacked.send(&out)?;
         self.flush()?;
         match self.mode {
