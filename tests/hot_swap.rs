@@ -375,3 +375,108 @@ fn rogue_swap(id: &str, profile: &str) -> cpsloop_common::frames::ProfileRespons
         std::thread::sleep(Duration::from_millis(1));
     }
 }
+
+#[test]
+fn a_swap_flood_is_rate_limited_and_does_not_stall_the_loop() {
+    use cpsloop_common::frames::{ProfileRequest, ProfileResponse, SWAP_AT_NEXT};
+    use iceoryx2::prelude::*;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    use std::sync::Arc;
+
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let id = loop_id("flood");
+    let mut child = spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "150000",
+        "--attack",
+        "none",
+        "--timeout",
+        "2",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    let token_file = format!("/tmp/iceoryx2/cpsloop-{id}.token");
+    let up = wait_for(Duration::from_secs(20), || {
+        std::path::Path::new(&token_file).exists() || child.try_wait().ok().flatten().is_some()
+    });
+    assert!(
+        up && std::path::Path::new(&token_file).exists(),
+        "the loop did not start: {:?}",
+        {
+            let _ = child.kill();
+            child.wait_with_output().map(|o| stderr(&o))
+        }
+    );
+    let token = std::fs::read_to_string(&token_file).unwrap();
+    let mut token_bytes = [0u8; cpsloop_common::frames::TOKEN_BYTES];
+    token_bytes.copy_from_slice(token.trim().as_bytes());
+    let text = cpsloop_attacker::builtin::builtin_toml("paper").unwrap();
+    let stop = Arc::new(AtomicBool::new(false));
+    let answered = Arc::new(AtomicUsize::new(0));
+    let started = Instant::now();
+    let flooders: Vec<_> = (0..4)
+        .map(|_| {
+            let (stop, answered, id) = (stop.clone(), answered.clone(), id.clone());
+            std::thread::spawn(move || {
+                let node = NodeBuilder::new()
+                    .signal_handling_mode(SignalHandlingMode::Disabled)
+                    .create::<ipc::Service>()
+                    .unwrap();
+                let name = ServiceName::new(&format!("cpsloop/{id}/control/profile")).unwrap();
+                // The attacker creates the service moments after the token file appears.
+                let service = loop {
+                    match node
+                        .service_builder(&name)
+                        .request_response::<ProfileRequest, ProfileResponse>()
+                        .open()
+                    {
+                        Ok(s) => break s,
+                        Err(_) if !stop.load(Ordering::Relaxed) => {
+                            std::thread::sleep(Duration::from_millis(5))
+                        }
+                        Err(_) => return,
+                    }
+                };
+                let Ok(client) = service.client_builder().create() else {
+                    return;
+                };
+                while !stop.load(Ordering::Relaxed) {
+                    let req = ProfileRequest::new(text, SWAP_AT_NEXT, 0, 0.0, token_bytes).unwrap();
+                    let Ok(pending) = client.send_copy(req) else {
+                        break;
+                    };
+                    let sent = Instant::now();
+                    while !stop.load(Ordering::Relaxed) && sent.elapsed() < Duration::from_secs(1) {
+                        if let Ok(Some(_)) = pending.receive() {
+                            answered.fetch_add(1, Ordering::Relaxed);
+                            break;
+                        }
+                        std::thread::sleep(Duration::from_micros(200));
+                    }
+                }
+            })
+        })
+        .collect();
+    let out = child.wait_with_output().unwrap();
+    let flood_s = started.elapsed().as_secs_f64();
+    stop.store(true, Ordering::Relaxed);
+    flooders.into_iter().for_each(|t| t.join().unwrap());
+    assert!(
+        out.status.success(),
+        "the flood stalled the loop: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = summary(&run_dir);
+    assert_eq!(s["complete"], true);
+    assert_eq!(s["lost_frames"], 0);
+    let n = answered.load(Ordering::Relaxed);
+    // The attacker takes at most 20 requests a second (and 20 at once).
+    let most = (20.0 * flood_s + 20.0 + 1.0) as usize;
+    println!("flood: {n} answers in {flood_s:.2} s (at most {most})");
+    assert!(n <= most, "{n} answers in {flood_s:.2} s");
+    assert!(n > 0, "the attacker still answers");
+}

@@ -15,13 +15,18 @@ pub const MAX_NODES: usize = 8;
 /// the service has.
 pub type Setting = (&'static str, usize, usize);
 
-/// Fails naming the first setting of `service` that differs from ours.
+/// Fails naming every setting of `service` that differs from ours.
 pub fn require_exact(service: &str, settings: &[Setting]) -> Result<()> {
-    if let Some((name, ours, found)) = settings.iter().find(|(_, ours, found)| ours != found) {
+    let differ: Vec<String> = settings
+        .iter()
+        .filter(|(_, ours, found)| ours != found)
+        .map(|(name, ours, found)| format!("{name} = {found} (cpsloop uses {ours})"))
+        .collect();
+    if !differ.is_empty() {
         bail!(
-            "service {service} has {name} = {found}, cpsloop uses {ours}: another process \
-             created it with other settings; refusing it (if it is a leftover of an old run, \
-             `cpsloop clean` removes it)"
+            "service {service} was created by another process with other settings: {}; \
+             refusing it (if it is a leftover of an old run, `cpsloop clean` removes it)",
+            differ.join(", ")
         );
     }
     Ok(())
@@ -34,11 +39,14 @@ mod tests {
     #[test]
     fn names_the_setting_that_differs() {
         assert!(require_exact("s", &[("a", 1, 1), ("b", 16, 16)]).is_ok());
-        let e = require_exact("cpsloop/v/actuator", &[("a", 1, 1), ("buffer", 16, 64)])
-            .unwrap_err()
-            .to_string();
+        let e = require_exact(
+            "cpsloop/v/actuator",
+            &[("a", 1, 1), ("buffer", 16, 64), ("nodes", 8, 20)],
+        )
+        .unwrap_err()
+        .to_string();
         assert!(
-            e.contains("cpsloop/v/actuator has buffer = 64, cpsloop uses 16"),
+            e.contains("buffer = 64 (cpsloop uses 16), nodes = 20 (cpsloop uses 8)"),
             "{e}"
         );
     }

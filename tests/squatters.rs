@@ -1,0 +1,243 @@
+//! Hostile local processes: a squatter that holds a port on one of a loop's services before
+//! the loop starts, or created a service with other settings, stops the run before the plant
+//! takes a step. The rogue is this test process itself, built from cpsloop's own frame types.
+
+mod support;
+
+use std::path::Path;
+
+use cpsloop::ipc::{Rx, Tx};
+use cpsloop_common::frames::{
+    ActuatorFrame, AttackerTelemetry, CommandFrame, ControllerTelemetry, PlantTelemetry,
+    ProfileRequest, ProfileResponse, SensorFrame,
+};
+use cpsloop_common::naming::{service_name, Channel};
+use iceoryx2::prelude::*;
+use support::*;
+
+/// A node outside every loop's name prefix (so the launcher does not refuse the loop id).
+fn rogue_node(name: &str) -> Node<ipc::Service> {
+    NodeBuilder::new()
+        .name(&NodeName::new(name).unwrap())
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<ipc::Service>()
+        .unwrap()
+}
+
+/// A port of the rogue on `channel`: a publisher or a subscriber, with cpsloop's own QoS.
+enum Held {
+    Sensor(Option<Tx<SensorFrame>>, Option<Rx<SensorFrame>>),
+    Command(Option<Tx<CommandFrame>>, Option<Rx<CommandFrame>>),
+    Actuator(Option<Tx<ActuatorFrame>>, Option<Rx<ActuatorFrame>>),
+    Plant(Option<Tx<PlantTelemetry>>, Option<Rx<PlantTelemetry>>),
+    Attacker(Option<Tx<AttackerTelemetry>>, Option<Rx<AttackerTelemetry>>),
+    Controller(
+        Option<Tx<ControllerTelemetry>>,
+        Option<Rx<ControllerTelemetry>>,
+    ),
+}
+
+fn hold(node: &Node<ipc::Service>, id: &str, c: Channel, publisher: bool) -> Held {
+    macro_rules! port {
+        ($v:ident) => {
+            if publisher {
+                Held::$v(Some(Tx::new(node, id, c, false).unwrap()), None)
+            } else {
+                Held::$v(None, Some(Rx::new(node, id, c, false).unwrap()))
+            }
+        };
+    }
+    match c {
+        Channel::SensorTrue | Channel::SensorAttacked => port!(Sensor),
+        Channel::Command => port!(Command),
+        Channel::Actuator => port!(Actuator),
+        Channel::TelemetryPlant => port!(Plant),
+        Channel::TelemetryAttacker => port!(Attacker),
+        Channel::TelemetryController => port!(Controller),
+    }
+}
+
+/// Runs a short lockstep loop `id` into `dir` and returns (exit ok, summary.failure, stderr).
+fn run_loop(id: &str, dir: &Path) -> (bool, String, String) {
+    let out = cpsloop(&[
+        "run",
+        "--loop",
+        id,
+        "--steps",
+        "2000",
+        "--timeout",
+        "3",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    // A launcher that is refused a service of its own (telemetry) stops before it starts any
+    // role, and writes nothing.
+    if !dir.join("summary.json").exists() {
+        assert!(!dir.join("trajectory.csv").exists());
+        return (out.status.success(), String::new(), stderr);
+    }
+    let s = summary(dir);
+    assert_eq!(
+        s["steps_run"], 0,
+        "the plant took a step with a squatter on loop {id}: {s}"
+    );
+    let rows = std::fs::read_to_string(dir.join("trajectory.csv"))
+        .map(|t| t.lines().count())
+        .unwrap_or(0);
+    assert!(rows <= 1, "{rows} lines in trajectory.csv");
+    (
+        out.status.success(),
+        s["failure"].as_str().unwrap_or_default().to_string(),
+        stderr,
+    )
+}
+
+#[test]
+fn a_squatter_on_any_channel_stops_the_run_before_the_plant_steps() {
+    for (i, c) in Channel::ALL.into_iter().enumerate() {
+        for publisher in [true, false] {
+            let id = loop_id(&format!("sq{i}{}", u8::from(publisher)));
+            let node = rogue_node(&format!("squatter-{id}"));
+            let held = hold(&node, &id, c, publisher);
+            let dir = tempfile::tempdir().unwrap();
+            let (ok, failure, stderr) = run_loop(&id, dir.path());
+            let side = if publisher { "publisher" } else { "subscriber" };
+            assert!(!ok, "{side} squatter on {c:?}: the run succeeded");
+            let named = failure.contains("another process already publishes there")
+                || failure.contains(&format!(
+                    "the {side} on {} belongs to node `squatter-{id}`",
+                    service_name(&id, c)
+                ));
+            assert!(named, "{side} squatter on {c:?}: {failure}\n{stderr}");
+            drop(held);
+            drop(node);
+            assert!(loop_leftovers(&id).is_empty(), "{:?}", loop_leftovers(&id));
+        }
+    }
+}
+
+#[test]
+fn an_impersonator_without_the_run_token_is_refused() {
+    // Named like the loop's attacker would be by hand, but the launched loop's roles carry
+    // their launcher's token: the plant refuses it before step 0.
+    let id = loop_id("impersonator");
+    let node = rogue_node(&format!("cpsloop-x/{id}/attacker"));
+    let _actuator = hold(&node, &id, Channel::Actuator, true);
+    let _sensor = hold(&node, &id, Channel::SensorTrue, false);
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, failure, stderr) = run_loop(&id, dir.path());
+    assert!(!ok);
+    assert!(
+        failure.contains("another process already publishes there")
+            || failure.contains("refusing to start"),
+        "{failure}\n{stderr}"
+    );
+}
+
+/// Creates a publish-subscribe service of `T` on `channel` with buffer `buffer` and
+/// `subscribers` subscribers, and returns it (it lives as long as the value).
+fn odd_service<T: std::fmt::Debug + ZeroCopySend + Copy + 'static>(
+    node: &Node<ipc::Service>,
+    id: &str,
+    channel: Channel,
+    buffer: usize,
+    subscribers: usize,
+    history: usize,
+) -> Box<dyn std::any::Any> {
+    let name = ServiceName::new(&service_name(id, channel)).unwrap();
+    Box::new(
+        node.service_builder(&name)
+            .publish_subscribe::<T>()
+            .max_publishers(1)
+            .max_subscribers(subscribers)
+            .history_size(history)
+            .subscriber_max_buffer_size(buffer)
+            .enable_safe_overflow(!matches!(
+                channel,
+                Channel::TelemetryPlant | Channel::TelemetryAttacker | Channel::TelemetryController
+            ))
+            .create()
+            .unwrap(),
+    )
+}
+
+#[test]
+fn services_with_other_settings_are_refused_naming_the_setting() {
+    let cases: [(&str, Channel, usize, usize, usize, &str); 3] = [
+        (
+            "buf",
+            Channel::Actuator,
+            64,
+            4,
+            0,
+            "subscriber_max_buffer_size = 64 (cpsloop uses 16)",
+        ),
+        (
+            "subs",
+            Channel::SensorTrue,
+            16,
+            64,
+            16,
+            "max_subscribers = 64 (cpsloop uses 4)",
+        ),
+        (
+            "tel",
+            Channel::TelemetryPlant,
+            200_000,
+            16,
+            0,
+            "subscriber_max_buffer_size = 200000 (cpsloop uses 8192)",
+        ),
+    ];
+    for (tag, channel, buffer, subs, history, setting) in cases {
+        let id = loop_id(&format!("qos-{tag}"));
+        let node = rogue_node(&format!("qos-{id}"));
+        let service = match channel {
+            Channel::Actuator => {
+                odd_service::<ActuatorFrame>(&node, &id, channel, buffer, subs, history)
+            }
+            Channel::SensorTrue => {
+                odd_service::<SensorFrame>(&node, &id, channel, buffer, subs, history)
+            }
+            _ => odd_service::<PlantTelemetry>(&node, &id, channel, buffer, subs, history),
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let (ok, failure, stderr) = run_loop(&id, dir.path());
+        assert!(!ok);
+        let want = format!(
+            "service {} was created by another process with other settings",
+            service_name(&id, channel)
+        );
+        assert!(
+            failure.contains(setting) || stderr.contains(setting),
+            "{tag}: want {setting:?} in {failure}\n{stderr}"
+        );
+        assert!(
+            failure.contains(&want) || stderr.contains(&want),
+            "{tag}: want {want:?} in {failure}\n{stderr}"
+        );
+        drop(service);
+    }
+}
+
+#[test]
+fn a_swap_server_with_room_for_two_is_refused() {
+    let id = loop_id("qos-srv");
+    let node = rogue_node(&format!("qos-{id}"));
+    let name = ServiceName::new(&format!("cpsloop/{id}/control/profile")).unwrap();
+    let _service = node
+        .service_builder(&name)
+        .request_response::<ProfileRequest, ProfileResponse>()
+        .max_servers(2)
+        .create()
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, failure, stderr) = run_loop(&id, dir.path());
+    assert!(!ok);
+    let want = "max_servers = 2 (cpsloop uses 1)";
+    assert!(
+        failure.contains(&want) || stderr.contains(&want),
+        "{failure}\n{stderr}"
+    );
+}
