@@ -24,36 +24,35 @@ fn rogue_node(name: &str) -> Node<ipc::Service> {
         .unwrap()
 }
 
-/// A port of the rogue on `channel`: a publisher or a subscriber, with cpsloop's own QoS.
-enum Held {
-    Sensor(Option<Tx<SensorFrame>>, Option<Rx<SensorFrame>>),
-    Command(Option<Tx<CommandFrame>>, Option<Rx<CommandFrame>>),
-    Actuator(Option<Tx<ActuatorFrame>>, Option<Rx<ActuatorFrame>>),
-    Plant(Option<Tx<PlantTelemetry>>, Option<Rx<PlantTelemetry>>),
-    Attacker(Option<Tx<AttackerTelemetry>>, Option<Rx<AttackerTelemetry>>),
-    Controller(
-        Option<Tx<ControllerTelemetry>>,
-        Option<Rx<ControllerTelemetry>>,
-    ),
-}
-
-fn hold(node: &Node<ipc::Service>, id: &str, c: Channel, publisher: bool) -> Held {
-    macro_rules! port {
-        ($v:ident) => {
-            if publisher {
-                Held::$v(Some(Tx::new(node, id, c, false).unwrap()), None)
-            } else {
-                Held::$v(None, Some(Rx::new(node, id, c, false).unwrap()))
-            }
-        };
+/// A port of the rogue on `channel` (a publisher or a subscriber, with cpsloop's own QoS),
+/// held as long as the value lives.
+fn hold(
+    node: &Node<ipc::Service>,
+    id: &str,
+    c: Channel,
+    publisher: bool,
+) -> Box<dyn std::any::Any> {
+    fn port<T: std::fmt::Debug + ZeroCopySend + Copy + 'static>(
+        node: &Node<ipc::Service>,
+        id: &str,
+        c: Channel,
+        publisher: bool,
+    ) -> Box<dyn std::any::Any> {
+        if publisher {
+            Box::new(Tx::<T>::new(node, id, c, false).unwrap())
+        } else {
+            Box::new(Rx::<T>::new(node, id, c, false).unwrap())
+        }
     }
     match c {
-        Channel::SensorTrue | Channel::SensorAttacked => port!(Sensor),
-        Channel::Command => port!(Command),
-        Channel::Actuator => port!(Actuator),
-        Channel::TelemetryPlant => port!(Plant),
-        Channel::TelemetryAttacker => port!(Attacker),
-        Channel::TelemetryController => port!(Controller),
+        Channel::SensorTrue | Channel::SensorAttacked => {
+            port::<SensorFrame>(node, id, c, publisher)
+        }
+        Channel::Command => port::<CommandFrame>(node, id, c, publisher),
+        Channel::Actuator => port::<ActuatorFrame>(node, id, c, publisher),
+        Channel::TelemetryPlant => port::<PlantTelemetry>(node, id, c, publisher),
+        Channel::TelemetryAttacker => port::<AttackerTelemetry>(node, id, c, publisher),
+        Channel::TelemetryController => port::<ControllerTelemetry>(node, id, c, publisher),
     }
 }
 
