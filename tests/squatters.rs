@@ -236,7 +236,7 @@ fn a_swap_server_with_room_for_two_is_refused() {
     assert!(!ok);
     let want = "max_servers = 2 (cpsloop uses 1)";
     assert!(
-        failure.contains(&want) || stderr.contains(&want),
+        failure.contains(want) || stderr.contains(want),
         "{failure}\n{stderr}"
     );
 }
