@@ -480,3 +480,74 @@ fn a_swap_flood_is_rate_limited_and_does_not_stall_the_loop() {
     assert!(n <= most, "{n} answers in {flood_s:.2} s");
     assert!(n > 0, "the attacker still answers");
 }
+
+#[test]
+fn a_restarted_attacker_keeps_the_profile_in_force_and_the_pending_swaps() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let id = loop_id("restart-swaps");
+    let child = spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--mode",
+        "realtime",
+        "--restart",
+        "attacker",
+        "--steps",
+        "8000",
+        "--attack",
+        "none",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    let now = attack_set(&id, &["bias"]);
+    assert!(now.status.success(), "{}", stderr(&now));
+    let pending = attack_set(&id, &["sign-flip", "--at-step", "7000"]);
+    assert!(pending.status.success(), "{}", stderr(&pending));
+    let k: u64 = stdout(&now)
+        .split("from step ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap();
+    assert!(k < 5000, "the swap came too late for the test: step {k}");
+    // Kill the attacker after the swap, before the pending one.
+    assert!(wait_for(Duration::from_secs(10), || {
+        std::fs::read_to_string(run_dir.join("swaps.jsonl")).is_ok_and(|t| t.lines().count() == 2)
+    }));
+    std::thread::sleep(Duration::from_millis(300));
+    for pid in role_pids("attacker", &id) {
+        kill(pid, libc::SIGKILL);
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = summary(&run_dir);
+    assert_eq!(s["outages"].as_array().map(Vec::len), Some(1), "{s}");
+    let swaps: Vec<(u64, String)> = s["swaps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| {
+            (
+                w["index"].as_u64().unwrap(),
+                w["profile"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        swaps,
+        vec![(1, "bias".to_string()), (2, "sign-flip".to_string())],
+        "the restart is not a swap, and the pending swap still took effect"
+    );
+    for (step, profile) in profile_column(&run_dir) {
+        let want = if step < k {
+            0
+        } else if step < 7000 {
+            1
+        } else {
+            2
+        };
+        assert_eq!(profile, want, "step {step}");
+    }
+}

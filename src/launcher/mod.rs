@@ -239,8 +239,16 @@ fn silent_role(seen: &[(RoleName, Instant); 3], silence: Duration) -> Option<(Ro
 }
 
 /// The command line every role gets.
-fn role_args(args: &RunArgs, loop_id: &str, scenario: &Path, wait: WaitStrategy) -> Vec<String> {
+fn role_args(
+    args: &RunArgs,
+    loop_id: &str,
+    scenario: &Path,
+    wait: WaitStrategy,
+    swap_log: &Path,
+) -> Vec<String> {
     vec![
+        "--swap-log".into(),
+        swap_log.display().to_string(),
         "--loop".into(),
         loop_id.into(),
         "--scenario".into(),
@@ -322,7 +330,10 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     );
 
     let exe = std::env::current_exe().context("locating the cpsloop executable")?;
-    let role_args = role_args(args, &loop_id, &role_scenario, wait);
+    // A fresh log of accepted hot swaps, for an attacker that is restarted.
+    let swap_log = dir.join("swaps.jsonl");
+    write_atomic(&swap_log, b"")?;
+    let role_args = role_args(args, &loop_id, &role_scenario, wait, &abs(&swap_log)?);
     // Declared last, so dropped first: any early return stops and reaps the roles before the
     // ports and the node go.
     let mut children = spawn_roles(&loop_id, &token, &exe, &role_args)?;

@@ -1,7 +1,7 @@
 //! The attacker process: its iceoryx2 ports and the hot-swap server ([`crate::swap`]) around
 //! the attacker's runner.
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use cpsloop_common::frames::{ActuatorFrame, AttackerTelemetry, CommandFrame, SensorFrame};
 use cpsloop_common::naming::Channel;
 
@@ -13,13 +13,32 @@ use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Rx, Tx};
 use crate::runtime::role::AttackerRole;
 use crate::runtime::runner::{drive, AttackerPorts, AttackerRunner};
+use crate::swap::log::SwapLog;
 use crate::swap::server::SwapServer;
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
     let loaded = args.scenario.load()?;
-    let attacker = AttackerRole::from_loaded(&loaded)?;
+    let mut attacker = AttackerRole::from_loaded(&loaded)?;
+    let log = match &args.swap_log {
+        Some(path) => {
+            let (log, earlier) = SwapLog::open(path)?;
+            for s in &earlier {
+                attacker
+                    .resume_swap(s)
+                    .with_context(|| format!("putting back the swaps of {}", path.display()))?;
+            }
+            if !earlier.is_empty() {
+                tracing::info!(
+                    swaps = earlier.len(),
+                    "swaps of the earlier attacker put back"
+                );
+            }
+            Some(log)
+        }
+        None => None,
+    };
     let node = create_node(&args.loop_id, "attacker", token)?;
-    let swaps = SwapServer::new(&node, &args.loop_id, token)?;
+    let swaps = SwapServer::new(&node, &args.loop_id, token, log)?;
     let ev = args.wait.uses_events();
     let id = &args.loop_id;
     let ports = AttackerPorts {

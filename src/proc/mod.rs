@@ -58,6 +58,10 @@ pub struct RoleArgs {
     /// Longest wait for any one frame or connection, in seconds.
     #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
     pub timeout: f64,
+    /// Attacker: log accepted hot swaps to FILE, and put back the swaps already in it (a
+    /// restarted attacker resumes the profile in force and the pending swaps).
+    #[arg(long, value_name = "FILE")]
+    pub swap_log: Option<std::path::PathBuf>,
 }
 
 impl RoleArgs {

@@ -12,6 +12,7 @@
 //! swap for the same step replaces the first (the answer says so).
 
 pub mod client;
+pub mod log;
 pub mod rate;
 pub mod server;
 pub mod tracker;

@@ -19,6 +19,7 @@ use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::request_response::PortFactory;
 use iceoryx2::service::port_factory::PortFactory as _;
 
+use super::log::{LoggedSwap, SwapLog};
 use super::rate::RateLimit;
 use super::validator::Validator;
 use super::{service_name, SwapAt};
@@ -67,6 +68,7 @@ struct Pending {
     request: Request,
     at: SwapAt,
     sender: u128,
+    text: String,
 }
 
 /// The server port of the attacker.
@@ -79,13 +81,20 @@ pub struct SwapServer {
     validator: Validator,
     pending: Option<Pending>,
     rate: RateLimit,
+    /// Where accepted swaps are logged for a restarted attacker.
+    log: Option<SwapLog>,
 }
 
 impl SwapServer {
     /// The swap server of loop `loop_id`. A request must carry `token` (the launcher's); an
     /// attacker started by hand makes one and writes it to the loop's token file, where
     /// `cpsloop attack set` finds it.
-    pub fn new(node: &Node<Ipc>, loop_id: &str, token: Option<&RunToken>) -> Result<Self> {
+    pub fn new(
+        node: &Node<Ipc>,
+        loop_id: &str,
+        token: Option<&RunToken>,
+        log: Option<SwapLog>,
+    ) -> Result<Self> {
         let service = open_service(node, loop_id)?;
         let server = service.server_builder().create().map_err(|e| {
             anyhow!(
@@ -110,6 +119,7 @@ impl SwapServer {
             validator: Validator::spawn()?,
             pending: None,
             rate: RateLimit::new(RATE_PER_S, RATE_PER_S),
+            log,
         })
     }
 
@@ -137,6 +147,14 @@ impl SwapServer {
             return Ok(());
         };
         let answer = compiled.and_then(|profile| role.schedule_swap(p.at, profile, p.sender));
+        if let (Ok(a), Some(log)) = (&answer, self.log.as_mut()) {
+            log.append(&LoggedSwap {
+                index: a.index,
+                step: a.step,
+                sender: p.sender,
+                text: p.text,
+            })?;
+        }
         respond(p.request, answer, p.sender)
     }
 
@@ -180,11 +198,13 @@ impl SwapServer {
         match parsed {
             Err(reason) => respond(req, Err(reason), sender),
             Ok((at, text)) => {
-                self.validator.submit(text, role.compile_context())?;
+                self.validator
+                    .submit(text.clone(), role.compile_context())?;
                 self.pending = Some(Pending {
                     request: req,
                     at,
                     sender,
+                    text,
                 });
                 Ok(())
             }

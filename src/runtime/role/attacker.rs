@@ -182,6 +182,25 @@ impl AttackerRole {
         })
     }
 
+    /// Schedules a swap an earlier attacker of this run accepted (from its log), with the
+    /// index it had then.
+    pub fn resume_swap(&mut self, s: &crate::swap::log::LoggedSwap) -> Result<()> {
+        let profile = compile_text(&s.text, "a logged swap", &self.attacker.context())?;
+        let scheduled = self.attacker.schedule(s.step, profile)?;
+        anyhow::ensure!(
+            scheduled.index == s.index,
+            "the logged swap to step {} had profile index {}, not {}: the log does not \
+             belong to this scenario",
+            s.step,
+            s.index,
+            scheduled.index
+        );
+        if s.sender != 0 {
+            self.senders.push((s.index, s.sender));
+        }
+        Ok(())
+    }
+
     /// What compiling a requested profile needs (the loop's n, dt, horizon and seed).
     pub fn compile_context(&self) -> CompileContext {
         self.attacker.context()
