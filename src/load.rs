@@ -120,6 +120,11 @@ pub struct Loaded {
 }
 
 impl Loaded {
+    /// The resolved scenario as TOML: what the roles of a loop compare before step 0.
+    pub fn resolved_toml(&self) -> Result<String> {
+        toml::to_string(&self.scenario).context("serialising the resolved scenario")
+    }
+
     /// What this scenario's profiles are compiled for.
     pub fn compile_context(&self) -> CompileContext {
         let s = &self.scenario;

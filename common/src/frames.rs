@@ -289,3 +289,41 @@ pub struct ActuatorFrame {
 pub const ACTUATOR_EVENT: u32 = 1;
 /// Actuator-frame flag: the command was dropped on the way (denial of service).
 pub const ACTUATOR_DROPPED: u32 = 2;
+
+/// Largest resolved scenario a configuration frame carries, in bytes.
+pub const CONFIG_TEXT_BYTES: usize = 65536;
+
+/// A role's resolved scenario (TOML) and its sha256, which the roles of a loop exchange
+/// before step 0 and compare.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+pub struct ConfigFrame {
+    pub digest: [u8; 32],
+    pub len: u32,
+    pub _pad: u32,
+    pub text: [u8; CONFIG_TEXT_BYTES],
+}
+
+impl ConfigFrame {
+    /// None when `text` is longer than [`CONFIG_TEXT_BYTES`].
+    pub fn new(text: &str, digest: [u8; 32]) -> Option<Self> {
+        if text.len() > CONFIG_TEXT_BYTES {
+            return None;
+        }
+        let mut f = Self {
+            digest,
+            len: text.len() as u32,
+            _pad: 0,
+            text: [0; CONFIG_TEXT_BYTES],
+        };
+        f.text[..text.len()].copy_from_slice(text.as_bytes());
+        Some(f)
+    }
+
+    /// The scenario text ("" when it is not UTF-8 or its length is out of range).
+    pub fn text(&self) -> &str {
+        let len = (self.len as usize).min(CONFIG_TEXT_BYTES);
+        std::str::from_utf8(&self.text[..len]).unwrap_or("")
+    }
+}

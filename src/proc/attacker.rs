@@ -77,6 +77,14 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
             .concat()
         },
     )?;
+    let _config = super::config_check::exchange(
+        &node,
+        &args.loop_id,
+        crate::runtime::RoleName::Attacker,
+        &loaded.resolved_toml()?,
+        args.timeout(),
+        &shutdown,
+    )?;
     ports.sensor_true.update_connections()?;
     ports.sensor_attacked.update_connections()?;
     ports.command.update_connections()?;

@@ -40,6 +40,14 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         },
         || [rx.ports(), tx.ports(), tel.ports()].concat(),
     )?;
+    let _config = super::config_check::exchange(
+        &node,
+        &args.loop_id,
+        crate::runtime::RoleName::Controller,
+        &loaded.resolved_toml()?,
+        args.timeout(),
+        &shutdown,
+    )?;
     rx.update_connections()?;
     tx.update_connections()?;
     tel.update_connections()?;

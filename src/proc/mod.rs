@@ -2,6 +2,7 @@
 //! ports around the same role adapters the in-process sim uses.
 
 pub mod attacker;
+pub mod config_check;
 pub mod connect;
 pub mod controller;
 pub mod plant;

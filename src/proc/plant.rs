@@ -38,6 +38,14 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         },
         || [tx.ports(), rx.ports(), tel.ports()].concat(),
     )?;
+    let _config = super::config_check::exchange(
+        &node,
+        &args.loop_id,
+        crate::runtime::RoleName::Plant,
+        &loaded.resolved_toml()?,
+        args.timeout(),
+        &shutdown,
+    )?;
     tx.update_connections()?;
     rx.update_connections()?;
     tel.update_connections()?;

@@ -472,6 +472,7 @@ fn deserialize_all(
     (None, repaired)
 }
 
+pub mod diff;
 mod validate;
 
 #[cfg(test)]

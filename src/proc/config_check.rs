@@ -1,0 +1,192 @@
+//! Before step 0 the roles of a loop compare the scenarios they resolved: each publishes its
+//! own (TOML text and sha256) on `cpsloop/<id>/config/<role>`, kept as history for peers that
+//! connect later, and reads its two peers'. Roles started by hand with different options (a
+//! controller for n = 3 against a plant with n = 2, another dt or preset) refuse each other,
+//! naming every key that differs.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, bail, Context, Result};
+use cpsloop_common::frames::ConfigFrame;
+use cpsloop_common::naming::loop_prefix;
+use cpsloop_common::scenario::diff::diff;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
+use iceoryx2::service::port_factory::PortFactory as _;
+use sha2::{Digest, Sha256};
+
+use crate::ipc::qos::{require_exact, MAX_NODES};
+use crate::ipc::shutdown::Shutdown;
+use crate::ipc::Ipc;
+use crate::runtime::RoleName;
+
+type Factory = PortFactory<Ipc, ConfigFrame, ()>;
+
+/// Service name of `role`'s configuration in loop `loop_id`.
+pub fn config_service_name(loop_id: &str, role: RoleName) -> String {
+    format!("{}config/{}", loop_prefix(Some(loop_id)), role.name())
+}
+
+fn open(node: &Node<Ipc>, loop_id: &str, role: RoleName) -> Result<Factory> {
+    let name = config_service_name(loop_id, role);
+    let sname = ServiceName::new(&name).map_err(|e| anyhow!("service name {name:?}: {e:?}"))?;
+    let service = node
+        .service_builder(&sname)
+        .publish_subscribe::<ConfigFrame>()
+        .max_publishers(1)
+        .max_subscribers(4)
+        .max_nodes(MAX_NODES)
+        .history_size(1)
+        .subscriber_max_buffer_size(1)
+        .open_or_create()
+        .map_err(|e| anyhow!("opening service {name}: {e:?}"))?;
+    let c = service.static_config();
+    require_exact(
+        &name,
+        &[
+            ("max_publishers", 1, c.max_publishers()),
+            ("max_subscribers", 4, c.max_subscribers()),
+            ("max_nodes", MAX_NODES, c.max_nodes()),
+            ("history_size", 1, c.history_size()),
+            (
+                "subscriber_max_buffer_size",
+                1,
+                c.subscriber_max_buffer_size(),
+            ),
+        ],
+    )?;
+    Ok(service)
+}
+
+/// The sha256 of a resolved scenario's text.
+pub fn digest(text: &str) -> [u8; 32] {
+    Sha256::digest(text.as_bytes()).into()
+}
+
+/// Why two resolved scenarios differ, in words (every key that does).
+pub fn mismatch(peer: RoleName, theirs: &str, me: RoleName, ours: &str) -> String {
+    let keys = match (
+        toml::from_str::<toml::Value>(theirs),
+        toml::from_str::<toml::Value>(ours),
+    ) {
+        (Ok(t), Ok(o)) => diff(&t, &o)
+            .iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join(", "),
+        _ => "(a scenario text does not parse)".into(),
+    };
+    format!(
+        "the {} loaded another scenario than this {} ({keys}; {} vs {}): start every role \
+         with the same scenario options",
+        peer.name(),
+        me.name(),
+        peer.name(),
+        me.name()
+    )
+}
+
+/// This role's side of the exchange, held until the run ends (so that a peer that connects
+/// later still reads it).
+pub struct ConfigExchange {
+    _services: Vec<Factory>,
+    _publisher: Publisher<Ipc, ConfigFrame, ()>,
+}
+
+/// Publishes `ours` (the resolved scenario of role `me`) and compares it with both peers'.
+pub fn exchange(
+    node: &Node<Ipc>,
+    loop_id: &str,
+    me: RoleName,
+    ours: &str,
+    timeout: Duration,
+    shutdown: &Shutdown,
+) -> Result<ConfigExchange> {
+    // Subscribe before publishing: a peer that reads our frame has seen our subscriber.
+    let mut services = Vec::new();
+    let mut peers: Vec<(RoleName, Subscriber<Ipc, ConfigFrame, ()>, bool)> = Vec::new();
+    for peer in RoleName::ALL.into_iter().filter(|r| *r != me) {
+        let s = open(node, loop_id, peer)?;
+        let sub = s.subscriber_builder().create().map_err(|e| {
+            anyhow!(
+                "subscriber on {}: {e:?}",
+                config_service_name(loop_id, peer)
+            )
+        })?;
+        services.push(s);
+        peers.push((peer, sub, false));
+    }
+    let own = open(node, loop_id, me)?;
+    let publisher = own
+        .publisher_builder()
+        .create()
+        .map_err(|e| anyhow!("publisher on {}: {e:?}", config_service_name(loop_id, me)))?;
+    services.push(own);
+    let frame = ConfigFrame::new(ours, digest(ours))
+        .with_context(|| format!("the resolved scenario is {} bytes long", ours.len()))?;
+    publisher
+        .send_copy(frame)
+        .map_err(|e| anyhow!("publishing the configuration: {e:?}"))?;
+    let started = Instant::now();
+    let mine = digest(ours);
+    while peers.iter().any(|(_, _, seen)| !seen) {
+        // A peer that subscribed after our send gets the history at our next update.
+        publisher
+            .update_connections()
+            .map_err(|e| anyhow!("update_connections: {e:?}"))?;
+        for (peer, sub, seen) in peers.iter_mut().filter(|(_, _, s)| !s) {
+            let Some(sample) = sub
+                .receive()
+                .map_err(|e| anyhow!("receiving the {} configuration: {e:?}", peer.name()))?
+            else {
+                continue;
+            };
+            if sample.digest != mine {
+                bail!(mismatch(*peer, sample.text(), me, ours));
+            }
+            *seen = true;
+        }
+        if shutdown.requested() {
+            bail!("termination requested while comparing scenarios with the peers");
+        }
+        if started.elapsed() > timeout {
+            let missing: Vec<&str> = peers
+                .iter()
+                .filter(|(_, _, s)| !s)
+                .map(|(p, _, _)| p.name())
+                .collect();
+            bail!("no scenario from the {missing:?} within {timeout:?}");
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    // A peer whose frame we read last had subscribed before it published: deliver ours.
+    publisher
+        .update_connections()
+        .map_err(|e| anyhow!("update_connections: {e:?}"))?;
+    Ok(ConfigExchange {
+        _services: services,
+        _publisher: publisher,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_mismatch_names_the_keys_and_the_roles() {
+        let plant = "steps = 10\n[plant]\norder = 2\n";
+        let ctrl = "steps = 10\n[plant]\norder = 3\n";
+        let m = mismatch(RoleName::Controller, ctrl, RoleName::Plant, plant);
+        assert!(
+            m.contains(
+                "the controller loaded another scenario than this plant (`plant.order` = 3 vs 2"
+            ),
+            "{m}"
+        );
+        assert_ne!(digest(plant), digest(ctrl));
+    }
+}
