@@ -58,9 +58,17 @@ fn flood(loop_id: &str, token: [u8; 32], until: Instant, answered: &AtomicUsize)
 
 fn main() -> Result<()> {
     let mut args = std::env::args().skip(1);
-    let loop_id = args.next().context("usage: swap_flood LOOP_ID [CLIENTS] [SECONDS]")?;
-    let clients: usize = args.next().map_or(Ok(4), |a| a.parse()).context("CLIENTS")?;
-    let seconds: f64 = args.next().map_or(Ok(10.0), |a| a.parse()).context("SECONDS")?;
+    let loop_id = args
+        .next()
+        .context("usage: swap_flood LOOP_ID [CLIENTS] [SECONDS]")?;
+    let clients: usize = args
+        .next()
+        .map_or(Ok(4), |a| a.parse())
+        .context("CLIENTS")?;
+    let seconds: f64 = args
+        .next()
+        .map_or(Ok(10.0), |a| a.parse())
+        .context("SECONDS")?;
     let started = Instant::now();
     let until = started + Duration::from_secs_f64(seconds);
     // The token file appears when the launcher starts.

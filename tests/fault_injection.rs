@@ -91,6 +91,17 @@ fn pause_launcher(child: Child, pause: Duration) -> Output {
     child.wait_with_output().unwrap()
 }
 
+/// The step the attacker of loop `id` is at, as `attack status` reports it (0 before it runs).
+fn attacker_step(id: &str) -> u64 {
+    let out = cpsloop(&["attack", "status", "--loop", id, "--timeout", "1"]);
+    String::from_utf8_lossy(&out.stdout)
+        .split("next step ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0)
+}
+
 fn rows(dir: &Path) -> u64 {
     let csv = read(&dir.join("trajectory.csv"));
     csv.iter().filter(|&&b| b == b'\n').count() as u64 - 1
@@ -399,14 +410,20 @@ fn a_hung_role_is_named_in_both_modes() {
         ("lockstep", "controller"),
         ("realtime", "controller"),
         ("lockstep", "plant"),
+        ("realtime", "plant"),
+        ("lockstep", "attacker"),
+        ("realtime", "attacker"),
     ] {
         let tag = format!("hang-{mode}-{role}");
         let (dir, id, child) = start_only(
             &tag,
             &["--mode", mode, "--steps", "100000000", "--timeout", "1"],
         );
-        // Let the loop run a moment first.
-        std::thread::sleep(Duration::from_millis(1500));
+        // Let the loop run a moment first: until its attacker is past step 1000.
+        assert!(
+            wait_for(Duration::from_secs(30), || attacker_step(&id) > 1000),
+            "{tag}: the loop did not start"
+        );
         let pid = role_pids(role, &id)[0];
         kill(pid, libc::SIGSTOP);
         let stopped = Instant::now();

@@ -339,6 +339,9 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let mut children = spawn_roles(&loop_id, &token, &exe, &role_args)?;
 
     let progress_timeout = Duration::from_secs_f64(args.timeout.max(0.1)) + Duration::from_secs(2);
+    // Before the first telemetry the roles are still connecting (at least 5 s allowed).
+    let startup_timeout =
+        progress_timeout.max(crate::proc::CONNECT_TIMEOUT_MIN + Duration::from_secs(2));
     let mut last_progress = Instant::now();
     let mut last_dead_check = Instant::now();
     let mut failure: Option<String> = None;
@@ -478,10 +481,13 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
             failure = Some("every role exited before the plant reported its last step".into());
             break;
         }
-        if last_progress.elapsed() > progress_timeout {
-            failure = Some(format!(
-                "no telemetry from the loop for {progress_timeout:?}"
-            ));
+        let allowed = if seen.is_none() {
+            startup_timeout
+        } else {
+            progress_timeout
+        };
+        if last_progress.elapsed() > allowed {
+            failure = Some(format!("no telemetry from the loop for {allowed:?}"));
             break;
         }
         if !got {

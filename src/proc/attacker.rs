@@ -55,7 +55,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     };
     join_loop(
         "the plant and the controller (all four data channels)",
-        args.timeout(),
+        args.connect_timeout(),
         &shutdown,
         &args.loop_id,
         token,
@@ -82,7 +82,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         &args.loop_id,
         crate::runtime::RoleName::Attacker,
         &loaded.resolved_toml()?,
-        args.timeout(),
+        args.connect_timeout(),
         &shutdown,
     )?;
     ports.sensor_true.update_connections()?;

@@ -29,7 +29,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     )?;
     join_loop(
         "the attacker (sensor/attacked publisher, command subscriber)",
-        args.timeout(),
+        args.connect_timeout(),
         &shutdown,
         &args.loop_id,
         token,
@@ -45,7 +45,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         &args.loop_id,
         crate::runtime::RoleName::Controller,
         &loaded.resolved_toml()?,
-        args.timeout(),
+        args.connect_timeout(),
         &shutdown,
     )?;
     rx.update_connections()?;

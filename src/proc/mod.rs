@@ -41,6 +41,9 @@ pub fn launcher_pid() -> Result<Option<rustix::process::Pid>> {
 /// Wait strategy used when none is given (measured fastest that does not starve on 2 cores).
 pub const DEFAULT_WAIT: WaitStrategy = WaitStrategy::Hybrid;
 
+/// Shortest wait for the peers before step 0 ([`RoleArgs::connect_timeout`]).
+pub const CONNECT_TIMEOUT_MIN: Duration = Duration::from_secs(5);
+
 /// Options of one role process.
 #[derive(Debug, Clone, Args)]
 pub struct RoleArgs {
@@ -68,6 +71,13 @@ pub struct RoleArgs {
 impl RoleArgs {
     pub fn timeout(&self) -> Duration {
         Duration::from_secs_f64(self.timeout.clamp(0.001, 86_400.0))
+    }
+
+    /// Longest wait for the peers to connect and agree on the scenario, before step 0: the
+    /// frame timeout, but at least [`CONNECT_TIMEOUT_MIN`] (three processes starting on a
+    /// loaded machine take longer than a short frame timeout that detects a hang).
+    pub fn connect_timeout(&self) -> Duration {
+        self.timeout().max(CONNECT_TIMEOUT_MIN)
     }
 
     /// How the runner waits.

@@ -27,7 +27,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     )?;
     join_loop(
         "the attacker (sensor/true subscriber, actuator publisher)",
-        args.timeout(),
+        args.connect_timeout(),
         &shutdown,
         &args.loop_id,
         token,
@@ -43,7 +43,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         &args.loop_id,
         crate::runtime::RoleName::Plant,
         &loaded.resolved_toml()?,
-        args.timeout(),
+        args.connect_timeout(),
         &shutdown,
     )?;
     tx.update_connections()?;
