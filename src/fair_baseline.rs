@@ -69,7 +69,7 @@ pub fn resolve(loaded: &mut Loaded) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::load::{ControllerArg, ScenarioOpts};
+    use crate::load::{ControllerKind, ScenarioOpts};
 
     #[test]
     fn the_matched_baseline_gets_the_resilient_loops_effective_gains() {
@@ -78,10 +78,10 @@ mod tests {
             steps: Some(2000),
             ..ScenarioOpts::default()
         };
-        let resilient = opts(ControllerArg::Paper).load().unwrap();
+        let resilient = opts(ControllerKind::Paper).load().unwrap();
         assert_eq!(resilient.scenario.controller.params.baseline.c, None);
         let phi = resilient_operating_point(&resilient).unwrap().unwrap();
-        let matched = opts(ControllerArg::Baseline).load().unwrap();
+        let matched = opts(ControllerKind::Baseline).load().unwrap();
         let p = &matched.scenario.controller.params;
         let c = p.baseline.c.clone().unwrap();
         let n = |x: f64| x * x * x.cos();
@@ -95,7 +95,7 @@ mod tests {
                 "controller.params.baseline.c".into(),
                 toml::Value::try_from(vec![1.0, 2.0]).unwrap(),
             )],
-            ..opts(ControllerArg::Baseline)
+            ..opts(ControllerKind::Baseline)
         }
         .load()
         .unwrap();
@@ -110,7 +110,7 @@ mod tests {
         // The paper's preset diverges without attack (t ≈ 1.7 s) but not under the paper attack.
         let loaded = ScenarioOpts {
             preset: Some("paper".into()),
-            controller: Some(ControllerArg::Paper),
+            controller: Some(ControllerKind::Paper),
             ..ScenarioOpts::default()
         }
         .load()

@@ -7,6 +7,7 @@
 pub mod ablation;
 pub mod basin;
 pub mod bench;
+pub mod cli;
 pub mod ensemble;
 pub mod fair_baseline;
 pub mod ipc;

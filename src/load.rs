@@ -3,85 +3,31 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
 use cpsloop_attacker::{builtin, builtin_profile, parse_profile, CompileContext, CompiledProfile};
 use cpsloop_common::profile::AttackProfileSpec;
-use cpsloop_common::scenario::{ControllerKind, EtmKind, Scenario};
+use cpsloop_common::scenario::Scenario;
+pub use cpsloop_common::scenario::{ControllerKind, EtmKind};
 use toml::Value;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum EtmArg {
-    Switching,
-    Relative,
-    Fixed,
-    Time,
-    TimeRegime,
-}
-
-impl From<EtmArg> for EtmKind {
-    fn from(e: EtmArg) -> Self {
-        match e {
-            EtmArg::Switching => EtmKind::Switching,
-            EtmArg::Relative => EtmKind::Relative,
-            EtmArg::Fixed => EtmKind::Fixed,
-            EtmArg::Time => EtmKind::Time,
-            EtmArg::TimeRegime => EtmKind::TimeRegime,
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ControllerArg {
-    /// The paper's resilient scheme.
-    #[value(alias = "resilient")]
-    Paper,
-    /// The non-resilient baseline, its gains matched to the resilient loop's.
-    Baseline,
-    /// The non-resilient baseline with its own searched parameter set.
-    BaselineTuned,
-}
-
-impl From<ControllerArg> for ControllerKind {
-    fn from(c: ControllerArg) -> Self {
-        match c {
-            ControllerArg::Paper => ControllerKind::Paper,
-            ControllerArg::Baseline => ControllerKind::Baseline,
-            ControllerArg::BaselineTuned => ControllerKind::BaselineTuned,
-        }
-    }
-}
-
 /// Options that choose and override the scenario (shared by `sim`, `run` and the roles).
-#[derive(Debug, Clone, Default, Args)]
+/// Every field left `None` (or empty) keeps the scenario's own value.
+#[derive(Debug, Clone, Default)]
 pub struct ScenarioOpts {
-    /// Scenario file (TOML) merged over the built-in paper example.
-    #[arg(long, value_name = "FILE")]
+    /// Scenario file (TOML) merged over the built-in default scenario.
     pub scenario: Option<PathBuf>,
-    /// Controller preset: paper (section IV verbatim), paper-free (every printed number kept,
-    /// the unprinted ones searched) or tuned (anything but Φ(0) = 0 searched).
-    #[arg(long, value_name = "paper|paper-free|tuned")]
+    /// Controller preset: `paper`, `paper-free` or `tuned`.
     pub preset: Option<String>,
-    /// Attack profile: a built-in name (see `cpsloop attack list`) or a profile file.
-    #[arg(long, value_name = "NAME|FILE")]
+    /// Attack profile: a built-in name or a profile file.
     pub attack: Option<String>,
-    /// Event-trigger strategy.
-    #[arg(long, value_enum)]
-    pub etm: Option<EtmArg>,
-    /// The resilient scheme (paper), the gain-matched baseline, or the searched baseline.
-    #[arg(long, value_enum)]
-    pub controller: Option<ControllerArg>,
+    pub etm: Option<EtmKind>,
+    pub controller: Option<ControllerKind>,
     /// Number of sample steps.
-    #[arg(long)]
     pub steps: Option<u64>,
     /// Sample period in seconds.
-    #[arg(long)]
     pub dt: Option<f64>,
     /// Seed of every random choice (random switching, random attacks).
-    #[arg(long)]
     pub seed: Option<u64>,
-    /// Override any scenario key with a TOML value, e.g. `--set controller.params.c=[2,5]`
-    /// or `--set plant.x0=[1,-1]` (repeatable; applied after the other options).
-    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_set)]
+    /// Scenario keys overridden with TOML values (applied after the other options).
     pub set: Vec<(String, Value)>,
 }
 
@@ -164,13 +110,10 @@ impl ScenarioOpts {
             o.push(("attack", Value::String(a.clone())));
         }
         if let Some(e) = self.etm {
-            o.push(("etm", Value::String(EtmKind::from(e).name().into())));
+            o.push(("etm", Value::String(e.name().into())));
         }
         if let Some(c) = self.controller {
-            o.push((
-                "controller.kind",
-                Value::String(ControllerKind::from(c).name().into()),
-            ));
+            o.push(("controller.kind", Value::String(c.name().into())));
         }
         if let Some(s) = self.steps {
             let s = i64::try_from(s)

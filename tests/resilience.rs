@@ -6,7 +6,7 @@ mod support;
 use std::collections::BTreeSet;
 
 use cpsloop::ensemble::{with_x0, EnsembleStats, Starts};
-use cpsloop::load::{ControllerArg, ScenarioOpts};
+use cpsloop::load::{ControllerKind, ScenarioOpts};
 use cpsloop::resilience::{family_context, run_study, FamilyPlan, Study, CSV_HEADER};
 use cpsloop::sim::simulate;
 use cpsloop_attacker::{Family, Point};
@@ -160,7 +160,7 @@ fn a_cell_summarises_the_single_runs_of_its_generated_profile() {
             magnitudes: vec![0.0, 2.0],
             omegas: vec![3.0],
         }],
-        controllers: vec![ControllerArg::Paper, ControllerArg::Baseline],
+        controllers: vec![ControllerKind::Paper, ControllerKind::Baseline],
         presets: vec!["tuned".into()],
         starts: starts.clone(),
         band_threshold: 0.05,
@@ -182,7 +182,7 @@ fn a_cell_summarises_the_single_runs_of_its_generated_profile() {
         ]
     );
     let mut loaded = ScenarioOpts {
-        controller: Some(ControllerArg::Baseline),
+        controller: Some(ControllerKind::Baseline),
         preset: Some("tuned".into()),
         ..base.clone()
     }

@@ -101,7 +101,7 @@ fn tuned_preset_meets_the_issue_targets_on_the_paper_example() {
 #[test]
 fn time_triggered_transmits_every_step_and_only_an_under_gained_baseline_fails() {
     let (_, time) = csv_of(&ScenarioOpts {
-        etm: Some(cpsloop::load::EtmArg::Time),
+        etm: Some(cpsloop::load::EtmKind::Time),
         steps: Some(5000),
         ..Default::default()
     });
@@ -109,7 +109,7 @@ fn time_triggered_transmits_every_step_and_only_an_under_gained_baseline_fails()
     let (_, resilient) = csv_of(&ScenarioOpts::default());
     let baseline = |set: Vec<(String, toml::Value)>| {
         csv_of(&ScenarioOpts {
-            controller: Some(cpsloop::load::ControllerArg::Baseline),
+            controller: Some(cpsloop::load::ControllerKind::Baseline),
             set,
             ..Default::default()
         })

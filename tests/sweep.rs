@@ -1,6 +1,6 @@
 //! `cpsloop sweep`: one row per grid point, equal to the single runs.
 
-use cpsloop::load::{EtmArg, ScenarioOpts};
+use cpsloop::load::{EtmKind, ScenarioOpts};
 use cpsloop::sim::simulate;
 use cpsloop::sweep::{csv, markdown, parse_etms, run_grid, split_list, Grid, CSV_HEADER};
 
@@ -40,7 +40,7 @@ fn one_row_per_point_equal_to_the_single_run() {
         &ScenarioOpts {
             preset: Some("paper".into()),
             attack: Some("paper".into()),
-            etm: Some(EtmArg::Switching),
+            etm: Some(EtmKind::Switching),
             seed: Some(2),
             steps: Some(1500),
             ..ScenarioOpts::default()

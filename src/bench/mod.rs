@@ -20,7 +20,6 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
 use cpsloop_common::frames::{ActuatorFrame, CommandFrame, SensorFrame};
 use cpsloop_common::naming::validate_loop_id;
 
@@ -34,44 +33,25 @@ use report::{
 };
 
 /// Options of `cpsloop bench`.
-#[derive(Debug, Clone, Args)]
+#[derive(Debug, Clone)]
 pub struct BenchArgs {
     /// Output folder for bench.json, bench.md and the runs' own outputs.
-    #[arg(long, value_name = "DIR", default_value = "out/bench")]
     pub out: PathBuf,
     /// Lockstep steps per measurement (the default scenario's 40000).
-    #[arg(long, default_value_t = 40_000)]
     pub steps: u64,
     /// Wait strategies to measure in lockstep.
-    #[arg(
-        long,
-        value_enum,
-        value_delimiter = ',',
-        default_value = "event,spin,hybrid"
-    )]
     pub strategies: Vec<WaitStrategy>,
     /// Step cap for pure spin (three spinning processes on two cores cost ~4 ms per hop).
-    #[arg(long, default_value_t = 2000)]
     pub spin_steps: u64,
     /// Wait strategies of the realtime loop.
-    #[arg(
-        long,
-        value_enum,
-        value_delimiter = ',',
-        default_value = "event,hybrid"
-    )]
     pub realtime_strategies: Vec<WaitStrategy>,
-    /// Steps of the realtime loop at --realtime-dt each (0: skip it).
-    #[arg(long, default_value_t = 3000)]
+    /// Steps of the realtime loop at `realtime_dt` each (0: skip it).
     pub realtime_steps: u64,
     /// Sample period of the realtime loop, seconds.
-    #[arg(long, default_value_t = 0.001)]
     pub realtime_dt: f64,
     /// Repetitions of the timed in-process sim.
-    #[arg(long, default_value_t = 3)]
     pub sim_repeats: u32,
     /// Steps of the lockstep run watched for memory (0: skip).
-    #[arg(long, default_value_t = 5000)]
     pub memory_steps: u64,
 }
 
@@ -96,7 +76,7 @@ impl Default for BenchArgs {
 }
 
 /// The transport of a floor.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Transport {
     Iceoryx2,
     Uds,
@@ -112,7 +92,7 @@ impl Transport {
 }
 
 /// A role of the floor loop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Role {
     Plant,
     Attacker,
@@ -132,26 +112,18 @@ impl Role {
 }
 
 /// Options of one floor process (`cpsloop bench-child`, spawned by the bench).
-#[derive(Debug, Clone, Args)]
+#[derive(Debug, Clone)]
 pub struct BenchChildArgs {
-    #[arg(long, value_enum)]
     pub transport: Transport,
-    #[arg(long, value_enum)]
     pub role: Role,
-    #[arg(long = "loop", value_name = "ID")]
     pub loop_id: String,
-    #[arg(long, value_enum)]
     pub wait: WaitStrategy,
-    #[arg(long)]
     pub steps: u64,
     /// Longest wait for one frame, seconds.
-    #[arg(long, default_value_t = crate::runtime::DEFAULT_TIMEOUT_S)]
     pub timeout: f64,
     /// Socket folder (uds).
-    #[arg(long, value_name = "DIR")]
     pub sockets: Option<PathBuf>,
     /// Where to write this process's report (JSON).
-    #[arg(long, value_name = "FILE")]
     pub report: PathBuf,
 }
 

@@ -5,7 +5,6 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
-use clap::Parser;
 
 use super::memory::{status_kib, Sampler};
 use super::report::{LoopResult, Memory, RealtimeRow};
@@ -14,13 +13,7 @@ use crate::launcher::{self, RunArgs, RunOutcome};
 use crate::load::ScenarioOpts;
 use crate::proc::Mode;
 
-/// `RunArgs` as `cpsloop run` would parse them (so fields added later keep their defaults).
-#[derive(Parser)]
-struct RunCli {
-    #[command(flatten)]
-    run: RunArgs,
-}
-
+/// `RunArgs` of `cpsloop run --mode MODE --wait WAIT --loop ID --steps N [--dt DT] --out DIR`.
 fn run_args(
     mode: Mode,
     wait: WaitStrategy,
@@ -28,26 +21,19 @@ fn run_args(
     dt: Option<f64>,
     loop_id: &str,
     out: &Path,
-) -> Result<RunArgs> {
-    let mut argv: Vec<String> = [
-        "run",
-        "--mode",
-        mode.name(),
-        "--wait",
-        wait.name(),
-        "--loop",
-        loop_id,
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    argv.extend(["--steps".to_string(), steps.to_string()]);
-    if let Some(dt) = dt {
-        argv.extend(["--dt".to_string(), dt.to_string()]);
+) -> RunArgs {
+    RunArgs {
+        scenario: ScenarioOpts {
+            steps: Some(steps),
+            dt,
+            ..ScenarioOpts::default()
+        },
+        mode,
+        wait: Some(wait),
+        loop_id: Some(loop_id.to_string()),
+        out: Some(out.to_path_buf()),
+        ..RunArgs::default()
     }
-    argv.extend(["--out".to_string(), out.display().to_string()]);
-    let cli = RunCli::try_parse_from(&argv).with_context(|| format!("run arguments {argv:?}"))?;
-    Ok(cli.run)
 }
 
 fn launch(args: &RunArgs) -> Result<RunOutcome> {
@@ -63,7 +49,7 @@ fn launch(args: &RunArgs) -> Result<RunOutcome> {
 
 /// The three-process loop in lockstep.
 pub fn lockstep(wait: WaitStrategy, steps: u64, loop_id: &str, out: &Path) -> Result<LoopResult> {
-    let o = launch(&run_args(Mode::Lockstep, wait, steps, None, loop_id, out)?)?;
+    let o = launch(&run_args(Mode::Lockstep, wait, steps, None, loop_id, out))?;
     let s = &o.summary;
     Ok(LoopResult {
         steps: s.steps_run,
@@ -90,7 +76,7 @@ pub fn realtime(
         Some(dt),
         loop_id,
         out,
-    )?)?;
+    ))?;
     let s = o.summary;
     Ok(RealtimeRow {
         strategy: wait.name().into(),
@@ -110,7 +96,7 @@ pub fn realtime(
 /// A lockstep run watched from /proc: peak RSS of each role and the shm files the loop maps.
 pub fn memory(wait: WaitStrategy, steps: u64, loop_id: &str, out: &Path) -> Result<Memory> {
     let sampler = Sampler::start(loop_id, 3, Duration::from_millis(20));
-    let run = run_args(Mode::Lockstep, wait, steps, None, loop_id, out).and_then(|a| launch(&a));
+    let run = launch(&run_args(Mode::Lockstep, wait, steps, None, loop_id, out));
     let seen = sampler.finish()?;
     let o = run?;
     if let Some(f) = o.failure {

@@ -1,5 +1,5 @@
 //! `cpsloop-attacker`: the attacker process of one loop (the same as `cpsloop attacker`).
 
 fn main() -> std::process::ExitCode {
-    cpsloop::proc::role_binary_main(cpsloop::runtime::RoleName::Attacker)
+    cpsloop::cli::role_binary_main(cpsloop::runtime::RoleName::Attacker)
 }

@@ -1,5 +1,5 @@
 //! `cpsloop-controller`: the controller process of one loop (the same as `cpsloop controller`).
 
 fn main() -> std::process::ExitCode {
-    cpsloop::proc::role_binary_main(cpsloop::runtime::RoleName::Controller)
+    cpsloop::cli::role_binary_main(cpsloop::runtime::RoleName::Controller)
 }

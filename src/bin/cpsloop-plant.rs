@@ -1,5 +1,5 @@
 //! `cpsloop-plant`: the plant process of one loop (the same as `cpsloop plant`).
 
 fn main() -> std::process::ExitCode {
-    cpsloop::proc::role_binary_main(cpsloop::runtime::RoleName::Plant)
+    cpsloop::cli::role_binary_main(cpsloop::runtime::RoleName::Plant)
 }

@@ -9,8 +9,8 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Args;
 use cpsloop::ablation::{departures, restore};
+use cpsloop::cli::ScenarioArgs;
 use cpsloop::ensemble::{run_states, EnsembleStats, Starts};
-use cpsloop::load::ScenarioOpts;
 use cpsloop::output::{ensure_dir, write_atomic};
 use cpsloop::parallel::default_jobs;
 use cpsloop::sim::simulate;
@@ -26,7 +26,7 @@ pub struct AblateArgs {
     #[arg(long, default_value = "paper")]
     pub against: String,
     #[command(flatten)]
-    pub scenario: ScenarioOpts,
+    pub scenario: ScenarioArgs,
     /// Grid points per axis of x(0) over [-R, R]ⁿ.
     #[arg(long, default_value_t = 9)]
     pub grid: usize,
@@ -61,7 +61,7 @@ pub fn run(args: AblateArgs) -> Result<ExitCode> {
         ControllerParams::preset(name).with_context(|| format!("preset `{name}`: unknown"))
     };
     let (ours, theirs) = (preset(&args.of)?, preset(&args.against)?);
-    let mut opts = args.scenario.clone();
+    let mut opts = args.scenario.opts();
     opts.preset = Some(args.of.clone());
     let loaded = opts.load()?;
     let n = loaded.scenario.plant.order;

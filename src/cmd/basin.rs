@@ -10,7 +10,7 @@ use clap::Args;
 use cpsloop::basin::figures::heatmaps;
 use cpsloop::basin::table::{basin_csv, basin_md};
 use cpsloop::basin::{parse_range, BasinGrid, BasinMap};
-use cpsloop::load::EtmArg;
+use cpsloop::cli::EtmArg;
 use cpsloop::report::plot;
 use cpsloop::sweep::{parse_controllers, prepare, run_cells, split_list, total_runs, Grid};
 
@@ -87,7 +87,7 @@ pub fn run(args: BasinArgs) -> Result<ExitCode> {
     let threshold = args.common.band_threshold()?;
     let mut base = args.common.base();
     base.attack = args.attack.clone();
-    base.etm = args.etm;
+    base.etm = args.etm.map(Into::into);
     base.seed = args.seed;
     let points = cells_grid.points();
     let first = points[0].opts(&base).load().context("scenario")?;

@@ -4,9 +4,10 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
-pub use cpsloop::bench::{BenchArgs, BenchChildArgs};
+pub use cpsloop::cli::{BenchArgs, BenchChildArgs};
 
 pub fn run(args: BenchArgs) -> Result<ExitCode> {
+    let args = cpsloop::bench::BenchArgs::from(args);
     let report = cpsloop::bench::run(&args, &mut |line| eprintln!("bench: {line}"))?;
     println!("{}", cpsloop::bench::table::markdown(&report));
     println!("wrote {0}/bench.json and {0}/bench.md", args.out.display());
@@ -14,6 +15,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
 }
 
 pub fn child(args: BenchChildArgs) -> Result<ExitCode> {
+    let args = cpsloop::bench::BenchChildArgs::from(args);
     let role = args.role.name();
     cpsloop::bench::child(&args).map_err(|e| e.context(format!("bench-child {role}")))?;
     Ok(ExitCode::SUCCESS)

@@ -31,13 +31,13 @@ pub enum Command {
     /// Run the loop in one process (the reference trajectory).
     Sim(sim::SimArgs),
     /// Run the loop as three processes over iceoryx2 (what `cargo run --release` does).
-    Run(cpsloop::launcher::RunArgs),
+    Run(cpsloop::cli::RunCli),
     /// Run the plant role alone (what `run` spawns).
-    Plant(cpsloop::proc::RoleArgs),
+    Plant(cpsloop::cli::RoleCli),
     /// Run the attacker role alone (what `run` spawns).
-    Attacker(cpsloop::proc::RoleArgs),
+    Attacker(cpsloop::cli::RoleCli),
     /// Run the controller role alone (what `run` spawns).
-    Controller(cpsloop::proc::RoleArgs),
+    Controller(cpsloop::cli::RoleCli),
     /// Draw the paper's figures (PNG and SVG) from a run's outputs.
     Report(report::ReportArgs),
     /// Run a grid of scenarios in-process and tabulate their metrics.
@@ -89,19 +89,13 @@ impl Cli {
 
 pub fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        None => run::run(&cpsloop::launcher::RunArgs {
-            scenario: Default::default(),
-            mode: cpsloop::proc::Mode::Lockstep,
-            wait: None,
-            loop_id: None,
-            out: None,
-            timeout: cpsloop::runtime::DEFAULT_TIMEOUT_S,
-            restart: Vec::new(),
-        }),
-        Some(Command::Run(a)) => run::run(&a),
-        Some(Command::Plant(a)) => run::role(cpsloop::runtime::RoleName::Plant, &a),
-        Some(Command::Attacker(a)) => run::role(cpsloop::runtime::RoleName::Attacker, &a),
-        Some(Command::Controller(a)) => run::role(cpsloop::runtime::RoleName::Controller, &a),
+        None => run::run(&cpsloop::launcher::RunArgs::default()),
+        Some(Command::Run(a)) => run::run(&a.into()),
+        Some(Command::Plant(a)) => run::role(cpsloop::runtime::RoleName::Plant, &a.into()),
+        Some(Command::Attacker(a)) => run::role(cpsloop::runtime::RoleName::Attacker, &a.into()),
+        Some(Command::Controller(a)) => {
+            run::role(cpsloop::runtime::RoleName::Controller, &a.into())
+        }
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),

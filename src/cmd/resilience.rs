@@ -8,9 +8,9 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{anyhow, bail, Context, Result};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use cpsloop::ensemble::Starts;
-use cpsloop::load::{parse_set, ControllerArg, ScenarioOpts};
+use cpsloop::load::{parse_set, ControllerKind, ScenarioOpts};
 use cpsloop::output::{ensure_dir, write_atomic};
 use cpsloop::resilience::{
     all_controllers, controller_name, csv, figures, json, markdown, run_count, run_study,
@@ -88,16 +88,15 @@ fn numbers(option: &str, text: &str) -> Result<Vec<f64>> {
         .collect()
 }
 
-fn controllers(text: Option<&str>) -> Result<Vec<ControllerArg>> {
+fn controllers(text: Option<&str>) -> Result<Vec<ControllerKind>> {
     let Some(text) = text else {
         return Ok(all_controllers());
     };
     let mut out = Vec::new();
     for s in items("--controller", text)? {
-        let c = ControllerArg::from_str(s, true).map_err(|_| {
-            let known: Vec<String> = all_controllers().into_iter().map(controller_name).collect();
-            anyhow!("--controller: `{s}` is not one of {}", known.join(", "))
-        })?;
+        let c = s
+            .parse::<ControllerKind>()
+            .map_err(|e| anyhow!("--controller: {e}"))?;
         if !out.contains(&c) {
             out.push(c);
         }

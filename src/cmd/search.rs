@@ -9,9 +9,10 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
+use clap::Args;
+use cpsloop::cli::ScenarioArgs;
 use cpsloop::ensemble::Starts;
-use cpsloop::load::{ControllerArg, ScenarioOpts};
+use cpsloop::load::ControllerKind;
 use cpsloop::output::{ensure_dir, write_atomic};
 use cpsloop::parallel::default_jobs;
 use cpsloop::search::{best, search, Bench, Candidate, SearchConfig, Space, Targets};
@@ -48,7 +49,7 @@ pub struct SearchArgs {
     #[arg(long, default_value_t = 0.02)]
     pub band_target: f64,
     #[command(flatten)]
-    pub scenario: ScenarioOpts,
+    pub scenario: ScenarioArgs,
     /// Threads (default: the number of CPUs).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -166,11 +167,13 @@ fn best_toml(space: &Space, args: &SearchArgs, c: &Candidate) -> Result<String> 
 
 pub fn run(args: SearchArgs) -> Result<ExitCode> {
     let space = load_space(&args.space)?;
-    let mut opts = args.scenario.clone();
+    let mut opts = args.scenario.opts();
     opts.preset = Some(space.preset.clone());
     opts.controller = Some(
-        ControllerArg::from_str(&space.controller, true)
-            .map_err(|e| anyhow::anyhow!("search space controller `{}`: {e}", space.controller))?,
+        space
+            .controller
+            .parse::<ControllerKind>()
+            .with_context(|| format!("search space controller `{}`", space.controller))?,
     );
     let loaded = opts.load()?;
     let n = loaded.scenario.plant.order;

@@ -5,20 +5,20 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Args;
-use cpsloop::load::ScenarioOpts;
+use cpsloop::cli::ScenarioArgs;
 use cpsloop::sim::run_sim;
 
 #[derive(Debug, Clone, Default, Args)]
 pub struct SimArgs {
     #[command(flatten)]
-    pub scenario: ScenarioOpts,
+    pub scenario: ScenarioArgs,
     /// Output folder for summary.json and trajectory.csv.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
 
 pub fn run(args: SimArgs) -> Result<ExitCode> {
-    let loaded = args.scenario.load()?;
+    let loaded = args.scenario.opts().load()?;
     let dir = args.out.unwrap_or_else(|| PathBuf::from("out/sim"));
     let summary = run_sim(&loaded, &dir)?;
     println!("{}", summary.human());

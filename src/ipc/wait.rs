@@ -11,13 +11,12 @@
 use std::fmt::Debug;
 use std::time::{Duration, Instant};
 
-use clap::ValueEnum;
 use iceoryx2::prelude::ZeroCopySend;
 
 use super::ports::Rx;
 use super::shutdown::Shutdown;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WaitStrategy {
     Event,

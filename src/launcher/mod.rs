@@ -13,7 +13,6 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
-use clap::Args;
 use cpsloop_attacker::builtin;
 use cpsloop_common::frames::{AttackerTelemetry, ControllerTelemetry, PlantTelemetry};
 use cpsloop_common::metrics::MetricsAccumulator;
@@ -31,27 +30,36 @@ use crate::summary::{Outage, Summary};
 use supervisor::{RoleChild, RoleGroup, STOP_GRACE};
 use writer::{DeferredRows, RowSink};
 
-#[derive(Debug, Clone, Args)]
+/// Options of `cpsloop run`.
+#[derive(Debug, Clone)]
 pub struct RunArgs {
-    #[command(flatten)]
     pub scenario: ScenarioOpts,
-    #[arg(long, value_enum, default_value = "lockstep")]
     pub mode: Mode,
-    /// Wait strategy of every role (default: hybrid, the fastest that does not starve on 2 cores).
-    #[arg(long, value_enum)]
+    /// Wait strategy of every role (None: [`DEFAULT_WAIT`]).
     pub wait: Option<WaitStrategy>,
-    /// Loop id (default: run-<pid>, so two plain runs never collide).
-    #[arg(long = "loop", value_name = "ID")]
+    /// Loop id (None: run-<pid>, so two plain runs never collide).
     pub loop_id: Option<String>,
-    /// Output folder for summary.json and trajectory.csv.
-    #[arg(long, value_name = "DIR")]
+    /// Output folder for summary.json and trajectory.csv (None: `out/run`).
     pub out: Option<PathBuf>,
     /// Longest wait of any role for one frame, in seconds.
-    #[arg(long, default_value_t = crate::runtime::DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
     pub timeout: f64,
-    /// Restart this role if it crashes (realtime mode; only `attacker`), up to 3 times.
-    #[arg(long, value_name = "ROLE", value_parser = ["attacker"])]
+    /// Roles restarted if they crash (realtime mode; only `attacker`), up to 3 times.
     pub restart: Vec<String>,
+}
+
+impl Default for RunArgs {
+    /// What `cpsloop run` does without options.
+    fn default() -> Self {
+        Self {
+            scenario: ScenarioOpts::default(),
+            mode: Mode::Lockstep,
+            wait: None,
+            loop_id: None,
+            out: None,
+            timeout: crate::runtime::DEFAULT_TIMEOUT_S,
+            restart: Vec::new(),
+        }
+    }
 }
 
 /// How long the launcher sleeps when no telemetry was queued: long enough that its wake-ups

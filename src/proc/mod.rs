@@ -9,7 +9,6 @@ pub mod plant;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use clap::Args;
 
 use crate::ipc::ports::Delivery;
 use crate::ipc::shutdown::Shutdown;
@@ -40,23 +39,32 @@ pub fn launcher_pid() -> Result<Option<rustix::process::Pid>> {
 pub const DEFAULT_WAIT: WaitStrategy = WaitStrategy::Hybrid;
 
 /// Options of one role process.
-#[derive(Debug, Clone, Args)]
+#[derive(Debug, Clone)]
 pub struct RoleArgs {
-    #[command(flatten)]
     pub scenario: ScenarioOpts,
     /// Loop id: names the loop's iceoryx2 services (cpsloop/<ID>/...).
-    #[arg(long = "loop", value_name = "ID")]
     pub loop_id: String,
-    #[arg(long, value_enum, default_value = "lockstep")]
     pub mode: Mode,
-    #[arg(long, value_enum, default_value = "hybrid")]
     pub wait: WaitStrategy,
     /// Publish telemetry and wait for its subscriber (the launcher) before step 0.
-    #[arg(long)]
     pub record: bool,
     /// Longest wait for any one frame or connection, in seconds.
-    #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
     pub timeout: f64,
+}
+
+impl RoleArgs {
+    /// A role of loop `loop_id` with the command line's defaults: the default scenario,
+    /// lockstep, [`DEFAULT_WAIT`], no telemetry, [`DEFAULT_TIMEOUT_S`].
+    pub fn new(loop_id: impl Into<String>) -> Self {
+        Self {
+            scenario: ScenarioOpts::default(),
+            loop_id: loop_id.into(),
+            mode: Mode::Lockstep,
+            wait: DEFAULT_WAIT,
+            record: false,
+            timeout: DEFAULT_TIMEOUT_S,
+        }
+    }
 }
 
 impl RoleArgs {
@@ -109,33 +117,5 @@ pub fn exit_code(e: &anyhow::Error) -> std::process::ExitCode {
     match crate::runtime::runner::Stalled::find(e) {
         Some(s) => std::process::ExitCode::from(s.exit_code()),
         None => std::process::ExitCode::FAILURE,
-    }
-}
-
-/// One role process of a loop (the same options as `cpsloop plant|attacker|controller`).
-#[derive(Debug, clap::Parser)]
-struct RoleCli {
-    #[command(flatten)]
-    args: RoleArgs,
-}
-
-/// `main` of a role binary: parses its options, logs to stderr (`RUST_LOG`), runs the role.
-pub fn role_binary_main(role: RoleName) -> std::process::ExitCode {
-    use clap::Parser;
-    let cli = RoleCli::parse();
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-                tracing_subscriber::EnvFilter::new("warn,iceoryx2_bb_loggers=error")
-            }),
-        )
-        .with_writer(std::io::stderr)
-        .init();
-    match run_role(role, &cli.args) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            exit_code(&e)
-        }
     }
 }

@@ -4,13 +4,12 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use clap::ValueEnum;
 use cpsloop_common::scenario::Scenario;
 use cpsloop_common::telemetry::TrajectoryRow;
 
 use super::csv::{read_trajectory, Trajectory};
 use super::run_info::RunInfo;
-use crate::load::{ControllerArg, EtmArg, ScenarioOpts};
+use crate::load::{ControllerKind, EtmKind, ScenarioOpts};
 use crate::sim::simulate;
 
 /// A baseline trajectory and what it was.
@@ -48,14 +47,16 @@ pub fn baseline_opts(info: &RunInfo, scenario: Option<&Path>) -> Result<Scenario
             info.scenario
         );
     }
-    let etm = EtmArg::from_str(&info.etm, true)
-        .map_err(|e| anyhow::anyhow!("summary.json etm `{}`: {e}", info.etm))?;
+    let etm = info
+        .etm
+        .parse::<EtmKind>()
+        .with_context(|| format!("summary.json etm `{}`", info.etm))?;
     Ok(ScenarioOpts {
         scenario: scenario.map(PathBuf::from),
         preset: Some(info.preset.clone()),
         attack: Some(info.attack.clone()),
         etm: Some(etm),
-        controller: Some(ControllerArg::Baseline),
+        controller: Some(ControllerKind::Baseline),
         steps: Some(info.steps),
         dt: Some(info.dt),
         seed: Some(info.seed),

@@ -14,12 +14,11 @@ pub use wins::{beats, comparisons, Comparison, RESILIENT};
 use std::collections::HashMap;
 
 use anyhow::{bail, Context, Result};
-use clap::ValueEnum;
 use cpsloop_attacker::{Family, FamilyContext, Point};
 use cpsloop_common::profile::AttackProfileSpec;
 
 use crate::ensemble::{with_x0, EnsembleStats, Starts};
-use crate::load::{ControllerArg, Loaded, ScenarioOpts};
+use crate::load::{ControllerKind, Loaded, ScenarioOpts};
 use crate::parallel::parallel_map;
 use crate::sim::simulate;
 
@@ -60,7 +59,7 @@ impl FamilyPlan {
 #[derive(Debug, Clone)]
 pub struct Study {
     pub families: Vec<FamilyPlan>,
-    pub controllers: Vec<ControllerArg>,
+    pub controllers: Vec<ControllerKind>,
     pub presets: Vec<String>,
     pub starts: Starts,
     /// The band threshold of [`EnsembleStats::frac_band_within`].
@@ -68,14 +67,13 @@ pub struct Study {
 }
 
 /// The name a controller has on the command line (`paper`, `baseline`, …).
-pub fn controller_name(c: ControllerArg) -> String {
-    c.to_possible_value()
-        .map_or_else(|| format!("{c:?}"), |v| v.get_name().to_string())
+pub fn controller_name(c: ControllerKind) -> String {
+    c.name().to_string()
 }
 
 /// Every controller the command line offers.
-pub fn all_controllers() -> Vec<ControllerArg> {
-    ControllerArg::value_variants().to_vec()
+pub fn all_controllers() -> Vec<ControllerKind> {
+    ControllerKind::ALL.to_vec()
 }
 
 /// One cell: a family point, a controller and a preset, summarised over the starts.

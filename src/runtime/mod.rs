@@ -10,7 +10,7 @@ pub mod transport;
 use serde::Serialize;
 
 /// Lockstep (deterministic, one frame per hop per step) or realtime (wall-clock plant).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
     Lockstep,

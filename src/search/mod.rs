@@ -201,13 +201,13 @@ pub fn best(cands: &[Candidate]) -> Option<&Candidate> {
 mod tests {
     use super::*;
     use crate::ensemble::Starts;
-    use crate::load::{ControllerArg, ScenarioOpts};
+    use crate::load::{ControllerKind, ScenarioOpts};
 
     #[test]
     fn a_search_is_deterministic_and_never_worse_than_its_start() {
         let space = Space::builtin("baseline").unwrap();
         let loaded = ScenarioOpts {
-            controller: Some(ControllerArg::BaselineTuned),
+            controller: Some(ControllerKind::BaselineTuned),
             steps: Some(400),
             ..ScenarioOpts::default()
         }

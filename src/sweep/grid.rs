@@ -1,10 +1,9 @@
 //! The sweep grid: comma-separated lists of presets, controllers, attacks, ETM strategies and
 //! seeds, and their expansion into grid points in a fixed order.
 
-use clap::ValueEnum;
 use thiserror::Error;
 
-use crate::load::{ControllerArg, EtmArg, ScenarioOpts};
+use crate::load::{ControllerKind, EtmKind, ScenarioOpts};
 
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum GridError {
@@ -24,9 +23,9 @@ pub enum GridError {
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Grid {
     pub presets: Vec<String>,
-    pub controllers: Vec<ControllerArg>,
+    pub controllers: Vec<ControllerKind>,
     pub attacks: Vec<String>,
-    pub etms: Vec<EtmArg>,
+    pub etms: Vec<EtmKind>,
     pub seeds: Vec<u64>,
 }
 
@@ -34,9 +33,9 @@ pub struct Grid {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct GridPoint {
     pub preset: Option<String>,
-    pub controller: Option<ControllerArg>,
+    pub controller: Option<ControllerKind>,
     pub attack: Option<String>,
-    pub etm: Option<EtmArg>,
+    pub etm: Option<EtmKind>,
     pub seed: Option<u64>,
 }
 
@@ -85,38 +84,30 @@ pub fn split_list(option: &'static str, list: &str) -> Result<Vec<String>, GridE
 }
 
 /// `--etm` list: switching, relative, fixed, time.
-pub fn parse_etms(list: &str) -> Result<Vec<EtmArg>, GridError> {
+pub fn parse_etms(list: &str) -> Result<Vec<EtmKind>, GridError> {
     split_list("etm", list)?
         .into_iter()
         .map(|item| {
-            EtmArg::from_str(&item, true).map_err(|_| GridError::BadItem {
+            item.parse::<EtmKind>().map_err(|e| GridError::BadItem {
                 option: "etm",
-                allowed: value_names::<EtmArg>(),
+                allowed: e.allowed,
                 item,
             })
         })
         .collect()
 }
 
-/// The names clap accepts for a value enum, e.g. `paper, baseline`.
-pub fn value_names<E: ValueEnum>() -> String {
-    E::value_variants()
-        .iter()
-        .filter_map(|v| v.to_possible_value())
-        .map(|p| p.get_name().to_string())
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// `--controller` list: the controller kinds of [`ControllerArg`].
-pub fn parse_controllers(list: &str) -> Result<Vec<ControllerArg>, GridError> {
+/// `--controller` list: the controller kinds of [`ControllerKind`].
+pub fn parse_controllers(list: &str) -> Result<Vec<ControllerKind>, GridError> {
     let mut out = Vec::new();
     for item in split_list("controller", list)? {
-        let c = ControllerArg::from_str(&item, true).map_err(|_| GridError::BadItem {
-            option: "controller",
-            allowed: value_names::<ControllerArg>(),
-            item: item.clone(),
-        })?;
+        let c = item
+            .parse::<ControllerKind>()
+            .map_err(|e| GridError::BadItem {
+                option: "controller",
+                allowed: e.allowed,
+                item: item.clone(),
+            })?;
         if out.contains(&c) {
             return Err(GridError::Duplicate {
                 option: "controller",
@@ -201,20 +192,23 @@ mod tests {
         };
         assert_eq!(
             key(&p[0]),
-            ("paper".into(), "none".into(), EtmArg::Switching, 1)
+            ("paper".into(), "none".into(), EtmKind::Switching, 1)
         );
         assert_eq!(
             key(&p[1]),
-            ("paper".into(), "none".into(), EtmArg::Switching, 2)
+            ("paper".into(), "none".into(), EtmKind::Switching, 2)
         );
-        assert_eq!(key(&p[2]), ("paper".into(), "none".into(), EtmArg::Time, 1));
+        assert_eq!(
+            key(&p[2]),
+            ("paper".into(), "none".into(), EtmKind::Time, 1)
+        );
         assert_eq!(
             key(&p[4]),
-            ("paper".into(), "paper".into(), EtmArg::Switching, 1)
+            ("paper".into(), "paper".into(), EtmKind::Switching, 1)
         );
         assert_eq!(
             key(&p[15]),
-            ("tuned".into(), "paper".into(), EtmArg::Time, 2)
+            ("tuned".into(), "paper".into(), EtmKind::Time, 2)
         );
     }
 
@@ -233,20 +227,20 @@ mod tests {
         assert_eq!(
             keys,
             [
-                ("paper".to_string(), ControllerArg::Baseline),
-                ("paper".to_string(), ControllerArg::Paper),
-                ("tuned".to_string(), ControllerArg::Baseline),
-                ("tuned".to_string(), ControllerArg::Paper),
+                ("paper".to_string(), ControllerKind::Baseline),
+                ("paper".to_string(), ControllerKind::Paper),
+                ("tuned".to_string(), ControllerKind::Baseline),
+                ("tuned".to_string(), ControllerKind::Paper),
             ]
         );
         let o = p[0].opts(&ScenarioOpts::default());
-        assert_eq!(o.controller, Some(ControllerArg::Baseline));
+        assert_eq!(o.controller, Some(ControllerKind::Baseline));
     }
 
     #[test]
     fn absent_lists_keep_the_scenario_value() {
         let g = Grid {
-            etms: vec![EtmArg::Fixed],
+            etms: vec![EtmKind::Fixed],
             ..Grid::default()
         };
         let p = g.points();
@@ -258,7 +252,7 @@ mod tests {
             ..ScenarioOpts::default()
         };
         let o = p[0].opts(&base);
-        assert_eq!(o.etm, Some(EtmArg::Fixed));
+        assert_eq!(o.etm, Some(EtmKind::Fixed));
         assert_eq!(o.preset.as_deref(), Some("tuned"));
         assert_eq!(o.steps, Some(10));
     }

@@ -11,7 +11,7 @@ pub mod table;
 pub mod x0;
 
 pub use grid::{
-    parse_controllers, parse_etms, parse_seeds, split_list, value_names, Grid, GridError, GridPoint,
+    parse_controllers, parse_etms, parse_seeds, split_list, Grid, GridError, GridPoint,
 };
 pub use mc::{prepare, run_cells, total_runs, Cell, CellKey, CellRuns};
 pub use mc_table::{cell_stats, runs_csv, stats_csv, stats_markdown, CellStats, StatsJson};

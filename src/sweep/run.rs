@@ -15,17 +15,9 @@ pub fn describe(p: &GridPoint) -> String {
     format!(
         "preset={} controller={} attack={} etm={} seed={}",
         keep(p.preset.clone()),
-        keep(p.controller.map(|c| {
-            cpsloop_common::scenario::ControllerKind::from(c)
-                .name()
-                .to_string()
-        })),
+        keep(p.controller.map(|c| c.name().to_string())),
         keep(p.attack.clone()),
-        keep(p.etm.map(|e| {
-            cpsloop_common::scenario::EtmKind::from(e)
-                .name()
-                .to_string()
-        })),
+        keep(p.etm.map(|e| e.name().to_string())),
         keep(p.seed.map(|s| s.to_string()))
     )
 }
@@ -70,10 +62,10 @@ pub fn run_grid(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::load::EtmArg;
+    use crate::load::EtmKind;
     use std::sync::atomic::{AtomicUsize, Ordering};
 
-    fn point(etm: EtmArg, seed: u64) -> GridPoint {
+    fn point(etm: EtmKind, seed: u64) -> GridPoint {
         GridPoint {
             preset: Some("paper".into()),
             controller: None,
@@ -90,9 +82,9 @@ mod tests {
             ..ScenarioOpts::default()
         };
         let pts = [
-            point(EtmArg::Time, 1),
-            point(EtmArg::Switching, 1),
-            point(EtmArg::Fixed, 2),
+            point(EtmKind::Time, 1),
+            point(EtmKind::Switching, 1),
+            point(EtmKind::Fixed, 2),
         ];
         let count = AtomicUsize::new(0);
         let rows = run_grid(&pts, &base, 3, &|_| {
@@ -110,10 +102,10 @@ mod tests {
 
     #[test]
     fn a_bad_point_is_refused_before_anything_runs() {
-        let mut bad = point(EtmArg::Time, 1);
+        let mut bad = point(EtmKind::Time, 1);
         bad.attack = Some("no-such-attack".into());
         let e = run_grid(
-            &[point(EtmArg::Time, 1), bad],
+            &[point(EtmKind::Time, 1), bad],
             &ScenarioOpts::default(),
             2,
             &|_| panic!("nothing may run"),

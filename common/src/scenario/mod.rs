@@ -48,6 +48,46 @@ impl EtmKind {
     }
 }
 
+/// A name that is none of an enum's names (parsing [`EtmKind`] or [`ControllerKind`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{given}` is not one of {allowed}")]
+pub struct UnknownName {
+    pub given: String,
+    /// The accepted names, comma-separated.
+    pub allowed: String,
+}
+
+/// The variant of `all` named `s` (ASCII case ignored) or, failing that, of `aliases`.
+fn parse_named<T: Copy>(
+    s: &str,
+    all: &[T],
+    name: impl Fn(T) -> &'static str,
+    aliases: &[(&str, T)],
+) -> Result<T, UnknownName> {
+    all.iter()
+        .map(|&v| (name(v), v))
+        .chain(aliases.iter().copied())
+        .find(|(n, _)| n.eq_ignore_ascii_case(s))
+        .map(|(_, v)| v)
+        .ok_or_else(|| UnknownName {
+            given: s.to_string(),
+            allowed: all.iter().map(|&v| name(v)).collect::<Vec<_>>().join(", "),
+        })
+}
+
+impl std::str::FromStr for EtmKind {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        parse_named(s, &Self::ALL, Self::name, &[])
+    }
+}
+
+impl std::fmt::Display for EtmKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Which controller runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -64,6 +104,8 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
+    pub const ALL: [ControllerKind; 3] = [Self::Paper, Self::Baseline, Self::BaselineTuned];
+
     pub fn name(self) -> &'static str {
         match self {
             Self::Paper => "paper",
@@ -75,6 +117,20 @@ impl ControllerKind {
     /// True for the two baseline variants.
     pub fn is_baseline(self) -> bool {
         matches!(self, Self::Baseline | Self::BaselineTuned)
+    }
+}
+
+impl std::str::FromStr for ControllerKind {
+    type Err = UnknownName;
+    /// A name of [`ControllerKind::name`] or `resilient` (the paper's scheme).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        parse_named(s, &Self::ALL, Self::name, &[("resilient", Self::Paper)])
+    }
+}
+
+impl std::fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

@@ -208,3 +208,24 @@ fn plant_expressions_must_be_finite_on_the_probe_box() {
     let errs = errors_of("[plant.disturbance]\nkind = \"expr\"\nd = \"1/x2\"");
     assert!(errs.has_key("plant.disturbance.d"), "{errs}");
 }
+
+#[test]
+fn kinds_parse_their_names_and_display_them() {
+    for e in EtmKind::ALL {
+        assert_eq!(e.name().parse::<EtmKind>(), Ok(e));
+        assert_eq!(e.to_string(), e.name());
+    }
+    for c in ControllerKind::ALL {
+        assert_eq!(c.name().parse::<ControllerKind>(), Ok(c));
+        assert_eq!(c.to_string(), c.name());
+    }
+    assert_eq!(
+        "Resilient".parse::<ControllerKind>(),
+        Ok(ControllerKind::Paper)
+    );
+    let e = "nope".parse::<EtmKind>().unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "`nope` is not one of switching, relative, fixed, time, time-regime"
+    );
+}

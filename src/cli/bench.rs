@@ -1,0 +1,110 @@
+//! The options of `cpsloop bench` and of its hidden floor processes (`cpsloop bench-child`).
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::{mirror_enum, WaitArg};
+use crate::bench::{self, Role, Transport};
+use crate::runtime::DEFAULT_TIMEOUT_S;
+
+mirror_enum!(TransportArg => Transport { Iceoryx2, Uds });
+
+mirror_enum!(RoleArg => Role { Plant, Attacker, Controller });
+
+// Options of `cpsloop bench`.
+#[derive(Debug, Clone, Args)]
+pub struct BenchArgs {
+    /// Output folder for bench.json, bench.md and the runs' own outputs.
+    #[arg(long, value_name = "DIR", default_value = "out/bench")]
+    pub out: PathBuf,
+    /// Lockstep steps per measurement (the default scenario's 40000).
+    #[arg(long, default_value_t = 40_000)]
+    pub steps: u64,
+    /// Wait strategies to measure in lockstep.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "event,spin,hybrid"
+    )]
+    pub strategies: Vec<WaitArg>,
+    /// Step cap for pure spin (three spinning processes on two cores cost ~4 ms per hop).
+    #[arg(long, default_value_t = 2000)]
+    pub spin_steps: u64,
+    /// Wait strategies of the realtime loop.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "event,hybrid"
+    )]
+    pub realtime_strategies: Vec<WaitArg>,
+    /// Steps of the realtime loop at --realtime-dt each (0: skip it).
+    #[arg(long, default_value_t = 3000)]
+    pub realtime_steps: u64,
+    /// Sample period of the realtime loop, seconds.
+    #[arg(long, default_value_t = 0.001)]
+    pub realtime_dt: f64,
+    /// Repetitions of the timed in-process sim.
+    #[arg(long, default_value_t = 3)]
+    pub sim_repeats: u32,
+    /// Steps of the lockstep run watched for memory (0: skip).
+    #[arg(long, default_value_t = 5000)]
+    pub memory_steps: u64,
+}
+
+impl From<BenchArgs> for bench::BenchArgs {
+    fn from(a: BenchArgs) -> Self {
+        Self {
+            out: a.out,
+            steps: a.steps,
+            strategies: a.strategies.into_iter().map(Into::into).collect(),
+            spin_steps: a.spin_steps,
+            realtime_strategies: a.realtime_strategies.into_iter().map(Into::into).collect(),
+            realtime_steps: a.realtime_steps,
+            realtime_dt: a.realtime_dt,
+            sim_repeats: a.sim_repeats,
+            memory_steps: a.memory_steps,
+        }
+    }
+}
+
+// Options of one floor process (`cpsloop bench-child`, spawned by the bench).
+#[derive(Debug, Clone, Args)]
+pub struct BenchChildArgs {
+    #[arg(long, value_enum)]
+    pub transport: TransportArg,
+    #[arg(long, value_enum)]
+    pub role: RoleArg,
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: String,
+    #[arg(long, value_enum)]
+    pub wait: WaitArg,
+    #[arg(long)]
+    pub steps: u64,
+    /// Longest wait for one frame, seconds.
+    #[arg(long, default_value_t = DEFAULT_TIMEOUT_S)]
+    pub timeout: f64,
+    /// Socket folder (uds).
+    #[arg(long, value_name = "DIR")]
+    pub sockets: Option<PathBuf>,
+    /// Where to write this process's report (JSON).
+    #[arg(long, value_name = "FILE")]
+    pub report: PathBuf,
+}
+
+impl From<BenchChildArgs> for bench::BenchChildArgs {
+    fn from(a: BenchChildArgs) -> Self {
+        Self {
+            transport: a.transport.into(),
+            role: a.role.into(),
+            loop_id: a.loop_id,
+            wait: a.wait.into(),
+            steps: a.steps,
+            timeout: a.timeout,
+            sockets: a.sockets,
+            report: a.report,
+        }
+    }
+}
