@@ -2,8 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
+pub use crate::runtime::Loaded;
 use anyhow::{bail, Context, Result};
-use cpsloop_attacker::{builtin, builtin_profile, parse_profile, CompileContext, CompiledProfile};
+use cpsloop_attacker::{builtin, builtin_profile, parse_profile};
 use cpsloop_common::profile::AttackProfileSpec;
 use cpsloop_common::scenario::Scenario;
 pub use cpsloop_common::scenario::{ControllerKind, EtmKind};
@@ -54,50 +55,6 @@ pub fn parse_set(arg: &str) -> Result<(String, Value), String> {
         .and_then(|mut t| t.remove("v"))
         .unwrap_or_else(|| Value::String(value.to_string()));
     Ok((key.to_string(), parsed))
-}
-
-/// A scenario ready to run.
-#[derive(Debug, Clone)]
-pub struct Loaded {
-    pub scenario: Scenario,
-    pub profile: AttackProfileSpec,
-    /// The profiles of `scenario.timeline`, in its order.
-    pub timeline: Vec<AttackProfileSpec>,
-}
-
-impl Loaded {
-    /// What this scenario's profiles are compiled for.
-    pub fn compile_context(&self) -> CompileContext {
-        let s = &self.scenario;
-        CompileContext {
-            n: s.plant.order,
-            dt: s.dt,
-            horizon: s.horizon(),
-            seed: s.seed,
-        }
-    }
-
-    /// Compiles the attack profile for this scenario's plant.
-    pub fn compiled_profile(&self) -> Result<CompiledProfile> {
-        CompiledProfile::compile(&self.profile, &self.compile_context())
-            .with_context(|| format!("attack profile `{}`", self.scenario.attack))
-    }
-
-    /// Compiles the timeline: (step from which it is in force, profile) per entry.
-    pub fn compiled_timeline(&self) -> Result<Vec<(u64, CompiledProfile)>> {
-        let ctx = self.compile_context();
-        self.scenario
-            .timeline
-            .iter()
-            .zip(&self.timeline)
-            .enumerate()
-            .map(|(j, (entry, spec))| {
-                let p = CompiledProfile::compile(spec, &ctx)
-                    .with_context(|| format!("timeline[{j}]: attack profile `{}`", entry.attack))?;
-                Ok((crate::swap::step_at_time(entry.t, ctx.dt), p))
-            })
-            .collect()
-    }
 }
 
 impl ScenarioOpts {

@@ -2,12 +2,17 @@
 //! drives them over a transport ([`runner`], [`transport`]), and the telemetry join
 //! ([`recorder`]) shared by `sim` and the launcher.
 
+mod loaded;
 pub mod recorder;
 pub mod role;
 pub mod runner;
+mod swaps;
 pub mod transport;
 
 use serde::Serialize;
+
+pub use loaded::Loaded;
+pub use swaps::SwapTracker;
 
 /// Lockstep (deterministic, one frame per hop per step) or realtime (wall-clock plant).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

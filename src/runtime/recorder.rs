@@ -12,8 +12,8 @@ use cpsloop_common::metrics::MetricsAccumulator;
 use cpsloop_common::telemetry::TrajectoryRow;
 use hdrhistogram::Histogram;
 
+use super::SwapTracker;
 use crate::summary::{HopsNs, LatencyStats};
-use crate::swap::SwapTracker;
 
 /// Latency histograms of the loop and its four hops (ns).
 pub struct Latency {

@@ -11,43 +11,17 @@
 
 pub mod client;
 pub mod server;
-pub mod tracker;
-
-pub use tracker::SwapTracker;
 
 pub use cpsloop_common::naming::control_service_name as service_name;
 
-/// When a swap takes effect.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SwapAt {
-    /// The next step the attacker processes.
-    Next,
-    /// Exactly at step K (refused if the attacker is already past it).
-    Step(u64),
-    /// At the first step with t_k ≥ T.
-    Time(f64),
-}
-
-/// The first step k with k · dt ≥ t (within a relative tolerance of 1e-9 steps, so that
-/// t = 5.0 at dt = 1 ms is step 5000 despite rounding).
-pub fn step_at_time(t: f64, dt: f64) -> u64 {
-    let k = t / dt;
-    if !(k.is_finite() && k > 0.0) {
-        return 0;
-    }
-    (k - 1e-9 * k.max(1.0)).ceil() as u64
-}
+pub use crate::runtime::role::SwapAt;
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn steps_of_times() {
-        assert_eq!(step_at_time(5.0, 0.001), 5000);
-        assert_eq!(step_at_time(0.0, 0.001), 0);
-        assert_eq!(step_at_time(0.0015, 0.001), 2);
-        assert_eq!(step_at_time(20.0, 0.001), 20000);
+    fn service_of_a_loop() {
         assert_eq!(service_name("a"), "cpsloop/a/control/profile");
     }
 }

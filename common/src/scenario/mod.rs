@@ -226,6 +226,17 @@ pub struct TimelineEntry {
     pub attack: String,
 }
 
+/// The first step k with k · dt ≥ t (within a relative tolerance of 1e-9 steps, so that
+/// t = 5.0 at dt = 1 ms is step 5000 despite rounding): where a timeline entry or a swap at
+/// time t takes effect.
+pub fn step_at_time(t: f64, dt: f64) -> u64 {
+    let k = t / dt;
+    if !(k.is_finite() && k > 0.0) {
+        return 0;
+    }
+    (k - 1e-9 * k.max(1.0)).ceil() as u64
+}
+
 /// A complete, validated scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -229,3 +229,11 @@ fn kinds_parse_their_names_and_display_them() {
         "`nope` is not one of switching, relative, fixed, time, time-regime"
     );
 }
+
+#[test]
+fn steps_of_times() {
+    assert_eq!(step_at_time(5.0, 0.001), 5000);
+    assert_eq!(step_at_time(0.0, 0.001), 0);
+    assert_eq!(step_at_time(0.0015, 0.001), 2);
+    assert_eq!(step_at_time(20.0, 0.001), 20000);
+}

@@ -6,11 +6,11 @@ use cpsloop_attacker::{compile_text, Attacker, CompiledProfile};
 use cpsloop_common::frames::{
     ActuatorFrame, HopStamps, NameBytes, SensorFrame, ACTUATOR_DROPPED, ACTUATOR_EVENT,
 };
+use cpsloop_common::scenario::step_at_time;
 use cpsloop_common::telemetry::AttackRecord;
 use cpsloop_common::MAX_ORDER;
 
-use crate::load::Loaded;
-use crate::swap::{step_at_time, SwapAt};
+use crate::runtime::Loaded;
 
 /// What the attacker sends on to the plant at one step.
 #[derive(Debug, Clone, Copy)]
@@ -22,6 +22,17 @@ pub struct ActuatorOut {
     /// The command was dropped (DoS): the plant keeps its held v; ϱ_u still applies.
     pub dropped: bool,
     pub record: AttackRecord,
+}
+
+/// When a swap takes effect.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SwapAt {
+    /// The next step the attacker processes.
+    Next,
+    /// Exactly at step K (refused if the attacker is already past it).
+    Step(u64),
+    /// At the first step with t_k ≥ T.
+    Time(f64),
 }
 
 /// A swap the attacker accepted.

@@ -6,6 +6,6 @@ mod attacker;
 mod controller;
 mod plant;
 
-pub use attacker::{ActuatorOut, AttackerRole, SwapAccepted};
+pub use attacker::{ActuatorOut, AttackerRole, SwapAccepted, SwapAt};
 pub use controller::ControllerRole;
 pub use plant::{PlantRole, PlantStop};

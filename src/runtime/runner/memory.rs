@@ -10,11 +10,11 @@ use cpsloop_common::metrics::MetricsAccumulator;
 
 use super::attacker::AttackerPorts;
 use super::{AttackerRunner, ControllerRunner, NoSwaps, PlantRunner, Poll, Step};
-use crate::load::Loaded;
 use crate::runtime::recorder::{Recorder, Rows};
 use crate::runtime::role::AttackerRole;
 use crate::runtime::transport::memory::Queue;
 use crate::runtime::transport::FrameRx;
+use crate::runtime::Loaded;
 use crate::runtime::Mode;
 
 type Q<T> = Queue<T>;

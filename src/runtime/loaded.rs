@@ -1,0 +1,50 @@
+//! A scenario resolved and validated, with its attack profiles: what every role is built from.
+
+use anyhow::{Context, Result};
+use cpsloop_attacker::{CompileContext, CompiledProfile};
+use cpsloop_common::profile::AttackProfileSpec;
+use cpsloop_common::scenario::{step_at_time, Scenario};
+
+/// A scenario ready to run.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    pub scenario: Scenario,
+    pub profile: AttackProfileSpec,
+    /// The profiles of `scenario.timeline`, in its order.
+    pub timeline: Vec<AttackProfileSpec>,
+}
+
+impl Loaded {
+    /// What this scenario's profiles are compiled for.
+    pub fn compile_context(&self) -> CompileContext {
+        let s = &self.scenario;
+        CompileContext {
+            n: s.plant.order,
+            dt: s.dt,
+            horizon: s.horizon(),
+            seed: s.seed,
+        }
+    }
+
+    /// Compiles the attack profile for this scenario's plant.
+    pub fn compiled_profile(&self) -> Result<CompiledProfile> {
+        CompiledProfile::compile(&self.profile, &self.compile_context())
+            .with_context(|| format!("attack profile `{}`", self.scenario.attack))
+    }
+
+    /// Compiles the timeline: (step from which it is in force, profile) per entry.
+    pub fn compiled_timeline(&self) -> Result<Vec<(u64, CompiledProfile)>> {
+        let ctx = self.compile_context();
+        self.scenario
+            .timeline
+            .iter()
+            .zip(&self.timeline)
+            .enumerate()
+            .map(|(j, (entry, spec))| {
+                let p = CompiledProfile::compile(spec, &ctx)
+                    .with_context(|| format!("timeline[{j}]: attack profile `{}`", entry.attack))?;
+                Ok((step_at_time(entry.t, ctx.dt), p))
+            })
+            .collect()
+    }
+}
