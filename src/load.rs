@@ -121,6 +121,7 @@ impl ScenarioOpts {
             scenario,
             profile,
             timeline,
+            custom: Vec::new(),
         };
         loaded.compiled_profile()?;
         crate::fair_baseline::resolve(&mut loaded)?;

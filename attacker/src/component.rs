@@ -7,7 +7,57 @@ use cpsloop_common::profile::{DelayChannel, Window};
 use cpsloop_common::rng::SplitMix64;
 use cpsloop_common::MAX_ORDER;
 
+use crate::profile::X_SLOT;
 use crate::ring::{FrameLog, FrameRing};
+use crate::CommandOut;
+
+/// What a custom component sees of one step.
+#[derive(Debug, Clone, Copy)]
+pub struct StepView<'a> {
+    pub step: u64,
+    /// t_k = k · dt.
+    pub t: f64,
+    /// The true state x (n entries) the plant sent at this step.
+    pub x: &'a [f64],
+}
+
+/// An attack component written in Rust, placed in a profile next to the built-in ones
+/// ([`crate::CompiledProfile::push_custom`]). It runs after the profile's built-in components,
+/// in the order pushed, on both channels; the defaults leave a channel alone. Like the
+/// built-ins it must not allocate per step and must be deterministic (draw randomness from a
+/// seeded generator of its own), or lockstep runs stop being reproducible. It is not checked
+/// against Assumption 1.
+pub trait CustomComponent: std::fmt::Debug + Send + Sync {
+    /// The sensor channel: transforms `out` (x̌ so far, n entries).
+    fn on_sensor(&mut self, step: &StepView<'_>, out: &mut [f64]) {
+        let _ = (step, out);
+    }
+
+    /// The command channel: transforms what is carried on to the plant (the command v so
+    /// far, the injection ϱ_u, whether the frame is dropped). May be called more than once
+    /// per step in realtime mode.
+    fn on_command(&mut self, step: &StepView<'_>, out: &mut CommandOut) {
+        let _ = (step, out);
+    }
+
+    /// A copy of this component in its current state (profiles are cloned before a run).
+    fn clone_box(&self) -> Box<dyn CustomComponent>;
+}
+
+impl Clone for Box<dyn CustomComponent> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
+/// The step a value table describes.
+fn view(n: usize, t: f64, values: &[f64]) -> StepView<'_> {
+    StepView {
+        step: values[1] as u64,
+        t,
+        x: &values[X_SLOT..X_SLOT + n],
+    }
+}
 
 fn active(window: &Option<Window>, t: f64) -> bool {
     window.is_none_or(|w| w.contains(t))
@@ -65,6 +115,8 @@ pub enum Component {
         rho: Box<Expr>,
         window: Option<Window>,
     },
+    /// A component written in Rust ([`CustomComponent`]).
+    Custom(Box<dyn CustomComponent>),
 }
 
 impl Component {
@@ -151,26 +203,27 @@ impl Component {
                     }
                 }
             }
+            Self::Custom(c) => c.on_sensor(&view(n, t, values), &mut out[..n]),
             _ => {}
         }
     }
 
-    /// The command channel at step `step`: transforms the forwarded command `v`, adds to ϱ_u,
-    /// and says whether the frame is dropped. `values` holds v as sent by the controller.
+    /// The command channel at step `step`: transforms what is carried on (the forwarded
+    /// command, ϱ_u, whether the frame is dropped). `values` holds v as sent by the
+    /// controller; n is the plant's order.
     pub fn on_command(
         &mut self,
+        n: usize,
         step: u64,
         t: f64,
         values: &[f64],
-        v: &mut f64,
-        rho: &mut f64,
-        dropped: &mut bool,
+        out: &mut CommandOut,
     ) {
         match self {
             Self::ActuatorInject { rho: e, window } if active(window, t) => {
-                *rho += e.eval(values);
+                out.rho_u += e.eval(values);
             }
-            Self::Dos { drop_now, .. } => *dropped |= *drop_now,
+            Self::Dos { drop_now, .. } => out.dropped |= *drop_now,
             Self::Delay {
                 steps,
                 channel: DelayChannel::Command,
@@ -179,17 +232,18 @@ impl Component {
                 newest_step,
             } => {
                 if *newest_step == Some(step) {
-                    ring.replace_newest(&[*v]);
+                    ring.replace_newest(&[out.v]);
                 } else {
-                    ring.push(&[*v]);
+                    ring.push(&[out.v]);
                     *newest_step = Some(step);
                 }
                 if active(window, t) {
                     if let Some(f) = ring.back(*steps) {
-                        *v = f[0];
+                        out.v = f[0];
                     }
                 }
             }
+            Self::Custom(c) => c.on_command(&view(n, t, values), out),
             _ => {}
         }
     }

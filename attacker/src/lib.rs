@@ -20,6 +20,7 @@ use cpsloop_common::profile::AttackProfileSpec;
 use cpsloop_common::telemetry::AttackRecord;
 use cpsloop_common::MAX_ORDER;
 
+pub use component::{CustomComponent, StepView};
 pub use error::AttackError;
 pub use family::{Family, FamilyContext, FamilyError, Point};
 use profile::fill_values;
@@ -207,14 +208,7 @@ impl Attacker {
             dropped: false,
         };
         for c in self.profile.components.iter_mut() {
-            c.on_command(
-                self.seen_step,
-                self.seen_t,
-                &self.values,
-                &mut out.v,
-                &mut out.rho_u,
-                &mut out.dropped,
-            );
+            c.on_command(self.n, self.seen_step, self.seen_t, &self.values, &mut out);
         }
         out
     }

@@ -9,7 +9,7 @@ use cpsloop_common::MAX_ORDER;
 use cpsloop_common::error::{Num, Sig};
 
 use crate::check::{check_assumption1, first_non_finite};
-use crate::component::Component;
+use crate::component::{Component, CustomComponent};
 use crate::error::AttackError;
 use crate::ring::{FrameLog, FrameRing};
 
@@ -46,6 +46,14 @@ pub struct CompiledProfile {
     pub outside_assumption1: bool,
     pub components: Vec<Component>,
     pub context: CompileContext,
+}
+
+impl CompiledProfile {
+    /// Appends a component written in Rust: it runs after the components compiled from the
+    /// profile's spec (and after those pushed before it).
+    pub fn push_custom(&mut self, component: Box<dyn CustomComponent>) {
+        self.components.push(Component::Custom(component));
+    }
 }
 
 fn vars_for(n: usize) -> &'static [&'static str] {

@@ -1,7 +1,7 @@
 //! A scenario resolved and validated, with its attack profiles: what every role is built from.
 
 use anyhow::{Context, Result};
-use cpsloop_attacker::{CompileContext, CompiledProfile};
+use cpsloop_attacker::{CompileContext, CompiledProfile, CustomComponent};
 use cpsloop_common::profile::AttackProfileSpec;
 use cpsloop_common::scenario::{step_at_time, Scenario};
 
@@ -12,6 +12,10 @@ pub struct Loaded {
     pub profile: AttackProfileSpec,
     /// The profiles of `scenario.timeline`, in its order.
     pub timeline: Vec<AttackProfileSpec>,
+    /// Attack components written in Rust, appended to every profile compiled from this
+    /// scenario (the launch profile and the timeline's; a hot-swapped profile has only its
+    /// own). In-process only: a role process loads its scenario from a file.
+    pub custom: Vec<Box<dyn CustomComponent>>,
 }
 
 impl Loaded {
@@ -28,8 +32,22 @@ impl Loaded {
 
     /// Compiles the attack profile for this scenario's plant.
     pub fn compiled_profile(&self) -> Result<CompiledProfile> {
-        CompiledProfile::compile(&self.profile, &self.compile_context())
-            .with_context(|| format!("attack profile `{}`", self.scenario.attack))
+        let p = CompiledProfile::compile(&self.profile, &self.compile_context())
+            .with_context(|| format!("attack profile `{}`", self.scenario.attack))?;
+        Ok(self.with_custom(p))
+    }
+
+    /// Puts `component` in the loop's attacker, after the profile's own components.
+    pub fn with_custom_component(mut self, component: impl CustomComponent + 'static) -> Self {
+        self.custom.push(Box::new(component));
+        self
+    }
+
+    fn with_custom(&self, mut p: CompiledProfile) -> CompiledProfile {
+        for c in &self.custom {
+            p.push_custom(c.clone());
+        }
+        p
     }
 
     /// Compiles the timeline: (step from which it is in force, profile) per entry.
@@ -43,7 +61,7 @@ impl Loaded {
             .map(|(j, (entry, spec))| {
                 let p = CompiledProfile::compile(spec, &ctx)
                     .with_context(|| format!("timeline[{j}]: attack profile `{}`", entry.attack))?;
-                Ok((step_at_time(entry.t, ctx.dt), p))
+                Ok((step_at_time(entry.t, ctx.dt), self.with_custom(p)))
             })
             .collect()
     }
