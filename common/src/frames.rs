@@ -12,7 +12,11 @@ pub const MAX_ORDER: usize = 8;
 /// CLOCK_MONOTONIC nanoseconds at each hop of one loop iteration (0 = not yet stamped).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::HopStamps.v1")
+)]
 pub struct HopStamps {
     /// Plant published the true state.
     pub plant_send: u64,
@@ -29,7 +33,11 @@ pub struct HopStamps {
 /// Sensor channel frame: plant → attacker (true x) and attacker → controller (x̌).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::SensorFrame.v1")
+)]
 pub struct SensorFrame {
     pub seq: u64,
     pub step: u64,
@@ -56,7 +64,11 @@ pub const FLAG_STOP_INTERRUPTED: u32 = 8;
 /// Telemetry of the plant: its record plus what only the plant knows of the loop.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::PlantTelemetry.v1")
+)]
 pub struct PlantTelemetry {
     pub record: crate::telemetry::PlantRecord,
     /// Stamps of the actuator frame that answered this step, and its arrival time.
@@ -80,7 +92,11 @@ pub const TELEMETRY_DIVERGED: u32 = 2;
 /// Telemetry of the attacker.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::AttackerTelemetry.v1")
+)]
 pub struct AttackerTelemetry {
     pub record: crate::telemetry::AttackRecord,
     pub lost_frames: u64,
@@ -94,7 +110,11 @@ pub const NAME_BYTES: usize = 64;
 /// A short UTF-8 text in a fixed buffer (zero-padded).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::NameBytes.v1")
+)]
 pub struct NameBytes {
     pub bytes: [u8; NAME_BYTES],
 }
@@ -150,7 +170,11 @@ pub const SWAP_AT_TIME: u32 = 2;
 /// attacker validates exactly what the client read.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::ProfileRequest.v1")
+)]
 pub struct ProfileRequest {
     pub at_step: u64,
     pub at_t: f64,
@@ -186,7 +210,11 @@ impl ProfileRequest {
 /// Hot-swap answer (attacker → client).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::ProfileResponse.v1")
+)]
 pub struct ProfileResponse {
     /// The step from which the new profile is in force (when accepted).
     pub step: u64,
@@ -226,7 +254,11 @@ impl ProfileResponse {
 /// Telemetry of the controller.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::ControllerTelemetry.v1")
+)]
 pub struct ControllerTelemetry {
     pub record: crate::telemetry::ControllerRecord,
     pub rejected_frames: u64,
@@ -236,7 +268,11 @@ pub struct ControllerTelemetry {
 /// Command channel frame: controller → attacker.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::CommandFrame.v1")
+)]
 pub struct CommandFrame {
     pub seq: u64,
     pub step: u64,
@@ -251,7 +287,11 @@ pub struct CommandFrame {
 /// Actuator channel frame: attacker → plant (command as forwarded, plus the injection ϱ_u).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::ActuatorFrame.v1")
+)]
 pub struct ActuatorFrame {
     pub seq: u64,
     pub step: u64,

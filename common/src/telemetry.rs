@@ -13,7 +13,11 @@ use crate::MAX_ORDER;
 /// u_s held over [t_k, t_k + dt).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::PlantRecord.v1")
+)]
 pub struct PlantRecord {
     pub step: u64,
     pub t: f64,
@@ -31,7 +35,11 @@ pub struct PlantRecord {
 /// What the attacker did at step k.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::AttackRecord.v1")
+)]
 pub struct AttackRecord {
     pub step: u64,
     /// x̌_k, what the controller received.
@@ -47,7 +55,11 @@ pub struct AttackRecord {
 /// The controller's internal signals at step k (before its states were advanced).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend))]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::ControllerRecord.v1")
+)]
 pub struct ControllerRecord {
     pub step: u64,
     /// ν(t_k), the control law (77) before the event trigger.
