@@ -163,10 +163,11 @@ fn a_second_publisher_on_the_command_service_is_refused() {
     );
     let node = cpsloop::ipc::create_node(&id, "rogue").unwrap();
     let rogue = cpsloop::ipc::Tx::<CommandFrame>::new(&node, &id, Channel::Command, false);
-    let err = rogue
-        .err()
-        .expect("a second publisher must be refused")
-        .to_string();
+    // The whole chain: iceoryx2's error is the source of the publisher context.
+    let err = format!(
+        "{:#}",
+        rogue.err().expect("a second publisher must be refused")
+    );
     assert!(err.contains("ExceedsMaxSupportedPublishers"), "{err}");
     drop(node);
     let pid = child.id() as i32;

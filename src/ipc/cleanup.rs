@@ -1,7 +1,7 @@
 //! Stale resources: nodes of a loop whose process died (SIGKILL) leave files in /dev/shm and
 //! /tmp/iceoryx2; iceoryx2 reports them as dead and can remove them.
 
-use anyhow::{anyhow, Result};
+use anyhow::{Context, Result};
 use cpsloop_common::naming::loop_prefix;
 use iceoryx2::node::{DeadNodeView, NodeView};
 use iceoryx2::prelude::*;
@@ -47,7 +47,7 @@ fn loop_nodes(loop_id: Option<&str>) -> Result<LoopNodes> {
         }
         CallbackProgression::Continue
     })
-    .map_err(|e| anyhow!("listing iceoryx2 nodes: {e:?}"))?;
+    .context("listing iceoryx2 nodes")?;
     Ok(nodes)
 }
 
@@ -89,6 +89,6 @@ pub fn loop_services(loop_id: &str) -> Result<Vec<String>> {
         }
         CallbackProgression::Continue
     })
-    .map_err(|e| anyhow!("listing iceoryx2 services: {e:?}"))?;
+    .context("listing iceoryx2 services")?;
     Ok(names)
 }

@@ -18,13 +18,13 @@ pub use cpsloop_common::naming::node_name;
 /// Creates this process's node with iceoryx2's own signal handling off (we install ours, see
 /// [`shutdown`]).
 pub fn create_node(loop_id: &str, role: &str) -> anyhow::Result<iceoryx2::prelude::Node<Ipc>> {
+    use anyhow::Context;
     use iceoryx2::prelude::*;
     let name = node_name(loop_id, role);
-    let node_name =
-        NodeName::new(&name).map_err(|e| anyhow::anyhow!("node name {name:?}: {e:?}"))?;
+    let node_name = NodeName::new(&name).with_context(|| format!("node name {name:?}"))?;
     NodeBuilder::new()
         .name(&node_name)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
-        .map_err(|e| anyhow::anyhow!("creating iceoryx2 node {name:?}: {e:?}"))
+        .with_context(|| format!("creating iceoryx2 node {name:?}"))
 }

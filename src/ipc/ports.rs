@@ -4,7 +4,7 @@
 use std::fmt::Debug;
 use std::time::Duration;
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, Context, Result};
 use cpsloop_common::naming::{service_name, Channel};
 use iceoryx2::port::backpressure_strategy::BackpressureStrategy;
 use iceoryx2::port::listener::Listener;
@@ -35,7 +35,7 @@ fn is_telemetry(c: Channel) -> bool {
 
 fn sname(loop_id: &str, c: Channel) -> Result<ServiceName> {
     let s = service_name(loop_id, c);
-    ServiceName::new(&s).map_err(|e| anyhow!("service name {s:?}: {e:?}"))
+    ServiceName::new(&s).with_context(|| format!("service name {s:?}"))
 }
 
 /// Opens (or creates) the publish-subscribe service of `channel`; every process uses the same
@@ -59,7 +59,7 @@ pub fn open_pubsub<T: Debug + ZeroCopySend + Copy + 'static>(
         .subscriber_max_buffer_size(buffer)
         .enable_safe_overflow(overflow)
         .open_or_create()
-        .map_err(|e| anyhow!("opening service {}: {e:?}", service_name(loop_id, channel)))?;
+        .with_context(|| format!("opening service {}", service_name(loop_id, channel)))?;
     // QoS on open are minimums: a service someone else created with room for more publishers
     // would let a rogue one in, so refuse it.
     let max = service.static_config().max_publishers();
@@ -78,12 +78,7 @@ fn open_event(node: &Node<Ipc>, loop_id: &str, channel: Channel) -> Result<Event
         .max_notifiers(1)
         .max_listeners(4)
         .open_or_create()
-        .map_err(|e| {
-            anyhow!(
-                "opening event service {}: {e:?}",
-                service_name(loop_id, channel)
-            )
-        })
+        .with_context(|| format!("opening event service {}", service_name(loop_id, channel)))
 }
 
 /// What a telemetry publisher does when its subscriber's queue is full.
@@ -160,9 +155,9 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
                 .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
                 .set_backpressure_handler(wait_for_room(*timeout, shutdown.clone())),
         };
-        let publisher = builder.create().map_err(|e| {
-            anyhow!(
-                "publisher on {}: {e:?} (another process already publishes there)",
+        let publisher = builder.create().with_context(|| {
+            format!(
+                "publisher on {} (another process already publishes there)",
                 service_name(loop_id, channel)
             )
         })?;
@@ -171,7 +166,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
             let n = ev
                 .notifier_builder()
                 .create()
-                .map_err(|e| anyhow!("notifier on {channel:?}: {e:?}"))?;
+                .with_context(|| format!("notifier on {channel:?}"))?;
             (Some(ev), Some(n))
         } else {
             (None, None)
@@ -191,14 +186,14 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
         let sample = self
             .publisher
             .loan_uninit()
-            .map_err(|e| anyhow!("loan on {:?}: {e:?}", self.channel))?;
+            .with_context(|| format!("loan on {:?}", self.channel))?;
         sample
             .write_payload(frame)
             .send()
             .map_err(|e| self.send_error(e))?;
         if let Some(n) = &self.notifier {
             n.notify()
-                .map_err(|e| anyhow!("notify on {:?}: {e:?}", self.channel))?;
+                .with_context(|| format!("notify on {:?}", self.channel))?;
         }
         Ok(())
     }
@@ -222,7 +217,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
                     self.channel
                 )
             }
-            (_, e) => anyhow!("send on {:?}: {e:?}", self.channel),
+            (_, e) => anyhow::Error::new(e).context(format!("send on {:?}", self.channel)),
         }
     }
 
@@ -233,7 +228,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
     pub fn update_connections(&self) -> Result<()> {
         self.publisher
             .update_connections()
-            .map_err(|e| anyhow!("update_connections on {:?}: {e:?}", self.channel))
+            .with_context(|| format!("update_connections on {:?}", self.channel))
     }
 }
 
@@ -252,13 +247,13 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
         let subscriber = service
             .subscriber_builder()
             .create()
-            .map_err(|e| anyhow!("subscriber on {channel:?}: {e:?}"))?;
+            .with_context(|| format!("subscriber on {channel:?}"))?;
         let (event, listener) = if events && !is_telemetry(channel) {
             let ev = open_event(node, loop_id, channel)?;
             let l = ev
                 .listener_builder()
                 .create()
-                .map_err(|e| anyhow!("listener on {channel:?}: {e:?}"))?;
+                .with_context(|| format!("listener on {channel:?}"))?;
             (Some(ev), Some(l))
         } else {
             (None, None)
@@ -277,7 +272,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
         match self
             .subscriber
             .receive()
-            .map_err(|e| anyhow!("receive on {:?}: {e:?}", self.channel))?
+            .with_context(|| format!("receive on {:?}", self.channel))?
         {
             Some(s) => Ok(Some(*s)),
             None => Ok(None),
@@ -288,7 +283,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
     pub fn has_pending(&self) -> Result<bool> {
         self.subscriber
             .has_samples()
-            .map_err(|e| anyhow!("has_samples on {:?}: {e:?}", self.channel))
+            .with_context(|| format!("has_samples on {:?}", self.channel))
     }
 
     pub fn publishers(&self) -> usize {
@@ -298,6 +293,6 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
     pub fn update_connections(&self) -> Result<()> {
         self.subscriber
             .update_connections()
-            .map_err(|e| anyhow!("update_connections on {:?}: {e:?}", self.channel))
+            .with_context(|| format!("update_connections on {:?}", self.channel))
     }
 }

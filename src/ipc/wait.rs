@@ -11,6 +11,8 @@
 use std::fmt::Debug;
 use std::time::{Duration, Instant};
 
+use anyhow::Context;
+
 use iceoryx2::prelude::ZeroCopySend;
 
 use super::ports::Rx;
@@ -103,7 +105,7 @@ impl Waiter {
                     .max(Duration::from_micros(100));
                 listener
                     .timed_wait(|_| {}, slice)
-                    .map_err(|e| anyhow::anyhow!("waiting on {what}: {e:?}"))?;
+                    .with_context(|| format!("waiting on {what}"))?;
                 if let Some(f) = rx.try_recv()? {
                     return Ok(f);
                 }

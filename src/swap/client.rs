@@ -2,7 +2,7 @@
 
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use cpsloop_common::frames::{
     ProfileRequest, ProfileResponse, PROFILE_TEXT_BYTES, SWAP_AT_NEXT, SWAP_AT_STEP, SWAP_AT_TIME,
 };
@@ -39,26 +39,26 @@ pub fn request_swap(loop_id: &str, text: &str, at: SwapAt, timeout: Duration) ->
     })?;
     let node = client_node(loop_id)?;
     let name = service_name(loop_id);
-    let sname = ServiceName::new(&name).map_err(|e| anyhow!("service name {name:?}: {e:?}"))?;
+    let sname = ServiceName::new(&name).with_context(|| format!("service name {name:?}"))?;
     let service = node
         .service_builder(&sname)
         .request_response::<ProfileRequest, ProfileResponse>()
         .open()
-        .map_err(|e| {
-            anyhow!("no attacker serves loop {loop_id:?} ({name}: {e:?}); is the loop running?")
+        .with_context(|| {
+            format!("no attacker serves loop {loop_id:?} ({name}); is the loop running?")
         })?;
     let client = service
         .client_builder()
         .create()
-        .map_err(|e| anyhow!("hot-swap client on {name}: {e:?}"))?;
+        .with_context(|| format!("hot-swap client on {name}"))?;
     let pending = client
         .send_copy(req)
-        .map_err(|e| anyhow!("sending the request on {name}: {e:?}"))?;
+        .with_context(|| format!("sending the request on {name}"))?;
     let started = Instant::now();
     loop {
         if let Some(resp) = pending
             .receive()
-            .map_err(|e| anyhow!("receiving the answer on {name}: {e:?}"))?
+            .with_context(|| format!("receiving the answer on {name}"))?
         {
             let r = resp.payload();
             return Ok(if r.accepted != 0 {
@@ -87,10 +87,10 @@ pub fn request_swap(loop_id: &str, text: &str, at: SwapAt, timeout: Duration) ->
 /// loop id that has live nodes, and a client waiting for a loop must not block its start.
 fn client_node(loop_id: &str) -> Result<Node<Ipc>> {
     let name = cpsloop_common::naming::swap_client_node_name(loop_id, std::process::id());
-    let node_name = NodeName::new(&name).map_err(|e| anyhow!("node name {name:?}: {e:?}"))?;
+    let node_name = NodeName::new(&name).with_context(|| format!("node name {name:?}"))?;
     NodeBuilder::new()
         .name(&node_name)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
-        .map_err(|e| anyhow!("creating iceoryx2 node {name:?}: {e:?}"))
+        .with_context(|| format!("creating iceoryx2 node {name:?}"))
 }

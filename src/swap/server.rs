@@ -1,6 +1,6 @@
 //! The attacker's side of the hot-swap service: polled once per step, between two steps.
 
-use anyhow::{anyhow, Result};
+use anyhow::{Context, Result};
 use cpsloop_common::frames::{
     ProfileRequest, ProfileResponse, SWAP_AT_NEXT, SWAP_AT_STEP, SWAP_AT_TIME,
 };
@@ -18,13 +18,13 @@ type Factory = PortFactory<Ipc, ProfileRequest, (), ProfileResponse, ()>;
 /// Opens (or creates) the request-response service of a loop: one server, a few clients.
 pub fn open_service(node: &Node<Ipc>, loop_id: &str) -> Result<Factory> {
     let name = service_name(loop_id);
-    let sname = ServiceName::new(&name).map_err(|e| anyhow!("service name {name:?}: {e:?}"))?;
+    let sname = ServiceName::new(&name).with_context(|| format!("service name {name:?}"))?;
     node.service_builder(&sname)
         .request_response::<ProfileRequest, ProfileResponse>()
         .max_servers(1)
         .max_clients(4)
         .open_or_create()
-        .map_err(|e| anyhow!("opening service {name}: {e:?}"))
+        .with_context(|| format!("opening service {name}"))
 }
 
 /// The server port of the attacker.
@@ -36,9 +36,9 @@ pub struct SwapServer {
 impl SwapServer {
     pub fn new(node: &Node<Ipc>, loop_id: &str) -> Result<Self> {
         let service = open_service(node, loop_id)?;
-        let server = service.server_builder().create().map_err(|e| {
-            anyhow!(
-                "hot-swap server on {}: {e:?} (another attacker serves this loop)",
+        let server = service.server_builder().create().with_context(|| {
+            format!(
+                "hot-swap server on {} (another attacker serves this loop)",
                 service_name(loop_id)
             )
         })?;
@@ -51,11 +51,7 @@ impl SwapServer {
     /// Answers every queued request (non-blocking; about 150 ns when there is none). Call it
     /// after sensor frame k arrived and before it is processed: "next" then means step k.
     fn poll_requests(&self, role: &mut AttackerRole) -> Result<()> {
-        while let Some(req) = self
-            .server
-            .receive()
-            .map_err(|e| anyhow!("hot-swap receive: {e:?}"))?
-        {
+        while let Some(req) = self.server.receive().context("hot-swap receive")? {
             let answer = answer(role, req.payload());
             match &answer {
                 Ok(a) => tracing::info!(step = a.step, profile = a.profile, "hot swap accepted"),
@@ -65,8 +61,7 @@ impl SwapServer {
                 Ok(a) => ProfileResponse::new(true, a.step, a.t, a.index, &a.profile),
                 Err(reason) => ProfileResponse::new(false, 0, 0.0, 0, &reason),
             };
-            req.send_copy(resp)
-                .map_err(|e| anyhow!("hot-swap answer: {e:?}"))?;
+            req.send_copy(resp).context("hot-swap answer")?;
         }
         Ok(())
     }

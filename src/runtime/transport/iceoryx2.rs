@@ -4,7 +4,7 @@
 use std::fmt::Debug;
 use std::time::Duration;
 
-use anyhow::{anyhow, Result};
+use anyhow::{Context, Result};
 use iceoryx2::prelude::ZeroCopySend;
 
 use super::{FrameRx, FrameTx};
@@ -29,7 +29,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> FrameRx<T> for Rx<T> {
         match self.listener.as_ref() {
             Some(l) => {
                 l.timed_wait(|_| {}, slice)
-                    .map_err(|e| anyhow!("waiting on {:?}: {e:?}", self.channel))?;
+                    .with_context(|| format!("waiting on {:?}", self.channel))?;
                 Ok(true)
             }
             None => Ok(false),
