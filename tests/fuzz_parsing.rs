@@ -12,7 +12,7 @@ fn valid_scenarios() -> Vec<String> {
         "/scenarios/order3.toml"
     ))
     .unwrap();
-    let default = toml::to_string(&Scenario::paper_example()).unwrap();
+    let default = toml::to_string(&Scenario::default_scenario()).unwrap();
     vec![order3, default]
 }
 

@@ -13,7 +13,7 @@ const DT: f64 = 1e-3;
 const CHUNK: u64 = 1000;
 
 fn paper() -> PlantSpec {
-    Scenario::paper_example().plant
+    Scenario::default_scenario().plant
 }
 
 /// The paper's two modes extended by a third state, as expressions.

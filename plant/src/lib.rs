@@ -183,7 +183,7 @@ mod tests {
     };
 
     fn paper_spec() -> PlantSpec {
-        Scenario::paper_example().plant
+        Scenario::default_scenario().plant
     }
 
     fn strings(v: &[&str]) -> Vec<String> {

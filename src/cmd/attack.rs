@@ -80,7 +80,7 @@ fn check(a: &CheckArgs) -> Result<ExitCode> {
             Scenario::from_toml(&text, &[])
                 .with_context(|| format!("scenario file {}", path.display()))?
         }
-        None => Scenario::paper_example(),
+        None => Scenario::default_scenario(),
     };
     let ctx = CompileContext {
         n: scenario.plant.order,

@@ -39,7 +39,7 @@ pub fn from_dir(dir: &Path) -> Result<Baseline> {
 /// The options that re-create the run of `info` with the baseline controller. A run of a
 /// scenario file needs that file (`scenario`): summary.json names the scenario only.
 pub fn baseline_opts(info: &RunInfo, scenario: Option<&Path>) -> Result<ScenarioOpts> {
-    let default_name = Scenario::paper_example().name;
+    let default_name = Scenario::default_scenario().name;
     if scenario.is_none() && info.scenario != default_name {
         bail!(
             "the run used scenario `{}`, not the built-in `{default_name}`: pass its file with \

@@ -1,5 +1,5 @@
 //! Scenario configuration: plant, attack, controller preset, ETM, dt, steps, seed, initial
-//! conditions. Loaded from TOML (merged over the built-in paper example), overridden by CLI
+//! conditions. Loaded from TOML (merged over the built-in default scenario), overridden by CLI
 //! options, and validated before anything runs.
 
 use serde::{Deserialize, Serialize};
@@ -265,9 +265,12 @@ pub struct Scenario {
 pub const DEFAULT_PRESET: &str = "tuned";
 
 impl Scenario {
-    /// The paper's section-IV example: 40000 steps of 1 ms (40 s), switching σ = 1 for 2.2 s
-    /// then σ = 2 for 1.8 s (as public codes of this family do), paper attack.
-    pub fn paper_example() -> Self {
+    /// The default scenario: the paper's section-IV example (its plant, disturbance,
+    /// hysteresis, x(0), paper attack and switching ETM; 40000 steps of 1 ms, σ = 1 for 2.2 s
+    /// then σ = 2 for 1.8 s, as public codes of this family do) with the paper's controller
+    /// under the [`DEFAULT_PRESET`] (`tuned`) parameters, not the paper's printed ones (preset
+    /// `paper`). Named `paper-example` in outputs, for the example it runs.
+    pub fn default_scenario() -> Self {
         Self {
             name: "paper-example".into(),
             dt: 0.001,
@@ -303,11 +306,11 @@ impl Scenario {
         }
     }
 
-    /// Resolves a scenario: the paper example, then the user's file (if any), then CLI
+    /// Resolves a scenario: the default scenario, then the user's file (if any), then CLI
     /// overrides `(dotted key, value)`; then the controller preset named by
     /// `controller.preset` with the user's `[controller.params]` over it; then validation.
     pub fn resolve(user: Option<Value>, overrides: &[(&str, Value)]) -> Result<Self, ConfigErrors> {
-        let mut merged = Value::try_from(Self::paper_example())
+        let mut merged = Value::try_from(Self::default_scenario())
             .map_err(|e| ConfigError::new("scenario", "default", e.to_string()))?;
         if let Some(Value::Table(t)) = merged.get_mut("controller") {
             t.remove("params");
@@ -348,7 +351,7 @@ impl Scenario {
         });
         let mut params = Value::try_from(preset)
             .map_err(|e| ConfigError::new("controller.params", "preset", e.to_string()))?;
-        let mut defaults = Value::try_from(Self::paper_example())
+        let mut defaults = Value::try_from(Self::default_scenario())
             .map_err(|e| ConfigError::new("scenario", "default", e.to_string()))?;
         set_path(&mut defaults, "controller.params", params.clone());
         if let Some(Value::Table(c)) = merged.get_mut("controller") {

@@ -8,7 +8,7 @@ fn errors_of(toml_text: &str) -> ConfigErrors {
 #[test]
 fn default_scenario_is_valid_and_round_trips() {
     let s = Scenario::resolve(None, &[]).unwrap();
-    assert_eq!(s, Scenario::paper_example());
+    assert_eq!(s, Scenario::default_scenario());
     let text = toml::to_string(&s).unwrap();
     assert_eq!(Scenario::from_toml(&text, &[]).unwrap(), s);
 }
