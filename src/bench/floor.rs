@@ -10,17 +10,11 @@ use cpsloop_common::frames::{ActuatorFrame, CommandFrame, SensorFrame};
 use cpsloop_common::naming::Channel;
 use iceoryx2::prelude::ZeroCopySend;
 
-use super::hops::{self, FrameRx, FrameTx, PlantOutcome};
+use super::hops::{self, FrameRx, PlantOutcome};
 use super::Role;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::{create_node, Rx, Tx, WaitError, WaitStrategy, Waiter};
 use crate::proc::connect::wait_until;
-
-impl<T: Debug + ZeroCopySend + Copy + 'static> FrameTx<T> for Tx<T> {
-    fn send(&self, frame: &T) -> Result<()> {
-        Tx::send(self, *frame)
-    }
-}
 
 /// A subscriber with the process's wait strategy.
 struct Waited<'a, T: Debug + ZeroCopySend + Copy + 'static> {

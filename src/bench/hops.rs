@@ -15,10 +15,7 @@ use crate::runtime::recorder::{stats, Latency};
 
 use super::report::{Hops, Stats};
 
-/// Sends frames of type T on one channel.
-pub trait FrameTx<T> {
-    fn send(&self, frame: &T) -> Result<()>;
-}
+pub use crate::runtime::transport::FrameTx;
 
 /// Receives the next frame of type T on one channel, with the transport's wait strategy.
 pub trait FrameRx<T> {

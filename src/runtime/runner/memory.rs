@@ -13,7 +13,7 @@ use super::{AttackerRunner, ControllerRunner, NoSwaps, PlantRunner, Poll, Step};
 use crate::runtime::recorder::{Recorder, Rows};
 use crate::runtime::role::AttackerRole;
 use crate::runtime::transport::memory::Queue;
-use crate::runtime::transport::FrameRx;
+use crate::runtime::transport::{FrameRx, FrameTx};
 use crate::runtime::Loaded;
 use crate::runtime::Mode;
 
@@ -24,19 +24,61 @@ fn no_clock() -> u64 {
     0
 }
 
+/// The loop's four hops (sensor true, sensor attacked, command, actuator) as channels of one
+/// process: in-memory queues ([`Memory`], what `sim` uses) or any other transport whose both
+/// ends live in this thread (e.g. Unix datagram socket pairs).
+pub trait Hops {
+    type SensorTx: FrameTx<SensorFrame>;
+    type SensorRx: FrameRx<SensorFrame>;
+    type CommandTx: FrameTx<CommandFrame>;
+    type CommandRx: FrameRx<CommandFrame>;
+    type ActuatorTx: FrameTx<ActuatorFrame>;
+    type ActuatorRx: FrameRx<ActuatorFrame>;
+    /// A new sensor channel (true or attacked state).
+    fn sensor(&mut self) -> Result<(Self::SensorTx, Self::SensorRx)>;
+    fn command(&mut self) -> Result<(Self::CommandTx, Self::CommandRx)>;
+    fn actuator(&mut self) -> Result<(Self::ActuatorTx, Self::ActuatorRx)>;
+}
+
+/// In-memory queues: `sim`.
+pub struct Memory;
+
+impl Hops for Memory {
+    type SensorTx = Q<SensorFrame>;
+    type SensorRx = Q<SensorFrame>;
+    type CommandTx = Q<CommandFrame>;
+    type CommandRx = Q<CommandFrame>;
+    type ActuatorTx = Q<ActuatorFrame>;
+    type ActuatorRx = Q<ActuatorFrame>;
+    fn sensor(&mut self) -> Result<(Q<SensorFrame>, Q<SensorFrame>)> {
+        Ok(queue())
+    }
+    fn command(&mut self) -> Result<(Q<CommandFrame>, Q<CommandFrame>)> {
+        Ok(queue())
+    }
+    fn actuator(&mut self) -> Result<(Q<ActuatorFrame>, Q<ActuatorFrame>)> {
+        Ok(queue())
+    }
+}
+
+fn queue<T>() -> (Q<T>, Q<T>) {
+    let q = Q::default();
+    (q.clone(), q)
+}
+
 /// The three runners of one loop, their channels and the recorder of their telemetry.
-pub struct InProcess<S> {
-    pub plant: PlantRunner<Q<SensorFrame>, Q<ActuatorFrame>, Q<PlantTelemetry>>,
+pub struct InProcess<S, H: Hops = Memory> {
+    pub plant: PlantRunner<H::SensorTx, H::ActuatorRx, Q<PlantTelemetry>>,
     #[allow(clippy::type_complexity)]
     pub attacker: AttackerRunner<
-        Q<SensorFrame>,
-        Q<SensorFrame>,
-        Q<CommandFrame>,
-        Q<ActuatorFrame>,
+        H::SensorRx,
+        H::SensorTx,
+        H::CommandRx,
+        H::ActuatorTx,
         Q<AttackerTelemetry>,
         NoSwaps,
     >,
-    pub controller: ControllerRunner<Q<SensorFrame>, Q<CommandFrame>, Q<ControllerTelemetry>>,
+    pub controller: ControllerRunner<H::SensorRx, H::CommandTx, Q<ControllerTelemetry>>,
     telemetry: (
         Q<PlantTelemetry>,
         Q<AttackerTelemetry>,
@@ -47,17 +89,26 @@ pub struct InProcess<S> {
 }
 
 impl<S: Rows> InProcess<S> {
-    /// The lockstep loop of `loaded`, its rows going to `sink`.
+    /// The lockstep loop of `loaded` over in-memory queues, its rows going to `sink`.
     pub fn new(loaded: &Loaded, sink: S) -> Result<Self> {
+        Self::over(loaded, sink, Memory)
+    }
+}
+
+impl<S: Rows, H: Hops> InProcess<S, H> {
+    /// The lockstep loop of `loaded` over the channels of `hops`, its rows going to `sink`.
+    pub fn over(loaded: &Loaded, sink: S, mut hops: H) -> Result<Self> {
         let s = &loaded.scenario;
-        let (sensor_true, sensor_attacked) = (Q::default(), Q::default());
-        let (command, actuator) = (Q::default(), Q::default());
+        let (true_tx, true_rx) = hops.sensor()?;
+        let (attacked_tx, attacked_rx) = hops.sensor()?;
+        let (command_tx, command_rx) = hops.command()?;
+        let (actuator_tx, actuator_rx) = hops.actuator()?;
         let telemetry = (Q::default(), Q::default(), Q::default());
         let mode = Mode::Lockstep;
         let plant = PlantRunner::new(
             s,
             mode,
-            (sensor_true.clone(), actuator.clone(), telemetry.0.clone()),
+            (true_tx, actuator_rx, telemetry.0.clone()),
             no_clock,
         )?;
         let attacker = AttackerRunner::new(
@@ -65,10 +116,10 @@ impl<S: Rows> InProcess<S> {
             s.dt,
             mode,
             AttackerPorts {
-                sensor_true,
-                sensor_attacked: sensor_attacked.clone(),
-                command: command.clone(),
-                actuator,
+                sensor_true: true_rx,
+                sensor_attacked: attacked_tx,
+                command: command_rx,
+                actuator: actuator_tx,
                 telemetry: telemetry.1.clone(),
             },
             NoSwaps,
@@ -77,7 +128,7 @@ impl<S: Rows> InProcess<S> {
         let controller = ControllerRunner::new(
             s,
             mode,
-            (sensor_attacked, command, telemetry.2.clone()),
+            (attacked_rx, command_tx, telemetry.2.clone()),
             no_clock,
         )?;
         let n = s.plant.order;

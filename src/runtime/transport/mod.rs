@@ -5,6 +5,7 @@
 
 pub mod iceoryx2;
 pub mod memory;
+pub mod uds;
 
 use std::time::Duration;
 
