@@ -109,7 +109,7 @@ mod tests {
         let steps = 200;
         for wait in [WaitStrategy::Event, WaitStrategy::Hybrid] {
             let id = format!("floortest-{}-{}", std::process::id(), wait.name());
-            let t = Duration::from_secs(10);
+            let t = Duration::from_secs_f64(crate::runtime::DEFAULT_TIMEOUT_S);
             let spawn = |role: Role| {
                 let id = id.clone();
                 std::thread::spawn(move || run_role(role, &id, wait, steps, t, Shutdown::never()))

@@ -132,7 +132,7 @@ mod tests {
         let steps = 200;
         for wait in [WaitStrategy::Event, WaitStrategy::Hybrid] {
             let d = dir.path().to_path_buf();
-            let t = Duration::from_secs(10);
+            let t = Duration::from_secs_f64(crate::runtime::DEFAULT_TIMEOUT_S);
             let spawn = |role: Role| {
                 let d = d.clone();
                 std::thread::spawn(move || run_role(role, &d, wait, steps, t, Shutdown::never()))
