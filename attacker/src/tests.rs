@@ -407,3 +407,39 @@ fn assumption1_times_are_rounded_and_profiles_are_bounded() {
         Err(AttackError::TooManyComponents { count: 257, .. })
     ));
 }
+
+/// Adds 1 to x̌1 and drops every command of an odd step.
+#[derive(Debug, Clone, Default)]
+struct OddDrops;
+
+impl CustomComponent for OddDrops {
+    fn on_sensor(&mut self, step: &StepView<'_>, out: &mut [f64]) {
+        assert_eq!(step.x.len(), out.len());
+        out[0] += 1.0;
+    }
+    fn on_command(&mut self, step: &StepView<'_>, out: &mut CommandOut) {
+        out.dropped |= step.step % 2 == 1;
+    }
+    fn clone_box(&self) -> Box<dyn CustomComponent> {
+        Box::new(self.clone())
+    }
+}
+
+#[test]
+fn a_custom_component_runs_after_the_built_in_ones() {
+    // The bias profile adds its b first; the custom component then adds 1 to x̌1.
+    let mut p = compiled("bias");
+    let mut plain = Attacker::new(p.clone(), 2);
+    p.push_custom(Box::new(OddDrops));
+    let mut a = Attacker::new(p, 2);
+    for k in 0..4 {
+        let t = k as f64 * DT;
+        let x = x_at(k);
+        let (xa, xb) = (a.on_sensor(k, t, &x), plain.on_sensor(k, t, &x));
+        assert!((xa[0] - (xb[0] + 1.0)).abs() < 1e-12, "step {k}");
+        assert_eq!(xa[1], xb[1]);
+        let out = a.on_command(0.5);
+        assert_eq!(out.dropped, k % 2 == 1, "step {k}");
+        assert_eq!(out.v, plain.on_command(0.5).v);
+    }
+}
