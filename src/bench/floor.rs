@@ -10,17 +10,11 @@ use cpsloop_common::frames::{ActuatorFrame, CommandFrame, SensorFrame};
 use cpsloop_common::naming::Channel;
 use iceoryx2::prelude::ZeroCopySend;
 
-use super::hops::{self, FrameRx, FrameTx, PlantOutcome};
+use super::hops::{self, FrameRx, PlantOutcome};
 use super::Role;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::{create_node, Rx, Tx, WaitError, WaitStrategy, Waiter};
 use crate::proc::connect::wait_until;
-
-impl<T: Debug + ZeroCopySend + Copy + 'static> FrameTx<T> for Tx<T> {
-    fn send(&self, frame: &T) -> Result<()> {
-        Tx::send(self, *frame)
-    }
-}
 
 /// A subscriber with the process's wait strategy.
 struct Waited<'a, T: Debug + ZeroCopySend + Copy + 'static> {
@@ -115,7 +109,7 @@ mod tests {
         let steps = 200;
         for wait in [WaitStrategy::Event, WaitStrategy::Hybrid] {
             let id = format!("floortest-{}-{}", std::process::id(), wait.name());
-            let t = Duration::from_secs(10);
+            let t = Duration::from_secs_f64(crate::runtime::DEFAULT_TIMEOUT_S);
             let spawn = |role: Role| {
                 let id = id.clone();
                 std::thread::spawn(move || run_role(role, &id, wait, steps, t, Shutdown::never()))

@@ -29,13 +29,13 @@ pub fn create_node(
     role: &str,
     token: Option<&token::RunToken>,
 ) -> anyhow::Result<iceoryx2::prelude::Node<Ipc>> {
+    use anyhow::Context;
     use iceoryx2::prelude::*;
     let name = node_name(loop_id, role, token.map(token::RunToken::as_str));
-    let node_name =
-        NodeName::new(&name).map_err(|e| anyhow::anyhow!("node name {name:?}: {e:?}"))?;
+    let node_name = NodeName::new(&name).with_context(|| format!("node name {name:?}"))?;
     NodeBuilder::new()
         .name(&node_name)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
-        .map_err(|e| anyhow::anyhow!("creating iceoryx2 node {name:?}: {e:?}"))
+        .with_context(|| format!("creating iceoryx2 node {name:?}"))
 }

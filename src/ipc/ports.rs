@@ -4,7 +4,7 @@
 use std::fmt::Debug;
 use std::time::Duration;
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, Context, Result};
 use cpsloop_common::naming::{service_name, Channel};
 use iceoryx2::port::backpressure_strategy::BackpressureStrategy;
 use iceoryx2::port::listener::Listener;
@@ -41,7 +41,7 @@ fn is_telemetry(c: Channel) -> bool {
 
 fn sname(loop_id: &str, c: Channel) -> Result<ServiceName> {
     let s = service_name(loop_id, c);
-    ServiceName::new(&s).map_err(|e| anyhow!("service name {s:?}: {e:?}"))
+    ServiceName::new(&s).with_context(|| format!("service name {s:?}"))
 }
 
 /// Opens (or creates) the publish-subscribe service of `channel`; every process uses the same
@@ -68,7 +68,7 @@ pub fn open_pubsub<T: Debug + ZeroCopySend + Copy + 'static>(
         .subscriber_max_borrowed_samples(BORROWED_SAMPLES)
         .enable_safe_overflow(overflow)
         .open_or_create()
-        .map_err(|e| anyhow!("opening service {name}: {e:?}"))?;
+        .with_context(|| format!("opening service {name}"))?;
     let c = service.static_config();
     require_exact(
         &name,
@@ -106,7 +106,7 @@ fn open_event(node: &Node<Ipc>, loop_id: &str, channel: Channel) -> Result<Event
         .max_listeners(MAX_SUBSCRIBERS)
         .max_nodes(MAX_NODES)
         .open_or_create()
-        .map_err(|e| anyhow!("opening event service {name}: {e:?}"))?;
+        .with_context(|| format!("opening event service {name}"))?;
     let c = service.static_config();
     require_exact(
         &format!("{name} (event)"),
@@ -193,9 +193,9 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
                 .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
                 .set_backpressure_handler(wait_for_room(*timeout, shutdown.clone())),
         };
-        let publisher = builder.create().map_err(|e| {
-            anyhow!(
-                "publisher on {}: {e:?} (another process already publishes there)",
+        let publisher = builder.create().with_context(|| {
+            format!(
+                "publisher on {} (another process already publishes there)",
                 service_name(loop_id, channel)
             )
         })?;
@@ -204,7 +204,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
             let n = ev
                 .notifier_builder()
                 .create()
-                .map_err(|e| anyhow!("notifier on {channel:?}: {e:?}"))?;
+                .with_context(|| format!("notifier on {channel:?}"))?;
             (Some(ev), Some(n))
         } else {
             (None, None)
@@ -224,14 +224,14 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
         let sample = self
             .publisher
             .loan_uninit()
-            .map_err(|e| anyhow!("loan on {:?}: {e:?}", self.channel))?;
+            .with_context(|| format!("loan on {:?}", self.channel))?;
         sample
             .write_payload(frame)
             .send()
             .map_err(|e| self.send_error(e))?;
         if let Some(n) = &self.notifier {
             n.notify()
-                .map_err(|e| anyhow!("notify on {:?}: {e:?}", self.channel))?;
+                .with_context(|| format!("notify on {:?}", self.channel))?;
         }
         Ok(())
     }
@@ -255,7 +255,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
                     self.channel
                 )
             }
-            (_, e) => anyhow!("send on {:?}: {e:?}", self.channel),
+            (_, e) => anyhow::Error::new(e).context(format!("send on {:?}", self.channel)),
         }
     }
 
@@ -271,7 +271,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
     pub fn update_connections(&self) -> Result<()> {
         self.publisher
             .update_connections()
-            .map_err(|e| anyhow!("update_connections on {:?}: {e:?}", self.channel))
+            .with_context(|| format!("update_connections on {:?}", self.channel))
     }
 }
 
@@ -290,13 +290,13 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
         let subscriber = service
             .subscriber_builder()
             .create()
-            .map_err(|e| anyhow!("subscriber on {channel:?}: {e:?}"))?;
+            .with_context(|| format!("subscriber on {channel:?}"))?;
         let (event, listener) = if events && !is_telemetry(channel) {
             let ev = open_event(node, loop_id, channel)?;
             let l = ev
                 .listener_builder()
                 .create()
-                .map_err(|e| anyhow!("listener on {channel:?}: {e:?}"))?;
+                .with_context(|| format!("listener on {channel:?}"))?;
             (Some(ev), Some(l))
         } else {
             (None, None)
@@ -315,7 +315,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
         match self
             .subscriber
             .receive()
-            .map_err(|e| anyhow!("receive on {:?}: {e:?}", self.channel))?
+            .with_context(|| format!("receive on {:?}", self.channel))?
         {
             Some(s) => Ok(Some(*s)),
             None => Ok(None),
@@ -326,7 +326,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
     pub fn has_pending(&self) -> Result<bool> {
         self.subscriber
             .has_samples()
-            .map_err(|e| anyhow!("has_samples on {:?}: {e:?}", self.channel))
+            .with_context(|| format!("has_samples on {:?}", self.channel))
     }
 
     pub fn publishers(&self) -> usize {
@@ -341,7 +341,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
     pub fn update_connections(&self) -> Result<()> {
         self.subscriber
             .update_connections()
-            .map_err(|e| anyhow!("update_connections on {:?}: {e:?}", self.channel))
+            .with_context(|| format!("update_connections on {:?}", self.channel))
     }
 }
 

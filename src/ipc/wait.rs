@@ -11,13 +11,14 @@
 use std::fmt::Debug;
 use std::time::{Duration, Instant};
 
-use clap::ValueEnum;
+use anyhow::Context;
+
 use iceoryx2::prelude::ZeroCopySend;
 
 use super::ports::Rx;
 use super::shutdown::Shutdown;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WaitStrategy {
     Event,
@@ -104,7 +105,7 @@ impl Waiter {
                     .max(Duration::from_micros(100));
                 listener
                     .timed_wait(|_| {}, slice)
-                    .map_err(|e| anyhow::anyhow!("waiting on {what}: {e:?}"))?;
+                    .with_context(|| format!("waiting on {what}"))?;
                 if let Some(f) = rx.try_recv()? {
                     return Ok(f);
                 }

@@ -32,7 +32,7 @@ pub fn config_service_name(loop_id: &str, role: RoleName) -> String {
 
 fn open(node: &Node<Ipc>, loop_id: &str, role: RoleName) -> Result<Factory> {
     let name = config_service_name(loop_id, role);
-    let sname = ServiceName::new(&name).map_err(|e| anyhow!("service name {name:?}: {e:?}"))?;
+    let sname = ServiceName::new(&name).with_context(|| format!("service name {name:?}"))?;
     let service = node
         .service_builder(&sname)
         .publish_subscribe::<ConfigFrame>()
@@ -42,7 +42,7 @@ fn open(node: &Node<Ipc>, loop_id: &str, role: RoleName) -> Result<Factory> {
         .history_size(1)
         .subscriber_max_buffer_size(1)
         .open_or_create()
-        .map_err(|e| anyhow!("opening service {name}: {e:?}"))?;
+        .with_context(|| format!("opening service {name}"))?;
     let c = service.static_config();
     require_exact(
         &name,
@@ -123,24 +123,24 @@ pub fn exchange(
     let publisher = own
         .publisher_builder()
         .create()
-        .map_err(|e| anyhow!("publisher on {}: {e:?}", config_service_name(loop_id, me)))?;
+        .with_context(|| format!("publisher on {}", config_service_name(loop_id, me)))?;
     services.push(own);
     let frame = ConfigFrame::new(ours, digest(ours))
         .with_context(|| format!("the resolved scenario is {} bytes long", ours.len()))?;
     publisher
         .send_copy(frame)
-        .map_err(|e| anyhow!("publishing the configuration: {e:?}"))?;
+        .with_context(|| format!("publishing the configuration"))?;
     let started = Instant::now();
     let mine = digest(ours);
     while peers.iter().any(|(_, _, seen)| !seen) {
         // A peer that subscribed after our send gets the history at our next update.
         publisher
             .update_connections()
-            .map_err(|e| anyhow!("update_connections: {e:?}"))?;
+            .with_context(|| format!("update_connections"))?;
         for (peer, sub, seen) in peers.iter_mut().filter(|(_, _, s)| !s) {
             let Some(sample) = sub
                 .receive()
-                .map_err(|e| anyhow!("receiving the {} configuration: {e:?}", peer.name()))?
+                .with_context(|| format!("receiving the {} configuration", peer.name()))?
             else {
                 continue;
             };
@@ -165,7 +165,7 @@ pub fn exchange(
     // A peer whose frame we read last had subscribed before it published: deliver ours.
     publisher
         .update_connections()
-        .map_err(|e| anyhow!("update_connections: {e:?}"))?;
+        .with_context(|| format!("update_connections"))?;
     Ok(ConfigExchange {
         _services: services,
         _publisher: publisher,

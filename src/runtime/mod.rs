@@ -2,15 +2,20 @@
 //! drives them over a transport ([`runner`], [`transport`]), and the telemetry join
 //! ([`recorder`]) shared by `sim` and the launcher.
 
+mod loaded;
 pub mod recorder;
 pub mod role;
 pub mod runner;
+mod swaps;
 pub mod transport;
 
 use serde::Serialize;
 
+pub use loaded::Loaded;
+pub use swaps::SwapTracker;
+
 /// Lockstep (deterministic, one frame per hop per step) or realtime (wall-clock plant).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
     Lockstep,

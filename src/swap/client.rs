@@ -101,13 +101,13 @@ fn exchange(
 ) -> Result<ProfileResponse> {
     let node = client_node(loop_id)?;
     let name = service_name(loop_id);
-    let sname = ServiceName::new(&name).map_err(|e| anyhow!("service name {name:?}: {e:?}"))?;
+    let sname = ServiceName::new(&name).with_context(|| format!("service name {name:?}"))?;
     let service = node
         .service_builder(&sname)
         .request_response::<ProfileRequest, ProfileResponse>()
         .open()
-        .map_err(|e| {
-            anyhow!("no attacker serves loop {loop_id:?} ({name}: {e:?}); is the loop running?")
+        .with_context(|| {
+            format!("no attacker serves loop {loop_id:?} ({name}); is the loop running?")
         })?;
     let c = service.static_config();
     require_exact(
@@ -122,15 +122,15 @@ fn exchange(
     let client = service
         .client_builder()
         .create()
-        .map_err(|e| anyhow!("hot-swap client on {name}: {e:?}"))?;
+        .with_context(|| format!("hot-swap client on {name}"))?;
     let pending = client
         .send_copy(req)
-        .map_err(|e| anyhow!("sending the request on {name}: {e:?}"))?;
+        .with_context(|| format!("sending the request on {name}"))?;
     let started = Instant::now();
     loop {
         if let Some(resp) = pending
             .receive()
-            .map_err(|e| anyhow!("receiving the answer on {name}: {e:?}"))?
+            .with_context(|| format!("receiving the answer on {name}"))?
         {
             return Ok(*resp.payload());
         }
@@ -183,10 +183,10 @@ fn check_server(
 /// loop id that has live nodes, and a client waiting for a loop must not block its start.
 fn client_node(loop_id: &str) -> Result<Node<Ipc>> {
     let name = cpsloop_common::naming::swap_client_node_name(loop_id, std::process::id());
-    let node_name = NodeName::new(&name).map_err(|e| anyhow!("node name {name:?}: {e:?}"))?;
+    let node_name = NodeName::new(&name).with_context(|| format!("node name {name:?}"))?;
     NodeBuilder::new()
         .name(&node_name)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
-        .map_err(|e| anyhow!("creating iceoryx2 node {name:?}: {e:?}"))
+        .with_context(|| format!("creating iceoryx2 node {name:?}"))
 }

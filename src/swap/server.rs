@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use anyhow::{anyhow, Result};
+use anyhow::{Context, Result};
 use cpsloop_common::frames::{
     NameBytes, ProfileRequest, ProfileResponse, SWAP_AT_NEXT, SWAP_AT_STEP, SWAP_AT_TIME,
     SWAP_STATUS,
@@ -42,7 +42,7 @@ pub const RATE_PER_S: f64 = 20.0;
 /// refused).
 pub fn open_service(node: &Node<Ipc>, loop_id: &str) -> Result<Factory> {
     let name = service_name(loop_id);
-    let sname = ServiceName::new(&name).map_err(|e| anyhow!("service name {name:?}: {e:?}"))?;
+    let sname = ServiceName::new(&name).with_context(|| format!("service name {name:?}"))?;
     let service = node
         .service_builder(&sname)
         .request_response::<ProfileRequest, ProfileResponse>()
@@ -50,7 +50,7 @@ pub fn open_service(node: &Node<Ipc>, loop_id: &str) -> Result<Factory> {
         .max_clients(MAX_CLIENTS)
         .max_nodes(MAX_NODES)
         .open_or_create()
-        .map_err(|e| anyhow!("opening service {name}: {e:?}"))?;
+        .with_context(|| format!("opening service {name}"))?;
     let c = service.static_config();
     require_exact(
         &name,
@@ -96,9 +96,9 @@ impl SwapServer {
         log: Option<SwapLog>,
     ) -> Result<Self> {
         let service = open_service(node, loop_id)?;
-        let server = service.server_builder().create().map_err(|e| {
-            anyhow!(
-                "hot-swap server on {}: {e:?} (another attacker serves this loop)",
+        let server = service.server_builder().create().with_context(|| {
+            format!(
+                "hot-swap server on {} (another attacker serves this loop)",
                 service_name(loop_id)
             )
         })?;
@@ -163,11 +163,7 @@ impl SwapServer {
         if self.pending.is_some() || !self.rate.try_take(Instant::now()) {
             return Ok(());
         }
-        let Some(req) = self
-            .server
-            .receive()
-            .map_err(|e| anyhow!("hot-swap receive: {e:?}"))?
-        else {
+        let Some(req) = self.server.receive().context("hot-swap receive")? else {
             self.rate.refund();
             return Ok(());
         };
@@ -189,7 +185,7 @@ impl SwapServer {
             let status = role.status();
             return req
                 .send_copy(ProfileResponse::new(true, 0, 0.0, 0, &status))
-                .map_err(|e| anyhow!("hot-swap answer: {e:?}"));
+                .context("hot-swap answer");
         }
         let parsed = parse(r).and_then(|(at, text)| {
             role.swap_step(at)?;
@@ -259,6 +255,5 @@ fn respond(req: Request, answer: Result<SwapAccepted, String>, sender: u128) -> 
             ProfileResponse::new(false, 0, 0.0, 0, reason)
         }
     };
-    req.send_copy(resp)
-        .map_err(|e| anyhow!("hot-swap answer: {e:?}"))
+    req.send_copy(resp).context("hot-swap answer")
 }

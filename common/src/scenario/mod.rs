@@ -1,5 +1,5 @@
 //! Scenario configuration: plant, attack, controller preset, ETM, dt, steps, seed, initial
-//! conditions. Loaded from TOML (merged over the built-in paper example), overridden by CLI
+//! conditions. Loaded from TOML (merged over the built-in default scenario), overridden by CLI
 //! options, and validated before anything runs.
 
 use serde::{Deserialize, Serialize};
@@ -48,6 +48,46 @@ impl EtmKind {
     }
 }
 
+/// A name that is none of an enum's names (parsing [`EtmKind`] or [`ControllerKind`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{given}` is not one of {allowed}")]
+pub struct UnknownName {
+    pub given: String,
+    /// The accepted names, comma-separated.
+    pub allowed: String,
+}
+
+/// The variant of `all` named `s` (ASCII case ignored) or, failing that, of `aliases`.
+fn parse_named<T: Copy>(
+    s: &str,
+    all: &[T],
+    name: impl Fn(T) -> &'static str,
+    aliases: &[(&str, T)],
+) -> Result<T, UnknownName> {
+    all.iter()
+        .map(|&v| (name(v), v))
+        .chain(aliases.iter().copied())
+        .find(|(n, _)| n.eq_ignore_ascii_case(s))
+        .map(|(_, v)| v)
+        .ok_or_else(|| UnknownName {
+            given: s.to_string(),
+            allowed: all.iter().map(|&v| name(v)).collect::<Vec<_>>().join(", "),
+        })
+}
+
+impl std::str::FromStr for EtmKind {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        parse_named(s, &Self::ALL, Self::name, &[])
+    }
+}
+
+impl std::fmt::Display for EtmKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Which controller runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -64,6 +104,8 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
+    pub const ALL: [ControllerKind; 3] = [Self::Paper, Self::Baseline, Self::BaselineTuned];
+
     pub fn name(self) -> &'static str {
         match self {
             Self::Paper => "paper",
@@ -75,6 +117,20 @@ impl ControllerKind {
     /// True for the two baseline variants.
     pub fn is_baseline(self) -> bool {
         matches!(self, Self::Baseline | Self::BaselineTuned)
+    }
+}
+
+impl std::str::FromStr for ControllerKind {
+    type Err = UnknownName;
+    /// A name of [`ControllerKind::name`] or `resilient` (the paper's scheme).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        parse_named(s, &Self::ALL, Self::name, &[("resilient", Self::Paper)])
+    }
+}
+
+impl std::fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -170,6 +226,17 @@ pub struct TimelineEntry {
     pub attack: String,
 }
 
+/// The first step k with k · dt ≥ t (within a relative tolerance of 1e-9 steps, so that
+/// t = 5.0 at dt = 1 ms is step 5000 despite rounding): where a timeline entry or a swap at
+/// time t takes effect.
+pub fn step_at_time(t: f64, dt: f64) -> u64 {
+    let k = t / dt;
+    if !(k.is_finite() && k > 0.0) {
+        return 0;
+    }
+    (k - 1e-9 * k.max(1.0)).ceil() as u64
+}
+
 /// A complete, validated scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -198,9 +265,12 @@ pub struct Scenario {
 pub const DEFAULT_PRESET: &str = "tuned";
 
 impl Scenario {
-    /// The paper's section-IV example: 40000 steps of 1 ms (40 s), switching σ = 1 for 2.2 s
-    /// then σ = 2 for 1.8 s (as public codes of this family do), paper attack.
-    pub fn paper_example() -> Self {
+    /// The default scenario: the paper's section-IV example (its plant, disturbance,
+    /// hysteresis, x(0), paper attack and switching ETM; 40000 steps of 1 ms, σ = 1 for 2.2 s
+    /// then σ = 2 for 1.8 s, as public codes of this family do) with the paper's controller
+    /// under the [`DEFAULT_PRESET`] (`tuned`) parameters, not the paper's printed ones (preset
+    /// `paper`). Named `paper-example` in outputs, for the example it runs.
+    pub fn default_scenario() -> Self {
         Self {
             name: "paper-example".into(),
             dt: 0.001,
@@ -236,11 +306,11 @@ impl Scenario {
         }
     }
 
-    /// Resolves a scenario: the paper example, then the user's file (if any), then CLI
+    /// Resolves a scenario: the default scenario, then the user's file (if any), then CLI
     /// overrides `(dotted key, value)`; then the controller preset named by
     /// `controller.preset` with the user's `[controller.params]` over it; then validation.
     pub fn resolve(user: Option<Value>, overrides: &[(&str, Value)]) -> Result<Self, ConfigErrors> {
-        let mut merged = Value::try_from(Self::paper_example())
+        let mut merged = Value::try_from(Self::default_scenario())
             .map_err(|e| ConfigError::new("scenario", "default", e.to_string()))?;
         if let Some(Value::Table(t)) = merged.get_mut("controller") {
             t.remove("params");
@@ -281,7 +351,7 @@ impl Scenario {
         });
         let mut params = Value::try_from(preset)
             .map_err(|e| ConfigError::new("controller.params", "preset", e.to_string()))?;
-        let mut defaults = Value::try_from(Self::paper_example())
+        let mut defaults = Value::try_from(Self::default_scenario())
             .map_err(|e| ConfigError::new("scenario", "default", e.to_string()))?;
         set_path(&mut defaults, "controller.params", params.clone());
         if let Some(Value::Table(c)) = merged.get_mut("controller") {

@@ -8,7 +8,7 @@ fn errors_of(toml_text: &str) -> ConfigErrors {
 #[test]
 fn default_scenario_is_valid_and_round_trips() {
     let s = Scenario::resolve(None, &[]).unwrap();
-    assert_eq!(s, Scenario::paper_example());
+    assert_eq!(s, Scenario::default_scenario());
     let text = toml::to_string(&s).unwrap();
     assert_eq!(Scenario::from_toml(&text, &[]).unwrap(), s);
 }
@@ -207,4 +207,33 @@ fn plant_expressions_must_be_finite_on_the_probe_box() {
     );
     let errs = errors_of("[plant.disturbance]\nkind = \"expr\"\nd = \"1/x2\"");
     assert!(errs.has_key("plant.disturbance.d"), "{errs}");
+}
+
+#[test]
+fn kinds_parse_their_names_and_display_them() {
+    for e in EtmKind::ALL {
+        assert_eq!(e.name().parse::<EtmKind>(), Ok(e));
+        assert_eq!(e.to_string(), e.name());
+    }
+    for c in ControllerKind::ALL {
+        assert_eq!(c.name().parse::<ControllerKind>(), Ok(c));
+        assert_eq!(c.to_string(), c.name());
+    }
+    assert_eq!(
+        "Resilient".parse::<ControllerKind>(),
+        Ok(ControllerKind::Paper)
+    );
+    let e = "nope".parse::<EtmKind>().unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "`nope` is not one of switching, relative, fixed, time, time-regime"
+    );
+}
+
+#[test]
+fn steps_of_times() {
+    assert_eq!(step_at_time(5.0, 0.001), 5000);
+    assert_eq!(step_at_time(0.0, 0.001), 0);
+    assert_eq!(step_at_time(0.0015, 0.001), 2);
+    assert_eq!(step_at_time(20.0, 0.001), 20000);
 }
