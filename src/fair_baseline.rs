@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use cpsloop_attacker::builtin_profile;
 use cpsloop_common::scenario::ControllerKind;
 
-use crate::load::Loaded;
+use crate::runtime::Loaded;
 use crate::sim::simulate;
 
 /// Φ at the last sample of the resilient run of `loaded` (with no attack and no timeline when

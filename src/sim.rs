@@ -8,10 +8,10 @@ use anyhow::Result;
 use cpsloop_common::metrics::RunMetrics;
 use cpsloop_common::telemetry::TrajectoryRow;
 
-use crate::load::Loaded;
 use crate::output::{ensure_dir, TrajectoryWriter};
 use crate::runtime::recorder::RowFn;
 use crate::runtime::runner::memory::InProcess;
+use crate::runtime::Loaded;
 use crate::summary::Summary;
 
 /// What a sim produced besides its rows.

@@ -19,14 +19,16 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// Every line of the file `dir` or of the files below it that contains one of `needles`, as `file: line`.
+/// Every line of the file `dir` or of the files below it that contains one of `needles`, as
+/// `file: line` (comments and test modules, from `#[cfg(test)]` on, left out).
 fn uses(dir: &str, needles: &[&str]) -> Vec<String> {
     let mut files = Vec::new();
     rust_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join(dir), &mut files);
     let mut found = Vec::new();
     for f in files {
         let text = std::fs::read_to_string(&f).expect("reading a source file");
-        for line in text.lines().filter(|l| !l.trim_start().starts_with("//")) {
+        let code = text.lines().take_while(|l| l.trim() != "#[cfg(test)]");
+        for line in code.filter(|l| !l.trim_start().starts_with("//")) {
             if needles.iter().any(|n| line.contains(n)) {
                 found.push(format!("{}: {}", f.display(), line.trim()));
             }
@@ -53,8 +55,12 @@ fn the_runtime_depends_on_no_module_above_it() {
 }
 
 #[test]
-fn scenario_loading_does_not_reach_into_swaps() {
-    let found = uses("src/load.rs", &["crate::swap"]);
+fn loading_a_scenario_forms_no_cycle() {
+    // load -> fair_baseline -> sim -> runtime: none of them may name load again, nor swap.
+    let mut found = uses("src/load.rs", &["crate::swap"]);
+    for f in ["src/fair_baseline.rs", "src/sim.rs"] {
+        found.extend(uses(f, &["crate::load", "crate::swap"]));
+    }
     assert!(found.is_empty(), "{found:#?}");
 }
 
