@@ -52,12 +52,12 @@ pub fn run_sim(loaded: &Loaded, dir: &Path) -> Result<Summary> {
         TrajectoryWriter::create(&dir.join("trajectory.csv"), loaded.scenario.plant.order)?;
     let res = simulate(loaded, |row| writer.write(row))?;
     let sha = writer.finish()?;
-    let mut summary = Summary::new("sim", &loaded.scenario, &res.metrics);
+    let mut summary = Summary::new("sim", &loaded.scenario, &loaded.profile.name, &res.metrics);
     summary.rejected_frames = res.rejected_frames;
     summary.swaps = res.swaps.clone();
     summary.complete = res.failure.is_none();
     summary.failure = res.failure.clone();
-    summary.trajectory_sha256 = sha;
+    summary.trajectory_sha256 = Some(sha);
     summary.wall_s = started.elapsed().as_secs_f64();
     summary.write(dir)?;
     Ok(summary)

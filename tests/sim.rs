@@ -64,8 +64,8 @@ fn order3_expression_example_stays_bounded_under_attack() {
     assert!(!m.diverged, "n = 3 example diverged at {:?}", m.diverged_t);
     assert_eq!(m.steps_run, loaded.scenario.steps);
     assert!(
-        m.max_abs_x_last_half < 0.05,
-        "max |x| over the last half = {}",
+        m.max_abs_x_last_half.is_some_and(|b| b < 0.05),
+        "max |x| over the last half = {:?}",
         m.max_abs_x_last_half
     );
     assert!(
@@ -87,8 +87,8 @@ fn tuned_preset_meets_the_issue_targets_on_the_paper_example() {
     });
     assert!(!m.diverged);
     assert!(
-        m.max_abs_x_last_half <= 0.02,
-        "max |x| = {}",
+        m.max_abs_x_last_half.is_some_and(|b| b <= 0.02),
+        "max |x| = {:?}",
         m.max_abs_x_last_half
     );
     assert!(
@@ -120,16 +120,18 @@ fn time_triggered_transmits_every_step_and_only_an_under_gained_baseline_fails()
     let c = toml::Value::try_from(vec![0.75, 0.25]).unwrap();
     let under = baseline(vec![("controller.params.baseline.c".into(), c)]);
     assert!(
-        under.diverged || under.max_abs_x_last_half > 1.0,
+        under.diverged || under.max_abs_x_last_half.is_some_and(|b| b > 1.0),
         "{under:?}"
     );
     // Gain-matched, it regulates within a factor 3 of the resilient scheme.
     let matched = baseline(Vec::new());
     assert!(!matched.diverged && !resilient.diverged);
+    let (matched, resilient) = (
+        matched.max_abs_x_last_half.unwrap(),
+        resilient.max_abs_x_last_half.unwrap(),
+    );
     assert!(
-        matched.max_abs_x_last_half < 3.0 * resilient.max_abs_x_last_half,
-        "matched baseline {} vs resilient {}",
-        matched.max_abs_x_last_half,
-        resilient.max_abs_x_last_half
+        matched < 3.0 * resilient,
+        "matched baseline {matched} vs resilient {resilient}"
     );
 }

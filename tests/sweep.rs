@@ -64,7 +64,7 @@ fn one_row_per_point_equal_to_the_single_run() {
     assert_eq!(num("ise"), single.metrics.ise);
     assert_eq!(num("control_effort"), single.metrics.control_effort);
     assert_eq!(
-        num("max_abs_x_last_half"),
+        Some(num("max_abs_x_last_half")),
         single.metrics.max_abs_x_last_half
     );
     assert_eq!(
@@ -202,7 +202,10 @@ fn a_three_start_ensemble_has_the_quantiles_of_its_runs() {
         .unwrap()
         .metrics;
         assert_eq!(num(r, "transmissions") as u64, single.transmissions);
-        assert_eq!(num(r, "max_abs_x_last_half"), single.max_abs_x_last_half);
+        assert_eq!(
+            Some(num(r, "max_abs_x_last_half")),
+            single.max_abs_x_last_half
+        );
         assert_eq!(r["diverged"], "false");
     }
     let stats = table(&out.join("sweep.csv"));
@@ -270,6 +273,8 @@ fn diverged_starts_count_in_the_fraction_and_not_in_the_distributions() {
             .unwrap()
     };
     assert_eq!(at(2.0, 0.0)["diverged"], "true");
+    // A diverged run has no band: an empty cell, not a 0 that reads as perfect regulation.
+    assert_eq!(at(2.0, 0.0)["max_abs_x_last_half"], "");
     assert_eq!(at(0.5, -0.5)["diverged"], "false");
     let kept: Vec<_> = runs.iter().filter(|r| r["diverged"] == "false").collect();
     let s = &table(&out.join("sweep.csv"))[0];

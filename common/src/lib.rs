@@ -6,6 +6,7 @@
 pub mod error;
 pub mod expr;
 pub mod frames;
+pub mod impact;
 pub mod metrics;
 pub mod naming;
 pub mod preset;

@@ -2,11 +2,14 @@
 //!
 //! Definitions (regulation to the origin, output y = x_1):
 //! IAE = ∫|x_1| dt, ISE = ∫x_1² dt, control effort = ∫v² dt (v the transmitted command),
-//! `max_abs_x_last_half` = max over i and t ≥ T/2 of |x_i|, inter-event times between
-//! successive transmissions (the first is counted from t = 0's transmission).
+//! `max_abs_x_last_half` = max over i and t ≥ T/2 of |x_i| (undefined, None, when the run
+//! diverged or recorded no row at t ≥ T/2), inter-event times between successive
+//! transmissions (the first is counted from t = 0's transmission), and the attack's impact
+//! ([`crate::impact`]).
 
 use serde::{Deserialize, Serialize};
 
+use crate::impact::{AttackImpact, ImpactAccumulator};
 use crate::telemetry::TrajectoryRow;
 
 /// True when some |x_i| exceeds `bound` or is not finite: the loop stops before step k.
@@ -15,7 +18,8 @@ pub fn beyond_bound(x: &[f64], bound: f64) -> bool {
 }
 
 /// The metrics of one run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
 pub struct RunMetrics {
     /// Rows recorded.
     pub steps_run: u64,
@@ -23,13 +27,17 @@ pub struct RunMetrics {
     pub iae: f64,
     pub ise: f64,
     pub control_effort: f64,
-    pub max_abs_x_last_half: f64,
+    /// None when the run diverged or recorded no row at t ≥ T/2 (it never measured the
+    /// second half): 0 would read as perfect regulation.
+    pub max_abs_x_last_half: Option<f64>,
     /// None when fewer than two transmissions happened.
     pub min_inter_event_s: Option<f64>,
     pub mean_inter_event_s: Option<f64>,
     pub diverged: bool,
     pub diverged_step: Option<u64>,
     pub diverged_t: Option<f64>,
+    /// Residual |x − x̌| and the run per attack profile in force.
+    pub attack_impact: AttackImpact,
 }
 
 /// Accumulates [`RunMetrics`] over the rows of a run.
@@ -40,6 +48,7 @@ pub struct MetricsAccumulator {
     half_t: f64,
     bound: f64,
     m: RunMetrics,
+    impact: ImpactAccumulator,
     last_event_t: Option<f64>,
     inter_sum: f64,
     inter_count: u64,
@@ -53,19 +62,8 @@ impl MetricsAccumulator {
             dt,
             half_t: 0.5 * steps as f64 * dt,
             bound,
-            m: RunMetrics {
-                steps_run: 0,
-                transmissions: 0,
-                iae: 0.0,
-                ise: 0.0,
-                control_effort: 0.0,
-                max_abs_x_last_half: 0.0,
-                min_inter_event_s: None,
-                mean_inter_event_s: None,
-                diverged: false,
-                diverged_step: None,
-                diverged_t: None,
-            },
+            m: RunMetrics::default(),
+            impact: ImpactAccumulator::new(n, dt),
             last_event_t: None,
             inter_sum: 0.0,
             inter_count: 0,
@@ -91,8 +89,9 @@ impl MetricsAccumulator {
         m.control_effort += v * v * self.dt;
         if p.t >= self.half_t {
             let mx = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            m.max_abs_x_last_half = m.max_abs_x_last_half.max(mx);
+            m.max_abs_x_last_half = Some(m.max_abs_x_last_half.map_or(mx, |b| b.max(mx)));
         }
+        self.impact.record(row);
         if row.controller.event != 0 {
             m.transmissions += 1;
             if let Some(last) = self.last_event_t {
@@ -116,6 +115,10 @@ impl MetricsAccumulator {
 
     pub fn finish(&self) -> RunMetrics {
         let mut m = self.m.clone();
+        if m.diverged {
+            m.max_abs_x_last_half = None;
+        }
+        m.attack_impact = self.impact.finish();
         if self.inter_count > 0 {
             m.mean_inter_event_s = Some(self.inter_sum / self.inter_count as f64);
         }
@@ -149,7 +152,7 @@ mod tests {
         assert_eq!(m.iae, 0.5 * (1.0 + 2.0 + 3.0 + 0.5));
         assert_eq!(m.ise, 0.5 * (1.0 + 4.0 + 9.0 + 0.25));
         assert_eq!(m.control_effort, 4.0 * 4.0 * 0.5);
-        assert_eq!(m.max_abs_x_last_half, 3.0); // t >= 1.0: rows 2 and 3
+        assert_eq!(m.max_abs_x_last_half, Some(3.0)); // t >= 1.0: rows 2 and 3
         assert_eq!(m.min_inter_event_s, Some(0.5));
         assert_eq!(m.mean_inter_event_s, Some(0.75));
         assert!(!acc.record(&row(4, 0.5, 11.0, false)));
@@ -157,5 +160,19 @@ mod tests {
         assert!(m.diverged);
         assert_eq!(m.diverged_step, Some(4));
         assert_eq!(m.steps_run, 4);
+        assert_eq!(m.max_abs_x_last_half, None, "a diverged run has no band");
+        assert_eq!(m.attack_impact.segments[0].steps, 4);
+    }
+
+    #[test]
+    fn a_run_stopped_before_half_time_has_no_band() {
+        let mut acc = MetricsAccumulator::new(2, 0.5, 4, 10.0);
+        assert!(acc.record(&row(0, 0.5, 1.0, true)));
+        assert!(acc.record(&row(1, 0.5, 0.0, false)));
+        let m = acc.finish();
+        assert!(!m.diverged);
+        assert_eq!(m.max_abs_x_last_half, None);
+        let json = serde_json::to_value(&m).expect("serialise");
+        assert!(json["max_abs_x_last_half"].is_null());
     }
 }

@@ -42,7 +42,9 @@ pub fn heatmaps(map: &BasinMap, grid: &BasinGrid, horizon_s: f64) -> Vec<Heatmap
                 .map(|m| match (m.diverged, metric) {
                     (true, _) => CellValue::Diverged,
                     (false, "transmissions") => CellValue::Value(m.transmissions as f64),
-                    (false, "band") => CellValue::Value(m.max_abs_x_last_half),
+                    (false, "band") => m
+                        .max_abs_x_last_half
+                        .map_or(CellValue::Diverged, CellValue::Value),
                     (false, _) => CellValue::Value(0.0),
                 })
                 .collect();

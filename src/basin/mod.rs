@@ -154,12 +154,8 @@ mod tests {
             iae: 0.0,
             ise: 0.0,
             control_effort: 0.0,
-            max_abs_x_last_half: 0.0,
-            min_inter_event_s: None,
-            mean_inter_event_s: None,
-            diverged: false,
-            diverged_step: None,
-            diverged_t: None,
+            max_abs_x_last_half: Some(0.0),
+            ..RunMetrics::default()
         };
         let cell = CellRuns {
             key: CellKey {

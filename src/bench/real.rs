@@ -66,7 +66,7 @@ pub fn lockstep(wait: WaitStrategy, steps: u64, loop_id: &str, out: &Path) -> Re
     let o = launch(&run_args(Mode::Lockstep, wait, steps, None, loop_id, out)?)?;
     let s = &o.summary;
     Ok(LoopResult {
-        steps: s.steps_run,
+        steps: s.metrics.steps_run,
         latency: s.latency_ns,
         hops: s.hops_ns,
         wall_s: s.wall_s,
@@ -96,9 +96,9 @@ pub fn realtime(
         strategy: wait.name().into(),
         dt,
         steps,
-        steps_run: s.steps_run,
+        steps_run: s.metrics.steps_run,
         complete: s.complete,
-        diverged: s.diverged,
+        diverged: s.metrics.diverged,
         deadline_misses: s.deadline_misses,
         lost_frames: s.lost_frames,
         rejected_frames: s.rejected_frames,

@@ -139,10 +139,10 @@ pub fn run(args: AblateArgs) -> Result<ExitCode> {
     ])?;
     for row in &rows {
         let (m, st) = (&row.nominal, &row.stats);
-        let band = if m.diverged {
-            "diverged".to_string()
-        } else {
-            format!("{:.4}", m.max_abs_x_last_half)
+        let band = match m.max_abs_x_last_half {
+            _ if m.diverged => "diverged".to_string(),
+            Some(b) => format!("{b:.4}"),
+            None => "–".to_string(),
         };
         let d = |v: Option<cpsloop::ensemble::Dist>, k| {
             v.map_or("–".into(), |d| {
@@ -170,11 +170,7 @@ pub fn run(args: AblateArgs) -> Result<ExitCode> {
         w.write_record([
             row.label.clone(),
             m.transmissions.to_string(),
-            if m.diverged {
-                String::new()
-            } else {
-                m.max_abs_x_last_half.to_string()
-            },
+            o(m.max_abs_x_last_half),
             m.diverged.to_string(),
             st.runs.to_string(),
             st.diverged.to_string(),

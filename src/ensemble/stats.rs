@@ -69,14 +69,14 @@ impl EnsembleStats {
         };
         let within = ok
             .iter()
-            .filter(|m| m.max_abs_x_last_half <= band_threshold)
+            .filter(|m| m.max_abs_x_last_half.is_some_and(|b| b <= band_threshold))
             .count();
         Self {
             runs: runs.len(),
             diverged,
             frac_diverged: frac(diverged),
             transmissions: Dist::of(ok.iter().map(|m| m.transmissions as f64)),
-            band: Dist::of(ok.iter().map(|m| m.max_abs_x_last_half)),
+            band: Dist::of(ok.iter().filter_map(|m| m.max_abs_x_last_half)),
             iae: Dist::of(ok.iter().map(|m| m.iae)),
             band_threshold,
             frac_band_within: frac(within),
@@ -93,12 +93,9 @@ pub(crate) fn test_run(tx: u64, band: f64, diverged: bool) -> RunMetrics {
         iae: band * 2.0,
         ise: 0.0,
         control_effort: 0.0,
-        max_abs_x_last_half: band,
-        min_inter_event_s: None,
-        mean_inter_event_s: None,
+        max_abs_x_last_half: (!diverged).then_some(band),
         diverged,
-        diverged_step: None,
-        diverged_t: None,
+        ..RunMetrics::default()
     }
 }
 

@@ -274,6 +274,19 @@ fn missing_failure(mode: Mode, missing: &recorder::MissingSteps) -> Option<Strin
     })
 }
 
+/// Which samples the latency histograms hold: a sample counts when the controller's answer
+/// to it reached the plant (in realtime the controller answers only on ETM events, the
+/// attacker forwarding the held command in between).
+fn latency_covers(mode: Mode, count: u64) -> String {
+    match mode {
+        Mode::Lockstep => format!("{count} steps: every step the controller answered"),
+        Mode::Realtime => format!(
+            "{count} samples: those the controller answered with an ETM event before the \
+             deadline (on the others the attacker forwards the held command)"
+        ),
+    }
+}
+
 pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let started = Instant::now();
     let loaded = args.scenario.load()?;
@@ -487,7 +500,7 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let (rows, metrics, latency) = rec.finish();
     let sha = rows.finish()?;
     let m = metrics.finish();
-    let mut summary = Summary::new(args.mode.name(), s, &m);
+    let mut summary = Summary::new(args.mode.name(), s, &loaded.profile.name, &m);
     summary.complete = failure.is_none();
     summary.failure = failure.clone();
     // Realtime runs skip samples by design (deadline misses, outages); only lockstep has a
@@ -501,10 +514,12 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     summary.outages = outages;
     summary.rejected_frames = counters.rejected_frames;
     summary.deadline_misses = (args.mode == Mode::Realtime).then_some(counters.deadline_misses);
-    summary.latency_ns = Some(stats(&latency.loop_rt));
+    let loop_rt = stats(&latency.loop_rt);
+    summary.latency_covers = Some(latency_covers(args.mode, loop_rt.count));
+    summary.latency_ns = Some(loop_rt);
     summary.hops_ns = Some(latency.hops_ns());
     summary.swaps = swaps;
-    summary.trajectory_sha256 = sha;
+    summary.trajectory_sha256 = Some(sha);
     summary.wall_s = started.elapsed().as_secs_f64();
     summary.wait = Some(wait.name().into());
     summary.loop_id = Some(loop_id);

@@ -9,9 +9,9 @@ use cpsloop_common::scenario::Scenario;
 use cpsloop_common::telemetry::TrajectoryRow;
 
 use super::csv::{read_trajectory, Trajectory};
-use super::run_info::RunInfo;
 use crate::load::{ControllerArg, EtmArg, ScenarioOpts};
 use crate::sim::simulate;
+use crate::summary::Summary;
 
 /// A baseline trajectory and what it was.
 #[derive(Debug, Clone)]
@@ -24,11 +24,11 @@ pub struct Baseline {
 
 /// Reads the baseline from DIR/trajectory.csv and DIR/summary.json.
 pub fn from_dir(dir: &Path) -> Result<Baseline> {
-    let info = RunInfo::read(&dir.join("summary.json"))?;
+    let info = Summary::read(&dir.join("summary.json"))?;
     let traj = read_trajectory(&dir.join("trajectory.csv"))?;
     Ok(Baseline {
         traj,
-        diverged_t: info.diverged_t.filter(|_| info.diverged),
+        diverged_t: info.metrics.diverged_t.filter(|_| info.metrics.diverged),
         source: if info.controller == "baseline" {
             format!("{} run", info.mode)
         } else {
@@ -39,7 +39,7 @@ pub fn from_dir(dir: &Path) -> Result<Baseline> {
 
 /// The options that re-create the run of `info` with the baseline controller. A run of a
 /// scenario file needs that file (`scenario`): summary.json names the scenario only.
-pub fn baseline_opts(info: &RunInfo, scenario: Option<&Path>) -> Result<ScenarioOpts> {
+pub fn baseline_opts(info: &Summary, scenario: Option<&Path>) -> Result<ScenarioOpts> {
     let default_name = Scenario::paper_example().name;
     if scenario.is_none() && info.scenario != default_name {
         bail!(
@@ -64,7 +64,7 @@ pub fn baseline_opts(info: &RunInfo, scenario: Option<&Path>) -> Result<Scenario
 }
 
 /// Simulates the baseline in-process with the run's scenario.
-pub fn simulated(info: &RunInfo, scenario: Option<&Path>) -> Result<Baseline> {
+pub fn simulated(info: &Summary, scenario: Option<&Path>) -> Result<Baseline> {
     let loaded = baseline_opts(info, scenario)?
         .load()
         .context("loading the baseline scenario")?;

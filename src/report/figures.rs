@@ -6,7 +6,7 @@ use super::baseline::Baseline;
 use super::csv::Trajectory;
 use super::decimate::{inter_event, min_max, one_per_cell, staircase};
 use super::plot::{Figure, Panel, Series, Style, YAxis, PALETTE};
-use super::run_info::RunInfo;
+use crate::summary::Summary;
 
 /// Points kept per series (min/max pairs): far more than a figure has pixel columns.
 const BUCKETS: usize = 1500;
@@ -39,7 +39,7 @@ fn x_range(t: &[f64]) -> (f64, f64) {
 fn figure(
     name: &str,
     title: String,
-    info: &RunInfo,
+    info: &Summary,
     tr: &Trajectory,
     panels: Vec<Panel>,
 ) -> Figure {
@@ -54,7 +54,7 @@ fn figure(
 }
 
 /// Fig. 1: the states x_i(t).
-pub fn states(info: &RunInfo, tr: &Trajectory) -> Figure {
+pub fn states(info: &Summary, tr: &Trajectory) -> Figure {
     let series = (0..tr.n)
         .map(|i| {
             Series::new(
@@ -74,7 +74,7 @@ pub fn states(info: &RunInfo, tr: &Trajectory) -> Figure {
 }
 
 /// Fig. 2: the attacked measurements x̌_i(t) the controller receives.
-pub fn attacked(info: &RunInfo, tr: &Trajectory) -> Figure {
+pub fn attacked(info: &Summary, tr: &Trajectory) -> Figure {
     let series = (0..tr.n)
         .map(|i| {
             Series::new(
@@ -97,7 +97,7 @@ pub fn attacked(info: &RunInfo, tr: &Trajectory) -> Figure {
 }
 
 /// Fig. 3: the adaptive laws φ̂_1 and Θ̂_i.
-pub fn adaptive(info: &RunInfo, tr: &Trajectory) -> Figure {
+pub fn adaptive(info: &Summary, tr: &Trajectory) -> Figure {
     let mut series: Vec<Series> = (0..tr.n)
         .map(|i| {
             Series::new(
@@ -123,7 +123,7 @@ pub fn adaptive(info: &RunInfo, tr: &Trajectory) -> Figure {
 
 /// Fig. 4: the transmitted command v (held), the actuator output u_s, and the inter-event
 /// times t_{k+1} − t_k at each event t_k (log scale).
-pub fn control(info: &RunInfo, tr: &Trajectory) -> Figure {
+pub fn control(info: &Summary, tr: &Trajectory) -> Figure {
     let (sx, sy) = staircase(&tr.t, &tr.v);
     let top = Panel::new(
         "control [actuator units]",
@@ -193,7 +193,7 @@ fn log_range(&(lo, hi): &(f64, f64)) -> (f64, f64) {
 }
 
 /// Fig. 5: the disturbance observer Υ̂_1 and the auxiliary variable h_1.
-pub fn observer(info: &RunInfo, tr: &Trajectory) -> Figure {
+pub fn observer(info: &Summary, tr: &Trajectory) -> Figure {
     let p1 = Panel::new(
         "Υ̂₁ [–]",
         vec![Series::new(
@@ -220,7 +220,7 @@ pub fn observer(info: &RunInfo, tr: &Trajectory) -> Figure {
 }
 
 /// Fig. 6: the switching signal σ(t).
-pub fn switching(info: &RunInfo, tr: &Trajectory) -> Figure {
+pub fn switching(info: &Summary, tr: &Trajectory) -> Figure {
     let (sx, sy) = staircase(&tr.t, &tr.sigma);
     let modes = tr.sigma.iter().copied().fold(1.0f64, f64::max);
     let mut p = Panel::new(
@@ -244,7 +244,7 @@ pub fn switching(info: &RunInfo, tr: &Trajectory) -> Figure {
 
 /// Fig. 7: the states under attack with the resilient controller and with the non-resilient
 /// baseline, one panel per state.
-pub fn versus_baseline(info: &RunInfo, tr: &Trajectory, base: &Baseline) -> Figure {
+pub fn versus_baseline(info: &Summary, tr: &Trajectory, base: &Baseline) -> Figure {
     let mut base_label = format!("baseline, non-resilient ({})", base.source);
     if let Some(t) = base.diverged_t {
         base_label += &format!(" — diverged at t = {t:.3} s");
@@ -285,7 +285,7 @@ pub fn versus_baseline(info: &RunInfo, tr: &Trajectory, base: &Baseline) -> Figu
 }
 
 /// Figs. 1–6 of a run.
-pub fn run_figures(info: &RunInfo, tr: &Trajectory) -> Vec<Figure> {
+pub fn run_figures(info: &Summary, tr: &Trajectory) -> Vec<Figure> {
     vec![
         states(info, tr),
         attacked(info, tr),

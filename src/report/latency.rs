@@ -9,7 +9,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::font::FAMILY;
 use super::plot::{header, tick_log10, Draw, DrawCtx, Sizes, Txt, PALETTE};
-use super::run_info::{Percentiles, RunInfo};
+use super::run_info::{Percentiles, Summary};
 
 /// Grouped bars: one group per histogram, one bar per percentile.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,7 +21,7 @@ pub struct LatencyChart {
 
 impl LatencyChart {
     /// The chart of a run, when it recorded latencies.
-    pub fn of(info: &RunInfo) -> Option<Self> {
+    pub fn of(info: &Summary) -> Option<Self> {
         let groups = info.latency_groups()?;
         let count = groups.first().map_or(0, |g| g.1.count);
         Some(Self {

@@ -60,7 +60,7 @@ pub fn render(run_dir: &Path, out_dir: &Path, opts: &ReportOptions) -> Result<Ve
         (200..=8000).contains(&w) && (150..=8000).contains(&h),
         "image size {w}×{h}: width must be 200..8000 and height 150..8000 pixels"
     );
-    let info = run_info::RunInfo::read(&run_dir.join("summary.json"))?;
+    let info = crate::summary::Summary::read(&run_dir.join("summary.json"))?;
     let traj = csv::read_trajectory(&run_dir.join("trajectory.csv"))?;
     ensure_dir(out_dir)?;
     let mut written = Vec::new();

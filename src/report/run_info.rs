@@ -1,45 +1,10 @@
-//! What the report needs from `summary.json`: which run it was (for titles and for re-running
-//! the baseline) and, for multi-process runs, the latency percentiles.
-
-use std::path::Path;
-
-use anyhow::{Context, Result};
-use serde::Deserialize;
+//! What the report reads from `summary.json` ([`Summary`], the type it is written from):
+//! which run it was (for titles) and, for multi-process runs, the latency percentiles.
 
 /// Latency percentiles and hops, the types `summary.json` is written from.
-pub use crate::summary::{HopsNs as Hops, LatencyStats as Percentiles};
+pub use crate::summary::{HopsNs as Hops, LatencyStats as Percentiles, Summary};
 
-/// The fields of `summary.json` the report reads.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-pub struct RunInfo {
-    pub mode: String,
-    pub scenario: String,
-    pub preset: String,
-    pub controller: String,
-    pub etm: String,
-    pub attack: String,
-    pub n: usize,
-    pub steps: u64,
-    pub dt: f64,
-    pub seed: u64,
-    pub transmissions: u64,
-    pub diverged: bool,
-    #[serde(default)]
-    pub diverged_t: Option<f64>,
-    #[serde(default)]
-    pub latency_ns: Option<Percentiles>,
-    #[serde(default)]
-    pub hops_ns: Option<Hops>,
-}
-
-impl RunInfo {
-    /// Reads `path` (a `summary.json`).
-    pub fn read(path: &Path) -> Result<Self> {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
-    }
-
+impl Summary {
     /// One line naming the run, for figure subtitles.
     pub fn describe(&self) -> String {
         let ms = self.dt * 1e3;
@@ -76,13 +41,28 @@ mod tests {
 
     #[test]
     fn reads_a_sim_summary_without_latency() {
-        let r: RunInfo = serde_json::from_str(SIM).unwrap();
-        assert_eq!(r.transmissions, 264);
+        let r: Summary = serde_json::from_str(SIM).unwrap();
+        assert_eq!(r.metrics.transmissions, 264);
         assert!(r.latency_groups().is_none());
         assert!(r
             .describe()
             .contains("preset paper · attack paper · etm switching"));
         assert!(r.describe().contains("40000 steps of 1 ms"));
+    }
+
+    #[test]
+    fn the_reader_reads_what_the_writer_wrote() {
+        let mut s: Summary = serde_json::from_str(SIM).unwrap();
+        s.metrics.max_abs_x_last_half = None;
+        s.latency_covers = Some("every step".into());
+        let json = serde_json::to_string(&s).unwrap();
+        let back: Summary = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, s);
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        // Flattened: the metrics stay top-level keys, as summary.json always had them.
+        assert_eq!(v["transmissions"], 264);
+        assert!(v["max_abs_x_last_half"].is_null());
+        assert!(v.get("metrics").is_none());
     }
 
     #[test]
@@ -95,7 +75,7 @@ mod tests {
                 "attacker_to_controller":{p},"controller_to_attacker":{p},"attacker_to_plant":{p}}}"#
             ),
         );
-        let r: RunInfo = serde_json::from_str(&text).unwrap();
+        let r: Summary = serde_json::from_str(&text).unwrap();
         let g = r.latency_groups().unwrap();
         assert_eq!(g.len(), 5);
         assert_eq!(g[0].0, "loop round trip");

@@ -173,7 +173,7 @@ pub fn runs_csv(cells: &[CellRuns]) -> String {
                 m.iae.to_string(),
                 m.ise.to_string(),
                 m.control_effort.to_string(),
-                m.max_abs_x_last_half.to_string(),
+                opt(m.max_abs_x_last_half),
                 m.diverged.to_string(),
                 opt(m.diverged_t),
             ]);
@@ -195,12 +195,13 @@ mod tests {
             iae,
             ise: 0.0,
             control_effort: 0.0,
-            max_abs_x_last_half: band,
+            max_abs_x_last_half: (!diverged).then_some(band),
             min_inter_event_s: None,
             mean_inter_event_s: Some(0.5),
             diverged,
             diverged_step: diverged.then_some(9),
             diverged_t: diverged.then_some(0.009),
+            ..RunMetrics::default()
         }
     }
 
@@ -277,7 +278,7 @@ mod tests {
         assert!(lines[0].ends_with(",diverged,diverged_t"));
         assert_eq!(
             lines[2],
-            "tuned,paper,paper,switching,1,1,1,-0.5,10,5,,0.5,9,0,0,0,true,0.009"
+            "tuned,paper,paper,switching,1,1,1,-0.5,10,5,,0.5,9,0,0,,true,0.009"
         );
     }
 }

@@ -43,7 +43,7 @@ pub fn csv(rows: &[SweepRow]) -> String {
             m.iae.to_string(),
             m.ise.to_string(),
             m.control_effort.to_string(),
-            m.max_abs_x_last_half.to_string(),
+            opt(m.max_abs_x_last_half),
             m.diverged.to_string(),
         ]);
     }
@@ -98,12 +98,9 @@ pub fn markdown(rows: &[SweepRow]) -> String {
             significant(m.iae, 4),
             significant(m.ise, 4),
             significant(m.control_effort, 4),
-            // A run that diverged before T/2 never measured the second half.
-            if m.diverged && m.max_abs_x_last_half == 0.0 {
-                "–".to_string()
-            } else {
-                significant(m.max_abs_x_last_half, 4)
-            },
+            // A diverged run, or one stopped before T/2, has no band.
+            m.max_abs_x_last_half
+                .map_or("–".to_string(), |b| significant(b, 4)),
             diverged
         );
     }
@@ -127,12 +124,13 @@ mod tests {
                 iae: 0.123456789,
                 ise: 1.5e-7,
                 control_effort: 1234.5678,
-                max_abs_x_last_half: 0.37712,
+                max_abs_x_last_half: (!diverged).then_some(0.37712),
                 min_inter_event_s: Some(0.001),
                 mean_inter_event_s: None,
                 diverged,
                 diverged_step: diverged.then_some(99),
                 diverged_t: diverged.then_some(0.099),
+                ..RunMetrics::default()
             },
         }
     }
@@ -148,7 +146,8 @@ mod tests {
             "paper,paper,paper,switching,7,100,12,0.001,,0.123456789,0.00000015,1234.5678,0.37712,false"
         );
         assert!(lines[2].starts_with("paper,paper,\"a,b.toml\",switching,"));
-        assert!(lines[2].ends_with(",true"));
+        // A diverged run has no band: an empty cell.
+        assert!(lines[2].ends_with(",,true"), "{}", lines[2]);
         let iae: f64 = lines[1].split(',').nth(9).unwrap().parse().unwrap();
         assert_eq!(iae, 0.123456789);
     }
@@ -162,6 +161,7 @@ mod tests {
         assert!(lines.iter().all(|l| cells(l) == cells(lines[0])));
         assert!(lines[2].contains("| 0.1235 | 1.500e-7 | 1235 | 0.3771 | no |"));
         assert!(lines[3].contains("**yes** (t = 0.099 s)"));
+        assert!(lines[3].contains("| – | **yes**"), "{}", lines[3]);
         assert!(lines[3].contains("x\\|y"));
     }
 

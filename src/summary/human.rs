@@ -1,0 +1,187 @@
+//! The console summary of a run: what summary.json says, for reading. Undefined values
+//! (the band of a diverged run) show as `–`, never as a number that looks measured.
+
+use cpsloop_common::error::Sig;
+
+use super::{HopsNs, LatencyStats, Summary};
+
+/// `v` with `decimals` decimals, or 6 significant digits in exponent form when it is too
+/// large for that to stay short (a diverged run's control effort).
+fn fixed(v: f64, decimals: usize) -> String {
+    if v.is_finite() && v.abs() < 1e6 {
+        format!("{v:.decimals$}")
+    } else {
+        Sig(v).to_string()
+    }
+}
+
+/// `n` with the singular or plural of `word` ("1 row", "2 rows").
+pub fn count(n: u64, word: &str) -> String {
+    if n == 1 {
+        format!("{n} {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}
+
+/// `part` as a percentage of `whole`.
+fn percent(part: u64, whole: u64) -> String {
+    format!("{:.2} %", 100.0 * part as f64 / whole.max(1) as f64)
+}
+
+impl Summary {
+    /// A short human summary.
+    pub fn human(&self) -> String {
+        let m = &self.metrics;
+        let opt = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{} s", fixed(x, 4)));
+        let mut s = format!(
+            "{} | {} preset={} controller={} etm={} attack={} | n={} steps={}/{} dt={} s\n",
+            self.mode,
+            self.scenario,
+            self.preset,
+            self.controller,
+            self.etm,
+            self.attack,
+            self.n,
+            m.steps_run,
+            self.steps,
+            Sig(self.dt)
+        );
+        s += &format!(
+            "  diverged={}{}  max|x| (t ≥ T/2) = {}  IAE={}  ISE={}  effort={}\n",
+            m.diverged,
+            m.diverged_t
+                .map_or(String::new(), |t| format!(" at t={} s", fixed(t, 3))),
+            m.max_abs_x_last_half
+                .map_or("–".to_string(), |v| fixed(v, 5)),
+            fixed(m.iae, 4),
+            fixed(m.ise, 5),
+            fixed(m.control_effort, 2)
+        );
+        s += &format!(
+            "  transmissions={} of {} ({})  inter-event min={} mean={}  rejected={} lost={}\n",
+            m.transmissions,
+            m.steps_run,
+            percent(m.transmissions, m.steps_run),
+            opt(m.min_inter_event_s),
+            opt(m.mean_inter_event_s),
+            self.rejected_frames,
+            self.lost_frames
+        );
+        s += &self.impact_line();
+        s += &self.realtime_line();
+        s += &self.missing_line();
+        if let Some(l) = &self.latency_ns {
+            s += &latency_table(l, self.hops_ns.as_ref());
+            if let Some(c) = &self.latency_covers {
+                s += &format!("  latency counts {c}\n");
+            }
+        }
+        if self.decimate > 1 {
+            s += &format!(
+                "  trajectory.csv holds every {}th step (--decimate)\n",
+                self.decimate
+            );
+        }
+        s += &format!("  wall {} s", fixed(self.wall_s, 3));
+        if let Some(f) = &self.failure {
+            s += &format!("\n  INCOMPLETE: {f}");
+        }
+        s
+    }
+
+    /// The residual |x − x̌| and, when the profile changed, IAE and max|x| per segment.
+    fn impact_line(&self) -> String {
+        let a = &self.metrics.attack_impact;
+        let Some(r) = a.residual_max_abs else {
+            return String::new();
+        };
+        let mut s = format!("  attack: residual max|x − x̌| = {}", fixed(r, 5));
+        if a.segments.len() > 1 {
+            let segs: Vec<String> = a
+                .segments
+                .iter()
+                .map(|g| {
+                    format!(
+                        "[{} from t={} s: IAE={} max|x|={}]",
+                        g.profile,
+                        Sig(g.from_t),
+                        fixed(g.iae, 4),
+                        fixed(g.max_abs_x, 5)
+                    )
+                })
+                .collect();
+            s += &format!("  per profile {}", segs.join(" "));
+        }
+        s + "\n"
+    }
+
+    /// Realtime: how many samples missed their deadline (absent in lockstep, where there is
+    /// no deadline).
+    fn realtime_line(&self) -> String {
+        let Some(misses) = self.deadline_misses else {
+            return String::new();
+        };
+        let steps = self.metrics.steps_run + self.missing_steps.unwrap_or(0);
+        format!(
+            "  deadline misses={} of {} steps ({}): no actuator frame (not even the held \
+             command) arrived within the sample period\n",
+            misses,
+            steps,
+            percent(misses, steps)
+        )
+    }
+
+    /// "missing N rows …" with the first gaps, or nothing when no step lacks its row.
+    fn missing_line(&self) -> String {
+        let Some(n) = self.missing_steps.filter(|&n| n > 0) else {
+            return String::new();
+        };
+        let ranges: Vec<String> = self
+            .missing_ranges
+            .iter()
+            .map(|[a, b]| {
+                if a == b {
+                    format!("{a}")
+                } else {
+                    format!("{a}-{b}")
+                }
+            })
+            .collect();
+        let listed: u64 = self.missing_ranges.iter().map(|[a, b]| b - a + 1).sum();
+        let more = if listed < n { ", ..." } else { "" };
+        format!(
+            "  MISSING {}: steps {}{more} have no row in trajectory.csv (telemetry lost)\n",
+            count(n, "row"),
+            ranges.join(", ")
+        )
+    }
+}
+
+/// The latency table of the human summary (µs).
+pub fn latency_table(loop_ns: &LatencyStats, hops: Option<&HopsNs>) -> String {
+    let row = |name: &str, l: &LatencyStats| {
+        let us = |v: u64| v as f64 / 1000.0;
+        format!(
+            "  {name:<24} {:>8} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.1}\n",
+            l.count,
+            us(l.p50),
+            us(l.p90),
+            us(l.p99),
+            us(l.p999),
+            us(l.max)
+        )
+    };
+    let mut s = format!(
+        "  {:<24} {:>8} {:>9} {:>9} {:>9} {:>9} {:>9}\n",
+        "latency (µs)", "count", "p50", "p90", "p99", "p99.9", "max"
+    );
+    s += &row("loop round trip", loop_ns);
+    if let Some(h) = hops {
+        s += &row("plant → attacker", &h.plant_to_attacker);
+        s += &row("attacker → controller", &h.attacker_to_controller);
+        s += &row("controller → attacker", &h.controller_to_attacker);
+        s += &row("attacker → plant", &h.attacker_to_plant);
+    }
+    s
+}

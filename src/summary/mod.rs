@@ -1,0 +1,159 @@
+//! `summary.json`: the fields every run reports, plus what this run was. One type for the
+//! writers (`sim`, `run`) and the readers (`report`).
+
+mod human;
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use cpsloop_common::metrics::RunMetrics;
+use cpsloop_common::scenario::Scenario;
+use serde::{Deserialize, Serialize};
+
+/// Latency statistics of one histogram, in nanoseconds (as `summary.json` and `bench.json`
+/// store them).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct LatencyStats {
+    pub count: u64,
+    pub p50: u64,
+    pub p90: u64,
+    pub p99: u64,
+    pub p999: u64,
+    pub max: u64,
+}
+
+impl LatencyStats {
+    /// (label, value in ns) of the percentiles, in drawing order.
+    pub fn labelled(&self) -> [(&'static str, u64); 5] {
+        [
+            ("p50", self.p50),
+            ("p90", self.p90),
+            ("p99", self.p99),
+            ("p99.9", self.p999),
+            ("max", self.max),
+        ]
+    }
+}
+
+/// The four hops of the loop.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct HopsNs {
+    pub plant_to_attacker: LatencyStats,
+    pub attacker_to_controller: LatencyStats,
+    pub controller_to_attacker: LatencyStats,
+    pub attacker_to_plant: LatencyStats,
+}
+
+/// One attacker-profile swap: from `step` (time `t`) on, `profile` was in force.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Swap {
+    pub step: u64,
+    pub t: f64,
+    pub profile: String,
+}
+
+/// One outage of a role (e.g. the attacker restarted in realtime mode).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Outage {
+    pub role: String,
+    /// Wall-clock seconds the role was down.
+    pub duration_s: f64,
+    /// Plant steps taken without fresh data meanwhile.
+    pub steps_without_fresh_data: u64,
+}
+
+/// `summary.json`. Reading tolerates absent keys (older files, `sim` summaries without the
+/// multi-process fields): they take their defaults.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Summary {
+    pub mode: String,
+    pub scenario: String,
+    pub preset: String,
+    pub controller: String,
+    pub etm: String,
+    /// The attack profile's name (the launch profile).
+    pub attack: String,
+    pub n: usize,
+    pub steps: u64,
+    pub dt: f64,
+    pub seed: u64,
+    pub complete: bool,
+    /// The run's metrics, at the top level of the JSON object.
+    #[serde(flatten)]
+    pub metrics: RunMetrics,
+    pub lost_frames: u64,
+    /// Steps of a multi-process run without a row in trajectory.csv (telemetry lost).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub missing_steps: Option<u64>,
+    /// The first gaps among them, as inclusive [first, last] step ranges.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub missing_ranges: Vec<[u64; 2]>,
+    pub rejected_frames: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deadline_misses: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub latency_ns: Option<LatencyStats>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hops_ns: Option<HopsNs>,
+    /// Which samples the latency histograms count (they hold a sample only for a step the
+    /// controller answered).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub latency_covers: Option<String>,
+    /// SHA-256 of trajectory.csv as written (None: `--no-trajectory`).
+    pub trajectory_sha256: Option<String>,
+    /// Every this many steps a row was written to trajectory.csv (1: every step).
+    #[serde(skip_serializing_if = "is_one")]
+    pub decimate: u64,
+    pub wall_s: f64,
+    /// Attacker-profile swaps (empty when the profile never changed).
+    pub swaps: Vec<Swap>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub outages: Vec<Outage>,
+    /// Wait strategy and loop id of a multi-process run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wait: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loop_id: Option<String>,
+    /// Why the run is incomplete (absent when complete).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
+}
+
+fn is_one(v: &u64) -> bool {
+    *v == 1
+}
+
+impl Summary {
+    /// The parts every mode shares; `attack` is the launch profile's name.
+    pub fn new(mode: &str, s: &Scenario, attack: &str, m: &RunMetrics) -> Self {
+        Self {
+            mode: mode.into(),
+            scenario: s.name.clone(),
+            preset: s.controller.preset.clone(),
+            controller: s.controller.kind.name().into(),
+            etm: s.etm.name().into(),
+            attack: attack.into(),
+            n: s.plant.order,
+            steps: s.steps,
+            dt: s.dt,
+            seed: s.seed,
+            complete: true,
+            metrics: m.clone(),
+            decimate: 1,
+            ..Self::default()
+        }
+    }
+
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let json = serde_json::to_string_pretty(self)?;
+        crate::output::write_atomic(&dir.join("summary.json"), format!("{json}\n").as_bytes())
+    }
+
+    /// Reads `path` (a `summary.json`).
+    pub fn read(path: &Path) -> Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+    }
+}
