@@ -13,14 +13,8 @@ fn main() -> std::process::ExitCode {
         // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
         unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     }
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-                tracing_subscriber::EnvFilter::new("warn,iceoryx2_bb_loggers=error")
-            }),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    // A role started by hand says what it waits for; one started by `run` stays quiet.
+    cpsloop::logging::init(!cli.started_by_hand());
     match cmd::dispatch(cli) {
         Ok(code) => code,
         Err(e) => {

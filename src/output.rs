@@ -53,9 +53,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     res
 }
 
-/// Streams `trajectory.csv` rows into a temporary file, hashing them on the way.
+/// Streams `trajectory.csv` rows into a temporary file, hashing them on the way. With
+/// decimation `every` = N only the rows whose step is a multiple of N are written (and hashed:
+/// the SHA-256 is over the file as written); N = 1 writes every row.
 pub struct TrajectoryWriter {
     n: usize,
+    every: u64,
     path: PathBuf,
     tmp: PathBuf,
     out: BufWriter<File>,
@@ -64,11 +67,19 @@ pub struct TrajectoryWriter {
 }
 
 impl TrajectoryWriter {
+    /// Every row of order `n` into `path`.
     pub fn create(path: &Path, n: usize) -> Result<Self> {
+        Self::decimated(path, n, 1)
+    }
+
+    /// Every `every`-th step's row (`every` ≥ 1) into `path`.
+    pub fn decimated(path: &Path, n: usize, every: u64) -> Result<Self> {
+        anyhow::ensure!(every >= 1, "decimation {every}: at least 1 (every row)");
         let tmp = tmp_path(path);
         let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         let mut w = Self {
             n,
+            every,
             path: path.to_path_buf(),
             tmp,
             out: BufWriter::with_capacity(1 << 20, file),
@@ -88,6 +99,9 @@ impl TrajectoryWriter {
     }
 
     pub fn write(&mut self, row: &TrajectoryRow) -> Result<()> {
+        if row.plant.step % self.every != 0 {
+            return Ok(());
+        }
         let mut line = std::mem::take(&mut self.line);
         line.clear();
         write_csv_row(&mut line, self.n, row);
@@ -182,6 +196,34 @@ pub fn remove_stale_temporaries(dir: &Path) -> Result<Vec<PathBuf>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn row(step: u64) -> TrajectoryRow {
+        let mut r = TrajectoryRow::default();
+        r.plant.step = step;
+        r
+    }
+
+    #[test]
+    fn decimation_writes_every_nth_step_and_hashes_what_it_wrote() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let (all, some) = (dir.path().join("all.csv"), dir.path().join("some.csv"));
+        let mut a = TrajectoryWriter::create(&all, 2).expect("create");
+        let mut s = TrajectoryWriter::decimated(&some, 2, 3).expect("create");
+        for k in 0..7 {
+            a.write(&row(k)).expect("write");
+            s.write(&row(k)).expect("write");
+        }
+        let (sha_all, sha_some) = (a.finish().expect("finish"), s.finish().expect("finish"));
+        let text = std::fs::read_to_string(&some).expect("read");
+        let steps: Vec<&str> = text.lines().skip(1).map(|l| &l[..1]).collect();
+        assert_eq!(steps, ["0", "3", "6"]);
+        assert_eq!(sha_some, hex(&Sha256::digest(text.as_bytes())));
+        assert_eq!(
+            sha_all,
+            hex(&Sha256::digest(std::fs::read(&all).expect("read")))
+        );
+        assert!(TrajectoryWriter::decimated(&some, 2, 0).is_err());
+    }
 
     #[test]
     fn temporaries_name_their_writer() {

@@ -9,10 +9,11 @@ use cpsloop_common::metrics::RunMetrics;
 use cpsloop_common::telemetry::TrajectoryRow;
 
 use crate::load::Loaded;
-use crate::output::{ensure_dir, TrajectoryWriter};
+use crate::output::ensure_dir;
 use crate::runtime::recorder::RowFn;
 use crate::runtime::runner::memory::InProcess;
 use crate::summary::Summary;
+use crate::traj_opts::TrajectoryOpts;
 
 /// What a sim produced besides its rows.
 #[derive(Debug, Clone)]
@@ -21,8 +22,30 @@ pub struct SimResult {
     pub rejected_frames: u64,
     /// Attack-profile swaps (from the scenario's timeline).
     pub swaps: Vec<crate::summary::Swap>,
-    /// Why the run failed (the plant stopped the loop on an error; the rows end there).
+    /// Why the run failed (the plant stopped the loop on an error, or it was interrupted;
+    /// the rows end there).
     pub failure: Option<String>,
+}
+
+/// How a caller watches and stops a sim: `stop` is asked between steps and returns why to
+/// stop (e.g. "SIGINT (Ctrl-C)"); `progress` gets the rows recorded so far, every
+/// [`PROGRESS_EVERY`] steps.
+pub struct SimControl<'a> {
+    pub stop: &'a dyn Fn() -> Option<&'static str>,
+    pub progress: &'a dyn Fn(u64),
+}
+
+/// Steps between two calls of [`SimControl::progress`].
+pub const PROGRESS_EVERY: u64 = 4096;
+
+impl SimControl<'static> {
+    /// Runs to the end, unwatched.
+    pub fn none() -> Self {
+        Self {
+            stop: &|| None,
+            progress: &|_| {},
+        }
+    }
 }
 
 /// Runs the loop in-process, handing each row to `sink`.
@@ -30,9 +53,32 @@ pub fn simulate(
     loaded: &Loaded,
     sink: impl FnMut(&TrajectoryRow) -> Result<()>,
 ) -> Result<SimResult> {
+    simulate_with(loaded, sink, &SimControl::none())
+}
+
+/// [`simulate`], watched and stoppable by `ctl`.
+pub fn simulate_with(
+    loaded: &Loaded,
+    sink: impl FnMut(&TrajectoryRow) -> Result<()>,
+    ctl: &SimControl,
+) -> Result<SimResult> {
     let mut lp = InProcess::new(loaded, RowFn(sink))?;
-    lp.run()?;
-    let failure = lp.plant.failure().map(str::to_string);
+    let mut interrupted = None;
+    let mut rounds = 0u64;
+    while lp.round()? {
+        rounds += 1;
+        if rounds % PROGRESS_EVERY == 0 {
+            (ctl.progress)(lp.recorder.rows);
+        }
+        if let Some(cause) = (ctl.stop)() {
+            interrupted = Some(format!(
+                "interrupted by {cause} at step {}",
+                lp.recorder.rows
+            ));
+            break;
+        }
+    }
+    let failure = interrupted.or_else(|| lp.plant.failure().map(str::to_string));
     let counters = lp.recorder.counters();
     let swaps = std::mem::take(&mut lp.recorder.swaps.swaps);
     let (_, metrics, _) = lp.recorder.finish();
@@ -44,20 +90,33 @@ pub fn simulate(
     })
 }
 
-/// Runs a sim and writes DIR/trajectory.csv and DIR/summary.json.
-pub fn run_sim(loaded: &Loaded, dir: &Path) -> Result<Summary> {
+/// Runs a sim and writes DIR/trajectory.csv (as `traj` asks), DIR/summary.json and
+/// DIR/scenario.toml. An interrupted sim writes what it has, with `"complete": false`.
+pub fn run_sim(
+    loaded: &Loaded,
+    dir: &Path,
+    traj: &TrajectoryOpts,
+    ctl: &SimControl,
+) -> Result<Summary> {
     let started = std::time::Instant::now();
     ensure_dir(dir)?;
-    let mut writer =
-        TrajectoryWriter::create(&dir.join("trajectory.csv"), loaded.scenario.plant.order)?;
-    let res = simulate(loaded, |row| writer.write(row))?;
-    let sha = writer.finish()?;
+    crate::scenario_file::write_scenario(loaded, dir)?;
+    let n = loaded.scenario.plant.order;
+    traj.warn_if_large(loaded.scenario.steps, n);
+    let mut writer = traj.writer(dir, n)?;
+    let res = simulate_with(
+        loaded,
+        |row| writer.as_mut().map_or(Ok(()), |w| w.write(row)),
+        ctl,
+    )?;
+    let sha = writer.map(|w| w.finish()).transpose()?;
     let mut summary = Summary::new("sim", &loaded.scenario, &loaded.profile.name, &res.metrics);
     summary.rejected_frames = res.rejected_frames;
     summary.swaps = res.swaps.clone();
     summary.complete = res.failure.is_none();
     summary.failure = res.failure.clone();
-    summary.trajectory_sha256 = Some(sha);
+    summary.trajectory_sha256 = sha;
+    summary.decimate = traj.decimate;
     summary.wall_s = started.elapsed().as_secs_f64();
     summary.write(dir)?;
     Ok(summary)

@@ -2,7 +2,18 @@
 
 mod support;
 
-use support::{cpsloop, summary};
+use std::time::Duration;
+
+use support::{cpsloop, kill, rows_started, spawn, summary, wait_for};
+
+fn tmp_files(dir: &std::path::Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect()
+}
 
 #[test]
 fn a_run_diverged_before_half_time_has_no_band() {
@@ -37,10 +48,118 @@ fn summary_reports_the_attack_impact_per_profile() {
     let a = &s["attack_impact"];
     let segs = a["segments"].as_array().expect("segments");
     assert_eq!(segs.len(), 2, "{a}");
-    assert_eq!((segs[0]["profile"].as_u64(), segs[0]["steps"].as_u64()), (Some(0), Some(1000)));
-    assert_eq!((segs[1]["profile"].as_u64(), segs[1]["from_step"].as_u64()), (Some(1), Some(1000)));
+    assert_eq!(
+        (segs[0]["profile"].as_u64(), segs[0]["steps"].as_u64()),
+        (Some(0), Some(1000))
+    );
+    assert_eq!(
+        (segs[1]["profile"].as_u64(), segs[1]["from_step"].as_u64()),
+        (Some(1), Some(1000))
+    );
     // No attack before the swap: the residual comes from the paper attack alone.
     assert!(a["residual_max_abs"].as_f64().unwrap() > 0.0, "{a}");
     let iae: f64 = segs.iter().map(|g| g["iae"].as_f64().unwrap()).sum();
     assert!((iae - s["iae"].as_f64().unwrap()).abs() < 1e-9, "{s}");
+}
+
+#[test]
+fn an_interrupted_sim_writes_what_it_has_and_leaves_no_temporaries() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    // Far longer than the test waits.
+    let child = spawn(&["sim", "--steps", "100000000", "--out", out]);
+    assert!(
+        wait_for(Duration::from_secs(60), || rows_started(dir.path())),
+        "the sim never started writing"
+    );
+    kill(child.id() as i32, libc::SIGINT);
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "stopped cleanly, not by the signal: {stderr}"
+    );
+    let s = summary(dir.path());
+    assert_eq!(s["complete"], false, "{s}");
+    assert!(s["failure"].as_str().unwrap().contains("SIGINT"), "{s}");
+    let rows = std::fs::read_to_string(dir.path().join("trajectory.csv"))
+        .unwrap()
+        .lines()
+        .count() as u64
+        - 1;
+    assert_eq!(rows, s["steps_run"].as_u64().unwrap());
+    assert!(dir.path().join("scenario.toml").is_file());
+    assert!(
+        tmp_files(dir.path()).is_empty(),
+        "{:?}",
+        tmp_files(dir.path())
+    );
+}
+
+#[test]
+fn decimate_and_no_trajectory_write_less_and_say_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name);
+    let run = |name: &str, extra: &[&str]| {
+        let out = path(name);
+        let mut args = vec!["sim", "--steps", "1000", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let o = cpsloop(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (
+            summary(&out),
+            std::fs::read_to_string(out.join("trajectory.csv")).ok(),
+        )
+    };
+    let (full, all) = run("full", &[]);
+    let (dec, some) = run("dec", &["--decimate", "10"]);
+    let (none, absent) = run("none", &["--no-trajectory"]);
+    let (all, some) = (all.unwrap(), some.unwrap());
+    // Every 10th step's row, the same bytes as in the full file.
+    let kept: Vec<&str> = all
+        .lines()
+        .enumerate()
+        .filter(|(i, _)| *i == 0 || (i - 1) % 10 == 0)
+        .map(|(_, l)| l)
+        .collect();
+    assert_eq!(some.lines().collect::<Vec<_>>(), kept);
+    assert_eq!(dec["decimate"], 10);
+    assert!(
+        full.get("decimate").is_none(),
+        "the default writes every row"
+    );
+    assert_ne!(dec["trajectory_sha256"], full["trajectory_sha256"]);
+    // The metrics use every step either way.
+    for key in ["iae", "transmissions", "max_abs_x_last_half"] {
+        assert_eq!(dec[key], full[key], "{key}");
+        assert_eq!(none[key], full[key], "{key}");
+    }
+    assert!(absent.is_none());
+    assert!(none["trajectory_sha256"].is_null());
+    let o = cpsloop(&[
+        "sim",
+        "--decimate",
+        "0",
+        "--out",
+        path("zero").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+}
+
+#[test]
+fn clean_removes_the_temporaries_of_dead_writers() {
+    let dir = tempfile::tempdir().unwrap();
+    // Pids are below 2^22 on Linux: this writer never exists.
+    let stale = dir.path().join("trajectory.csv.2147483647.0.tmp");
+    let live = dir
+        .path()
+        .join(format!("trajectory.csv.{}.0.tmp", std::process::id()));
+    std::fs::write(&stale, b"x").unwrap();
+    std::fs::write(&live, b"x").unwrap();
+    let o = cpsloop(&["clean", "--out", dir.path().to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("trajectory.csv.2147483647.0.tmp"));
+    assert!(!stale.exists() && live.exists());
 }

@@ -44,7 +44,13 @@ fn sim_run(dir: &Path, steps: u64) {
     }
     .load()
     .unwrap();
-    run_sim(&loaded, dir).unwrap();
+    run_sim(
+        &loaded,
+        dir,
+        &cpsloop::traj_opts::TrajectoryOpts::default(),
+        &cpsloop::sim::SimControl::none(),
+    )
+    .unwrap();
 }
 
 #[test]
@@ -144,4 +150,47 @@ fn bad_input_names_the_file_and_the_column() {
         render(&run, &tmp.path().join("f"), &opts).unwrap_err()
     );
     assert!(e.contains("line 2, column `t`"), "{e}");
+}
+
+#[test]
+fn a_custom_scenario_and_profile_are_read_back_from_the_run_folder() {
+    let tmp = tempfile::TempDir::new().unwrap();
+    let scenario = tmp.path().join("custom.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"custom\"\nsteps = 1500\nattack = \"mine.toml\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        tmp.path().join("mine.toml"),
+        "name = \"mine\"\n[[component]]\nkind = \"sensor_bias\"\nb = \"0.01\"\n",
+    )
+    .unwrap();
+    let run = tmp.path().join("run");
+    let loaded = ScenarioOpts {
+        scenario: Some(scenario),
+        ..ScenarioOpts::default()
+    }
+    .load()
+    .unwrap();
+    let summary = run_sim(
+        &loaded,
+        &run,
+        &cpsloop::traj_opts::TrajectoryOpts::default(),
+        &cpsloop::sim::SimControl::none(),
+    )
+    .unwrap();
+    // The summary and the written scenario name the profile, not a path.
+    assert_eq!(summary.attack, "mine");
+    let written = std::fs::read_to_string(run.join("scenario.toml")).unwrap();
+    assert!(written.contains("attack = \"attack.toml\""), "{written}");
+    // No --scenario: the baseline is simulated from the folder's scenario.toml.
+    let opts = ReportOptions {
+        size: (400, 300),
+        baseline: BaselineSource::Simulate { scenario: None },
+    };
+    let files = render(&run, &tmp.path().join("figs"), &opts).unwrap();
+    assert!(files
+        .iter()
+        .any(|f| f.to_string_lossy().contains("fig7_resilient_vs_baseline")));
 }

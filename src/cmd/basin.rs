@@ -13,6 +13,7 @@ use cpsloop::basin::{parse_range, BasinGrid, BasinMap};
 use cpsloop::load::EtmArg;
 use cpsloop::report::plot;
 use cpsloop::sweep::{parse_controllers, prepare, run_cells, split_list, total_runs, Grid};
+use cpsloop::text::count;
 
 use super::sweep::{progress, write_all, CommonArgs};
 
@@ -127,8 +128,9 @@ pub fn run(args: BasinArgs) -> Result<ExitCode> {
     write_all(&args.out, &[("basin.md", &md)])?;
     print!("{md}");
     println!(
-        "{total} runs on {jobs} threads in {ran:.1} s ({:.1} s with the figures); wrote {}/basin.md, \
+        "{} on {jobs} threads in {ran:.1} s ({:.1} s with the figures); wrote {}/basin.md, \
          basin.csv and {} figures",
+        count(total as u64, "run"),
         started.elapsed().as_secs_f64(),
         args.out.display(),
         figures.iter().map(Vec::len).sum::<usize>()

@@ -14,14 +14,15 @@ pub struct CleanArgs {
     /// Only this loop (default: every cpsloop loop).
     #[arg(long = "loop", value_name = "ID")]
     pub loop_id: Option<String>,
-    /// Output folder whose stale `*.<pid>.<n>.tmp` files to remove (repeatable; default: out/run).
+    /// Output folder whose stale `*.<pid>.<n>.tmp` files to remove (repeatable; default:
+    /// out/run and out/sim).
     #[arg(long, value_name = "DIR")]
     pub out: Vec<PathBuf>,
 }
 
 /// Removes the stale temporaries of every output folder asked for.
 fn clean_outputs(dirs: &[PathBuf]) -> Result<()> {
-    let default = [PathBuf::from("out/run")];
+    let default = [PathBuf::from("out/run"), PathBuf::from("out/sim")];
     let dirs = if dirs.is_empty() { &default[..] } else { dirs };
     for dir in dirs {
         for path in remove_stale_temporaries(dir)? {

@@ -87,6 +87,16 @@ impl Cli {
     }
 }
 
+impl Cli {
+    /// A role subcommand not spawned by `cpsloop run` (no launcher pid in its environment).
+    pub fn started_by_hand(&self) -> bool {
+        matches!(
+            self.command,
+            Some(Command::Plant(_) | Command::Attacker(_) | Command::Controller(_))
+        ) && cpsloop::logging::role_started_by_hand()
+    }
+}
+
 pub fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         None => run::run(&cpsloop::launcher::RunArgs {
@@ -97,6 +107,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
             out: None,
             timeout: cpsloop::runtime::DEFAULT_TIMEOUT_S,
             restart: Vec::new(),
+            trajectory: Default::default(),
         }),
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Plant(a)) => run::role(cpsloop::runtime::RoleName::Plant, &a),

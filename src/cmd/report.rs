@@ -16,8 +16,8 @@ pub struct ReportArgs {
     /// with the run's scenario and `--controller baseline`).
     #[arg(long, value_name = "DIR2", conflicts_with = "no_baseline")]
     pub baseline: Option<PathBuf>,
-    /// The run's scenario file, needed to simulate the baseline of a run that did not use the
-    /// built-in example.
+    /// The run's scenario file for the simulated baseline (default: DIR/scenario.toml, which
+    /// `sim` and `run` write; needed only for older run folders without one).
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
     /// Skip Fig. 7.

@@ -2,10 +2,8 @@
 //! preset, each cell an ensemble of initial states → DIR/resilience.{md,csv,json} and one
 //! figure per family.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
@@ -16,8 +14,9 @@ use cpsloop::resilience::{
     all_controllers, controller_name, csv, figures, json, markdown, run_count, run_study,
     FamilyPlan, Row, Study,
 };
+use cpsloop::text::count;
 use cpsloop_attacker::Family;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use toml::Value;
 
 #[derive(Debug, Clone, Args)]
@@ -157,16 +156,7 @@ fn superscript(n: usize) -> String {
 }
 
 fn progress(total: usize) -> ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let b = ProgressBar::new(total as u64);
-    b.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} (eta {eta})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    b.enable_steady_tick(Duration::from_millis(200));
-    b
+    cpsloop::progress::bar(total as u64, "runs")
 }
 
 pub fn run(args: ResilienceArgs) -> Result<ExitCode> {
@@ -281,7 +271,8 @@ pub fn run(args: ResilienceArgs) -> Result<ExitCode> {
         print!("{}", &md[at..]);
     }
     println!(
-        "{total} runs on {jobs} threads in {wall:.1} s; wrote {}/resilience.md, .csv, .json and {} figure files",
+        "{} on {jobs} threads in {wall:.1} s; wrote {}/resilience.md, .csv, .json and {} figure files",
+        count(total as u64, "run"),
         args.out.display(),
         figs.len()
     );

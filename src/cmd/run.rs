@@ -11,7 +11,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let outcome = launcher::run(args)?;
     println!("{}", outcome.summary.human());
     let dir = args.out.clone().unwrap_or_else(|| "out/run".into());
-    println!("  wrote {}/summary.json and trajectory.csv", dir.display());
+    println!("  {}", outcome.summary.written(&dir));
     match outcome.failure {
         None => Ok(ExitCode::SUCCESS),
         Some(f) => {

@@ -5,24 +5,41 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Args;
+use cpsloop::ipc::shutdown::Shutdown;
 use cpsloop::load::ScenarioOpts;
-use cpsloop::sim::run_sim;
+use cpsloop::sim::{run_sim, SimControl};
+use cpsloop::traj_opts::TrajectoryOpts;
 
 #[derive(Debug, Clone, Default, Args)]
 pub struct SimArgs {
     #[command(flatten)]
     pub scenario: ScenarioOpts,
-    /// Output folder for summary.json and trajectory.csv.
+    /// Output folder for summary.json, trajectory.csv and scenario.toml.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub trajectory: TrajectoryOpts,
 }
 
 pub fn run(args: SimArgs) -> Result<ExitCode> {
     let loaded = args.scenario.load()?;
     let dir = args.out.unwrap_or_else(|| PathBuf::from("out/sim"));
-    let summary = run_sim(&loaded, &dir)?;
+    // Ctrl-C stops the loop between two steps; what ran is written, marked incomplete.
+    let shutdown = Shutdown::install()?;
+    let bar = cpsloop::progress::bar(loaded.scenario.steps, "steps");
+    let summary = run_sim(
+        &loaded,
+        &dir,
+        &args.trajectory,
+        &SimControl {
+            stop: &|| shutdown.cause(),
+            progress: &|rows| bar.set_position(rows),
+        },
+    );
+    bar.finish_and_clear();
+    let summary = summary?;
     println!("{}", summary.human());
-    println!("  wrote {}/summary.json and trajectory.csv", dir.display());
+    println!("  {}", summary.written(&dir));
     if let Some(why) = &summary.failure {
         eprintln!("error: {why}");
         return Ok(ExitCode::FAILURE);

@@ -1,10 +1,9 @@
 //! `cpsloop sweep`: run a grid in-process and write DIR/sweep.md and DIR/sweep.csv; with an
 //! x(0) option every cell is an ensemble and DIR/sweep.json and DIR/runs.csv are added.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -16,7 +15,8 @@ use cpsloop::sweep::{
     run_grid, runs_csv, split_list, stats_csv, stats_markdown, total_runs, Grid, StatsJson,
     X0Options, X0Spec,
 };
-use indicatif::{ProgressBar, ProgressStyle};
+use cpsloop::text::count;
+use indicatif::ProgressBar;
 
 #[derive(Debug, Clone, Args)]
 pub struct SweepArgs {
@@ -110,16 +110,7 @@ impl CommonArgs {
 
 /// A progress bar with ETA on a terminal's stderr; hidden otherwise.
 pub fn progress(len: usize) -> ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let b = ProgressBar::new(len as u64);
-    b.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} (eta {eta}) {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    b.enable_steady_tick(Duration::from_millis(200));
-    b
+    cpsloop::progress::bar(len as u64, "runs")
 }
 
 /// Writes each (name, text) into `dir` atomically.
@@ -190,8 +181,8 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
         write_all(&args.out, &[("sweep.md", &md), ("sweep.csv", &csv(&rows))])?;
         print!("{md}");
         println!(
-            "{} runs on {jobs} threads in {:.1} s; wrote {}/sweep.md and sweep.csv",
-            rows.len(),
+            "{} on {jobs} threads in {:.1} s; wrote {}/sweep.md and sweep.csv",
+            count(rows.len() as u64, "run"),
             started.elapsed().as_secs_f64(),
             args.out.display()
         );
@@ -228,9 +219,10 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
     )?;
     print!("{md}");
     println!(
-        "{total} runs ({} cells) on {jobs} threads in {:.1} s; wrote {}/sweep.md, sweep.csv, \
-         sweep.json and runs.csv",
-        cells.len(),
+        "{} ({}) on {jobs} threads in {:.1} s; wrote {}/sweep.md, sweep.csv, sweep.json and \
+         runs.csv",
+        count(total as u64, "run"),
+        count(cells.len() as u64, "cell"),
         started.elapsed().as_secs_f64(),
         args.out.display()
     );

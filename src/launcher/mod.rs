@@ -14,7 +14,6 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use cpsloop_attacker::builtin;
 use cpsloop_common::frames::{AttackerTelemetry, ControllerTelemetry, PlantTelemetry};
 use cpsloop_common::metrics::MetricsAccumulator;
 use cpsloop_common::naming::{validate_loop_id, Channel};
@@ -23,11 +22,12 @@ use crate::ipc::cleanup::{alive_nodes, dead_nodes, remove_dead_nodes};
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::{create_node, Rx, WaitStrategy};
 use crate::load::{Loaded, ScenarioOpts};
-use crate::output::{ensure_dir, write_atomic, TrajectoryWriter};
+use crate::output::ensure_dir;
 use crate::proc::{Mode, DEFAULT_WAIT};
 use crate::runtime::recorder::{self, stats, Recorder};
 use crate::runtime::RoleName;
 use crate::summary::{Outage, Summary};
+use crate::traj_opts::TrajectoryOpts;
 use supervisor::{RoleChild, RoleGroup, STOP_GRACE};
 use writer::{DeferredRows, RowSink};
 
@@ -52,6 +52,8 @@ pub struct RunArgs {
     /// Restart this role if it crashes (realtime mode; only `attacker`), up to 3 times.
     #[arg(long, value_name = "ROLE", value_parser = ["attacker"])]
     pub restart: Vec<String>,
+    #[command(flatten)]
+    pub trajectory: TrajectoryOpts,
 }
 
 /// How long the launcher sleeps when no telemetry was queued: long enough that its wake-ups
@@ -87,23 +89,11 @@ pub struct RunOutcome {
     pub failure: Option<String>,
 }
 
-/// Writes the scenario the roles load (the attack resolved to a file of its own unless
-/// built-in), so they do not depend on the launcher's working folder.
-fn write_role_scenario(loaded: &Loaded, dir: &Path) -> Result<PathBuf> {
-    let mut s = loaded.scenario.clone();
-    if builtin::builtin_toml(&s.attack).is_none() {
-        let path = dir.join("attack.toml");
-        write_atomic(&path, loaded.profile.to_toml().as_bytes())?;
-        s.attack = abs(&path)?.display().to_string();
-    }
-    let path = dir.join("scenario.toml");
-    write_atomic(
-        &path,
-        toml::to_string(&s)
-            .context("serialising the scenario")?
-            .as_bytes(),
-    )?;
-    abs(&path)
+/// Writes the scenario the roles load, and returns its absolute path and that of its profile
+/// file (None for a built-in), so the roles do not depend on the launcher's working folder.
+fn write_role_scenario(loaded: &Loaded, dir: &Path) -> Result<(PathBuf, Option<PathBuf>)> {
+    let attack = crate::scenario_file::write_scenario(loaded, dir)?;
+    Ok((abs(&dir.join("scenario.toml"))?, attack))
 }
 
 fn abs(p: &Path) -> Result<PathBuf> {
@@ -237,9 +227,14 @@ fn silent_role(seen: &[(RoleName, Instant); 3], silence: Duration) -> Option<(Ro
         .find(|(_, quiet)| *quiet > silence)
 }
 
-/// The command line every role gets.
-fn role_args(args: &RunArgs, loop_id: &str, scenario: &Path, wait: WaitStrategy) -> Vec<String> {
-    vec![
+/// The command line every role gets (`attack`: the profile file, absolute).
+fn role_args(
+    args: &RunArgs,
+    loop_id: &str,
+    (scenario, attack): &(PathBuf, Option<PathBuf>),
+    wait: WaitStrategy,
+) -> Vec<String> {
+    let mut v = vec![
         "--loop".into(),
         loop_id.into(),
         "--scenario".into(),
@@ -251,7 +246,11 @@ fn role_args(args: &RunArgs, loop_id: &str, scenario: &Path, wait: WaitStrategy)
         "--record".into(),
         "--timeout".into(),
         args.timeout.to_string(),
-    ]
+    ];
+    if let Some(a) = attack {
+        v.extend(["--attack".into(), a.display().to_string()]);
+    }
+    v
 }
 
 /// Starts the three roles; if one cannot start, the group drops and stops the others.
@@ -315,9 +314,14 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let node = create_node(&loop_id, "launcher")?;
     let ports = TelemetryPorts::open(&node, &loop_id)?;
     let n = s.plant.order;
-    let writer = TrajectoryWriter::create(&dir.join("trajectory.csv"), n)?;
+    args.trajectory.warn_if_large(s.steps, n);
+    let writer = args
+        .trajectory
+        .writer(&dir, n)?
+        .map(RowSink::spawn)
+        .transpose()?;
     let mut rec = Recorder::new(
-        DeferredRows::new(RowSink::spawn(writer)?),
+        DeferredRows::new(writer),
         MetricsAccumulator::new(n, s.dt, s.steps, s.divergence_bound),
     );
 
@@ -338,8 +342,10 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let silence = Duration::from_secs_f64(args.timeout.max(0.1));
     // When each role's telemetry last arrived (from the loop's first telemetry on).
     let mut seen: Option<[(RoleName, Instant); 3]> = None;
+    let bar = crate::progress::bar(s.steps, "steps");
     loop {
         let drained = ports.drain(&mut rec)?;
+        bar.set_position(rec.rows);
         let got = drained.any;
         if got {
             last_progress = Instant::now();
@@ -481,6 +487,7 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     if let Some(o) = outage.take() {
         outages.push(o.close(rec.counters().deadline_misses));
     }
+    bar.finish_and_clear();
     children.stop_all(STOP_GRACE);
     // Whatever is still queued belongs to the outputs.
     ports.drain(&mut rec)?;
@@ -519,7 +526,8 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     summary.latency_ns = Some(loop_rt);
     summary.hops_ns = Some(latency.hops_ns());
     summary.swaps = swaps;
-    summary.trajectory_sha256 = Some(sha);
+    summary.trajectory_sha256 = sha;
+    summary.decimate = args.trajectory.decimate;
     summary.wall_s = started.elapsed().as_secs_f64();
     summary.wait = Some(wait.name().into());
     summary.loop_id = Some(loop_id);

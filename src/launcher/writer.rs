@@ -103,14 +103,15 @@ impl Drop for RowSink {
 /// this many rows (≈ 40 MiB) on long runs.
 const DEFER_ROWS: usize = 65_536;
 
-/// The launcher's row sink: rows deferred in batches of [`DEFER_ROWS`] to the writer thread.
+/// The launcher's row sink: rows deferred in batches of [`DEFER_ROWS`] to the writer thread
+/// (none: `--no-trajectory`, rows are dropped).
 pub struct DeferredRows {
-    writer: RowSink,
+    writer: Option<RowSink>,
     rows: Vec<TrajectoryRow>,
 }
 
 impl DeferredRows {
-    pub fn new(writer: RowSink) -> Self {
+    pub fn new(writer: Option<RowSink>) -> Self {
         Self {
             writer,
             rows: Vec::new(),
@@ -123,18 +124,24 @@ impl DeferredRows {
             return Ok(());
         }
         let rows = std::mem::replace(&mut self.rows, Vec::with_capacity(DEFER_ROWS));
-        self.writer.send(rows)
+        match &mut self.writer {
+            Some(w) => w.send(rows),
+            None => Ok(()),
+        }
     }
 
-    /// Flushes and renames the trajectory; returns its SHA-256.
-    pub fn finish(mut self) -> Result<String> {
+    /// Flushes and renames the trajectory; returns its SHA-256 (None without a trajectory).
+    pub fn finish(mut self) -> Result<Option<String>> {
         self.flush()?;
-        self.writer.finish()
+        self.writer.take().map(RowSink::finish).transpose()
     }
 }
 
 impl crate::runtime::recorder::Rows for DeferredRows {
     fn push(&mut self, row: &TrajectoryRow) -> Result<()> {
+        if self.writer.is_none() {
+            return Ok(());
+        }
         self.rows.push(*row);
         if self.rows.len() >= DEFER_ROWS {
             self.flush()?;

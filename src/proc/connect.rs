@@ -14,6 +14,9 @@ pub fn wait_until(
     mut ready: impl FnMut() -> bool,
 ) -> Result<()> {
     let started = Instant::now();
+    if !ready() {
+        tracing::info!("waiting for {what} to connect (timeout {timeout:?})");
+    }
     while !ready() {
         if shutdown.requested() {
             bail!("termination requested while waiting for {what}");
@@ -23,5 +26,6 @@ pub fn wait_until(
         }
         std::thread::sleep(Duration::from_millis(1));
     }
+    tracing::info!("{what}: connected");
     Ok(())
 }

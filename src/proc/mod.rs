@@ -123,14 +123,7 @@ struct RoleCli {
 pub fn role_binary_main(role: RoleName) -> std::process::ExitCode {
     use clap::Parser;
     let cli = RoleCli::parse();
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-                tracing_subscriber::EnvFilter::new("warn,iceoryx2_bb_loggers=error")
-            }),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    crate::logging::init(!crate::logging::role_started_by_hand());
     match run_role(role, &cli.args) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

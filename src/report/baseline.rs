@@ -1,7 +1,7 @@
 //! The non-resilient baseline run of Fig. 7: read from another run's folder, or simulated
 //! in-process with the same scenario as the run being reported.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
@@ -37,23 +37,40 @@ pub fn from_dir(dir: &Path) -> Result<Baseline> {
     })
 }
 
-/// The options that re-create the run of `info` with the baseline controller. A run of a
-/// scenario file needs that file (`scenario`): summary.json names the scenario only.
-pub fn baseline_opts(info: &Summary, scenario: Option<&Path>) -> Result<ScenarioOpts> {
+/// The options that re-create the run of `info` (its folder `run_dir`) with the baseline
+/// controller. The scenario is `scenario` if given, else the folder's `scenario.toml` (what
+/// `sim` and `run` write); only a folder without one (an older run) of a scenario other than
+/// the built-in example needs `--scenario`. The profile is the folder's `attack.toml` when it
+/// has one (a profile file), else the built-in that summary.json names.
+pub fn baseline_opts(
+    info: &Summary,
+    run_dir: &Path,
+    scenario: Option<&Path>,
+) -> Result<ScenarioOpts> {
+    let written = crate::scenario_file::read_back(run_dir);
+    let attack = written
+        .as_ref()
+        .and_then(|(_, a)| a.as_ref())
+        .map_or_else(|| info.attack.clone(), |a| a.display().to_string());
+    let scenario = scenario
+        .map(Path::to_path_buf)
+        .or_else(|| written.map(|(s, _)| s));
     let default_name = Scenario::paper_example().name;
     if scenario.is_none() && info.scenario != default_name {
         bail!(
-            "the run used scenario `{}`, not the built-in `{default_name}`: pass its file with \
-             --scenario FILE, or a baseline run with --baseline DIR",
-            info.scenario
+            "the run used scenario `{}`, not the built-in `{default_name}`, and {} has no \
+             scenario.toml: pass its file with --scenario FILE, or a baseline run with \
+             --baseline DIR",
+            info.scenario,
+            run_dir.display()
         );
     }
     let etm = EtmArg::from_str(&info.etm, true)
         .map_err(|e| anyhow::anyhow!("summary.json etm `{}`: {e}", info.etm))?;
     Ok(ScenarioOpts {
-        scenario: scenario.map(PathBuf::from),
+        scenario,
         preset: Some(info.preset.clone()),
-        attack: Some(info.attack.clone()),
+        attack: Some(attack),
         etm: Some(etm),
         controller: Some(ControllerArg::Baseline),
         steps: Some(info.steps),
@@ -63,9 +80,9 @@ pub fn baseline_opts(info: &Summary, scenario: Option<&Path>) -> Result<Scenario
     })
 }
 
-/// Simulates the baseline in-process with the run's scenario.
-pub fn simulated(info: &Summary, scenario: Option<&Path>) -> Result<Baseline> {
-    let loaded = baseline_opts(info, scenario)?
+/// Simulates the baseline in-process with the scenario of the run in `run_dir`.
+pub fn simulated(info: &Summary, run_dir: &Path, scenario: Option<&Path>) -> Result<Baseline> {
+    let loaded = baseline_opts(info, run_dir, scenario)?
         .load()
         .context("loading the baseline scenario")?;
     let n = loaded.scenario.plant.order;

@@ -70,7 +70,7 @@ pub fn render(run_dir: &Path, out_dir: &Path, opts: &ReportOptions) -> Result<Ve
     let base = match &opts.baseline {
         BaselineSource::Dir(d) => Some(baseline::from_dir(d)?),
         BaselineSource::Simulate { scenario } => {
-            Some(baseline::simulated(&info, scenario.as_deref())?)
+            Some(baseline::simulated(&info, run_dir, scenario.as_deref())?)
         }
         BaselineSource::Skip => None,
     };

@@ -4,25 +4,7 @@
 use cpsloop_common::error::Sig;
 
 use super::{HopsNs, LatencyStats, Summary};
-
-/// `v` with `decimals` decimals, or 6 significant digits in exponent form when it is too
-/// large for that to stay short (a diverged run's control effort).
-fn fixed(v: f64, decimals: usize) -> String {
-    if v.is_finite() && v.abs() < 1e6 {
-        format!("{v:.decimals$}")
-    } else {
-        Sig(v).to_string()
-    }
-}
-
-/// `n` with the singular or plural of `word` ("1 row", "2 rows").
-pub fn count(n: u64, word: &str) -> String {
-    if n == 1 {
-        format!("{n} {word}")
-    } else {
-        format!("{n} {word}s")
-    }
-}
+use crate::text::{count, fixed};
 
 /// `part` as a percentage of `whole`.
 fn percent(part: u64, whole: u64) -> String {
@@ -88,6 +70,19 @@ impl Summary {
             s += &format!("\n  INCOMPLETE: {f}");
         }
         s
+    }
+
+    /// "wrote DIR/summary.json, …": the files of the run in `dir`.
+    pub fn written(&self, dir: &std::path::Path) -> String {
+        let traj = if self.trajectory_sha256.is_some() {
+            ", trajectory.csv"
+        } else {
+            ""
+        };
+        format!(
+            "wrote {}/summary.json{traj} and scenario.toml",
+            dir.display()
+        )
     }
 
     /// The residual |x − x̌| and, when the profile changed, IAE and max|x| per segment.

@@ -127,12 +127,21 @@ where
         let k = self.k;
         let (t, x) = self.role.sample();
         if k == self.steps {
-            tracing::info!(
-                steps = k,
-                rejected = self.t.rejected_frames,
-                deadline_misses = self.t.deadline_misses,
-                "plant finished"
-            );
+            // Lockstep has no deadlines: no deadline count to report.
+            if self.mode == Mode::Realtime {
+                tracing::info!(
+                    steps = k,
+                    rejected = self.t.rejected_frames,
+                    deadline_misses = self.t.deadline_misses,
+                    "plant finished"
+                );
+            } else {
+                tracing::info!(
+                    steps = k,
+                    rejected = self.t.rejected_frames,
+                    "plant finished"
+                );
+            }
             return self.stop(k, t, TELEMETRY_LAST, 0);
         }
         if beyond_bound(&x[..self.role.order()], self.bound) {
