@@ -61,3 +61,58 @@ fn check_says_ok_or_lists_every_error() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn check_at_time_warns_about_windows_already_over() {
+    // The built-in replay records 10..14 s: swapped in at 70 s it has nothing to record.
+    let out = cpsloop(&["attack", "check", "replay", "--at-time", "70"]);
+    assert!(out.status.success(), "{out:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning: profile `replay`: component 1 (replay): record = [10, 14) s is over at t = 70 s"),
+        "{err}"
+    );
+    let out = cpsloop(&["attack", "check", "replay", "--at-time", "8"]);
+    assert!(String::from_utf8_lossy(&out.stderr).is_empty(), "{out:?}");
+    // `attack set --at-time` says so before it asks the loop.
+    let out = cpsloop(&[
+        "attack",
+        "set",
+        "replay",
+        "--loop",
+        &loop_id("past"),
+        "--at-time",
+        "70",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("record = [10, 14) s is over at t = 70 s"),
+        "{err}"
+    );
+}
+
+#[test]
+fn profile_size_limits_name_the_key_and_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut many = String::from("name = \"many\"\n");
+    for _ in 0..300 {
+        many += "[[component]]\nkind = \"sensor_bias\"\nb = \"0\"\n";
+    }
+    let long = format!(
+        "name = \"long\"\n[[component]]\nkind = \"sensor_bias\"\nb = \"{}\"\n",
+        vec!["x1"; 3000].join("+")
+    );
+    for (name, text, needle) in [
+        ("many.toml", many, "300 components: at most 256"),
+        (
+            "long.toml",
+            long,
+            "b: expression of 8999 characters: at most 4096",
+        ),
+    ] {
+        let out = cpsloop(&["attack", "check", &write(dir.path(), name, &text)]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+}

@@ -15,6 +15,7 @@ pub mod family;
 pub mod profile;
 pub mod ring;
 pub mod schedule;
+pub mod windows;
 
 use cpsloop_common::profile::AttackProfileSpec;
 use cpsloop_common::telemetry::AttackRecord;

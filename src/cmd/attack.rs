@@ -9,7 +9,10 @@ use clap::{Args, Subcommand};
 use cpsloop::load::profile_text;
 use cpsloop::swap::client::{request_swap, SwapReply};
 use cpsloop::swap::SwapAt;
-use cpsloop_attacker::{builtin, builtin_profile, compile_text, CompileContext};
+use cpsloop::text::count;
+use cpsloop_attacker::windows::windows_in_past;
+use cpsloop_attacker::{builtin, builtin_profile, compile_text, parse_profile, CompileContext};
+use cpsloop_common::error::Sig;
 use cpsloop_common::scenario::Scenario;
 
 #[derive(Debug, Subcommand)]
@@ -33,6 +36,19 @@ pub struct CheckArgs {
     /// paper example).
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
+    /// Check it as swapped in at t = T seconds: warn about windows already over by then
+    /// (windows count seconds of the run, not of the profile).
+    #[arg(long, value_name = "T")]
+    pub at_time: Option<f64>,
+}
+
+/// Prints a warning for each window of `spec` over when it comes into force at `t`.
+fn warn_windows_in_past(spec: &cpsloop_common::profile::AttackProfileSpec, t: f64) -> usize {
+    let past = windows_in_past(spec, t);
+    for w in &past {
+        eprintln!("warning: profile `{}`: {w}", spec.name);
+    }
+    past.len()
 }
 
 #[derive(Debug, Args)]
@@ -91,7 +107,15 @@ fn check(a: &CheckArgs) -> Result<ExitCode> {
     let (text, _) = profile_text(&a.profile, None)?;
     match compile_text(&text, &a.profile, &ctx) {
         Ok(p) => {
-            println!("ok: {} ({} components)", p.name, p.components.len());
+            println!(
+                "ok: {} ({})",
+                p.name,
+                count(p.components.len() as u64, "component")
+            );
+            if let Some(t) = a.at_time {
+                let spec = parse_profile(&text, &a.profile)?;
+                warn_windows_in_past(&spec, t);
+            }
             Ok(ExitCode::SUCCESS)
         }
         Err(e) => {
@@ -107,6 +131,10 @@ fn check(a: &CheckArgs) -> Result<ExitCode> {
 
 fn set(a: &SetArgs) -> Result<ExitCode> {
     let (text, _) = profile_text(&a.profile, None)?;
+    // The client knows the time of an --at-time swap: say so before a window is missed.
+    if let (Some(t), Ok(spec)) = (a.at_time, parse_profile(&text, &a.profile)) {
+        warn_windows_in_past(&spec, t);
+    }
     let at = match (a.at_step, a.at_time) {
         (Some(k), _) => SwapAt::Step(k),
         (None, Some(t)) => SwapAt::Time(t),
@@ -121,8 +149,9 @@ fn set(a: &SetArgs) -> Result<ExitCode> {
             profile,
         } => {
             println!(
-                "accepted: profile `{profile}` in force from step {step} (t = {t} s), \
-                 profile index {index} in trajectory.csv"
+                "accepted: profile `{profile}` in force from step {step} (t = {} s), \
+                 profile index {index} in trajectory.csv",
+                Sig(t)
             );
             Ok(ExitCode::SUCCESS)
         }
