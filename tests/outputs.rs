@@ -163,3 +163,92 @@ fn clean_removes_the_temporaries_of_dead_writers() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("trajectory.csv.2147483647.0.tmp"));
     assert!(!stale.exists() && live.exists());
 }
+
+#[test]
+fn realtime_shows_deadline_misses_missing_rows_and_what_latency_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let id = support::loop_id("rt-console");
+    let o = cpsloop(&[
+        "run",
+        "--mode",
+        "realtime",
+        "--steps",
+        "1500",
+        "--loop",
+        &id,
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = summary(dir.path());
+    let misses = s["deadline_misses"].as_u64().expect("deadline_misses");
+    assert!(
+        stdout.contains(&format!("deadline misses={misses} of ")),
+        "{stdout}"
+    );
+    let missing = s["missing_steps"].as_u64().expect("missing_steps");
+    assert!(
+        stdout.contains(&format!("missing rows={missing}:")),
+        "{stdout}"
+    );
+    let count = s["latency_ns"]["count"].as_u64().unwrap();
+    let covers = s["latency_covers"].as_str().expect("latency_covers");
+    assert!(
+        covers.starts_with(&format!("{count} samples: those the controller answered")),
+        "{covers}"
+    );
+    assert!(
+        stdout.contains(&format!("latency counts {covers}")),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn lockstep_prints_no_deadline_count_and_logs_have_no_colour_codes() {
+    let dir = tempfile::tempdir().unwrap();
+    let id = support::loop_id("ls-console");
+    let o = std::process::Command::new(support::exe())
+        .args([
+            "run",
+            "--steps",
+            "500",
+            "--loop",
+            &id,
+            "--out",
+            dir.path().to_str().unwrap(),
+        ])
+        .env("RUST_LOG", "info")
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(stderr.contains("plant finished"), "{stderr}");
+    assert!(!stderr.contains("deadline"), "{stderr}");
+    assert!(!stdout.contains("deadline"), "{stdout}");
+    // stderr is a pipe here: no ANSI escape codes.
+    assert!(!stderr.contains('\u{1b}'), "{stderr}");
+    assert!(summary(dir.path()).get("deadline_misses").is_none());
+}
+
+#[test]
+fn a_role_started_by_hand_says_what_it_waits_for() {
+    let o = cpsloop(&[
+        "controller",
+        "--loop",
+        &support::loop_id("by-hand"),
+        "--timeout",
+        "0.5",
+    ]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("waiting for the attacker"), "{stderr}");
+    assert!(stderr.contains("to connect"), "{stderr}");
+}

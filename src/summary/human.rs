@@ -117,13 +117,15 @@ impl Summary {
         let Some(misses) = self.deadline_misses else {
             return String::new();
         };
-        let steps = self.metrics.steps_run + self.missing_steps.unwrap_or(0);
+        let missing = self.missing_steps.unwrap_or(0);
+        let steps = self.metrics.steps_run + missing;
         format!(
-            "  deadline misses={} of {} steps ({}): no actuator frame (not even the held \
-             command) arrived within the sample period\n",
+            "  deadline misses={} of {} steps ({}), missing rows={}: a miss is a sample period \
+             that ended before any actuator frame (not even the held command) arrived\n",
             misses,
             steps,
-            percent(misses, steps)
+            percent(misses, steps),
+            missing
         )
     }
 
