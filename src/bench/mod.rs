@@ -75,6 +75,19 @@ pub struct BenchArgs {
     pub memory_steps: u64,
 }
 
+impl BenchArgs {
+    /// How many measurements [`run`] starts (each announced once through its `progress`):
+    /// three per lockstep strategy, one per realtime strategy, the sim's throughput, memory.
+    pub fn measurements(&self) -> u64 {
+        let realtime = if self.realtime_steps > 0 {
+            self.realtime_strategies.len()
+        } else {
+            0
+        };
+        (3 * self.strategies.len() + realtime + 1 + usize::from(self.memory_steps > 0)) as u64
+    }
+}
+
 impl Default for BenchArgs {
     fn default() -> Self {
         Self {
@@ -232,7 +245,8 @@ fn p99(r: &LoopResult) -> Option<u64> {
 }
 
 /// Runs every measurement, writes DIR/bench.json and DIR/bench.md, returns the report.
-/// `progress` receives one line per measurement as it starts and ends.
+/// `progress` receives one line per measurement as it starts ([`BenchArgs::measurements`] in
+/// all when nothing fails or is interrupted).
 pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchReport> {
     let started = Instant::now();
     let load_before = loadavg();
@@ -359,7 +373,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         ) {
             Ok(m) => Some(m),
             Err(e) => {
-                progress(&format!("memory measurement failed: {e:#}"));
+                tracing::warn!("memory measurement failed: {e:#}");
                 None
             }
         }
@@ -416,4 +430,21 @@ fn throughput(args: &BenchArgs, lockstep: &[StrategyRow]) -> Result<Option<Throu
         lockstep_wall_s: l.wall_s,
         lockstep_steps_per_s: l.steps as f64 / l.wall_s.max(1e-12),
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BenchArgs;
+
+    #[test]
+    fn the_default_bench_announces_every_measurement_it_counts() {
+        // 3 lockstep strategies × 3, 2 realtime, throughput, memory.
+        assert_eq!(BenchArgs::default().measurements(), 13);
+        let quick = BenchArgs {
+            realtime_steps: 0,
+            memory_steps: 0,
+            ..BenchArgs::default()
+        };
+        assert_eq!(quick.measurements(), 10);
+    }
 }

@@ -7,7 +7,20 @@ use anyhow::Result;
 pub use cpsloop::bench::{BenchArgs, BenchChildArgs};
 
 pub fn run(args: BenchArgs) -> Result<ExitCode> {
-    let report = cpsloop::bench::run(&args, &mut |line| eprintln!("bench: {line}"))?;
+    // On a terminal a bar over the measurements, each named as it starts; else one line each.
+    let bar = cpsloop::progress::bar(args.measurements(), "measurements");
+    let mut started = 0;
+    let report = cpsloop::bench::run(&args, &mut |line| {
+        if bar.is_hidden() {
+            eprintln!("bench: {line}");
+        } else {
+            bar.set_position(started);
+            bar.set_message(line.to_string());
+        }
+        started += 1;
+    });
+    bar.finish_and_clear();
+    let report = report?;
     println!("{}", cpsloop::bench::table::markdown(&report));
     println!("wrote {0}/bench.json and {0}/bench.md", args.out.display());
     Ok(ExitCode::SUCCESS)

@@ -8,7 +8,14 @@ use cpsloop::proc::{self, RoleArgs};
 use cpsloop::runtime::RoleName;
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
-    let outcome = launcher::run(args)?;
+    // The length is known once the scenario is loaded.
+    let bar = cpsloop::progress::bar(0, "steps");
+    let outcome = launcher::run_with(args, &|rows, steps| {
+        bar.set_length(steps);
+        bar.set_position(rows);
+    });
+    bar.finish_and_clear();
+    let outcome = outcome?;
     println!("{}", outcome.summary.human());
     let dir = args.out.clone().unwrap_or_else(|| "out/run".into());
     println!("  {}", outcome.summary.written(&dir));

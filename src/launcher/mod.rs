@@ -286,7 +286,14 @@ fn latency_covers(mode: Mode, count: u64) -> String {
     }
 }
 
+/// Runs the loop of `args` (see the module documentation).
 pub fn run(args: &RunArgs) -> Result<RunOutcome> {
+    run_with(args, &|_, _| {})
+}
+
+/// [`run`], telling `progress` the rows recorded so far and the steps planned, as they come
+/// (for a progress bar).
+pub fn run_with(args: &RunArgs, progress: &dyn Fn(u64, u64)) -> Result<RunOutcome> {
     let started = Instant::now();
     let loaded = args.scenario.load()?;
     let s = &loaded.scenario;
@@ -342,10 +349,9 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let silence = Duration::from_secs_f64(args.timeout.max(0.1));
     // When each role's telemetry last arrived (from the loop's first telemetry on).
     let mut seen: Option<[(RoleName, Instant); 3]> = None;
-    let bar = crate::progress::bar(s.steps, "steps");
     loop {
         let drained = ports.drain(&mut rec)?;
-        bar.set_position(rec.rows);
+        progress(rec.rows, s.steps);
         let got = drained.any;
         if got {
             last_progress = Instant::now();
@@ -487,7 +493,6 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     if let Some(o) = outage.take() {
         outages.push(o.close(rec.counters().deadline_misses));
     }
-    bar.finish_and_clear();
     children.stop_all(STOP_GRACE);
     // Whatever is still queued belongs to the outputs.
     ports.drain(&mut rec)?;
