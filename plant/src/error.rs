@@ -1,6 +1,6 @@
 //! Why a plant could not be built from its spec, or could not take a step.
 
-use cpsloop_common::error::{sig_point, Sig};
+use cpsloop_common::error::{sig_point, Num, Sig};
 use cpsloop_common::expr::ExprError;
 use cpsloop_common::MAX_ORDER;
 
@@ -38,7 +38,10 @@ pub enum PlantError {
     },
     #[error("switching: {0}")]
     Switching(String),
-    #[error("step {step}: non-finite input (v = {v}, rho_u = {rho_u}, dt = {dt})")]
+    #[error(
+        "step {step}: non-finite input (v = {}, rho_u = {}, dt = {})",
+        Num(*.v), Num(*.rho_u), Num(*.dt)
+    )]
     NonFiniteCommand {
         step: u64,
         v: f64,
@@ -49,7 +52,10 @@ pub enum PlantError {
     SamplePeriod { step: u64, dt: f64 },
     #[error("step {step}: sample period changed from {first} to {dt} (t_k = k·dt needs one dt)")]
     SamplePeriodChanged { step: u64, first: f64, dt: f64 },
-    #[error("step {step} (t = {t}): the plant state or actuator output would become non-finite")]
+    #[error(
+        "step {step} (t = {}): the plant state or actuator output would become non-finite",
+        Sig(*.t)
+    )]
     NonFiniteState { step: u64, t: f64 },
     /// A mode dynamics f_{mode,index} evaluated to NaN or ±inf at a finite state (at the
     /// start of the step or at an RK4 stage inside it): a model error, not a divergence.
@@ -67,4 +73,28 @@ pub enum PlantError {
         /// x1..xn where it was evaluated.
         x: Vec<f64>,
     },
+}
+
+#[cfg(test)]
+mod message_tests {
+    use super::PlantError;
+
+    #[test]
+    fn messages_print_short_numbers() {
+        let e = PlantError::NonFiniteCommand {
+            step: 3,
+            v: 1e300,
+            rho_u: f64::NAN,
+            dt: 0.001,
+        };
+        assert_eq!(
+            e.to_string(),
+            "step 3: non-finite input (v = 1e300, rho_u = NaN, dt = 0.001)"
+        );
+        let e = PlantError::NonFiniteState {
+            step: 15200,
+            t: 15.200000000000001,
+        };
+        assert!(e.to_string().starts_with("step 15200 (t = 15.2): "), "{e}");
+    }
 }
