@@ -2,7 +2,7 @@
 
 use super::{BasinGrid, BasinMap};
 use crate::sweep::csv_out::CsvTable;
-use crate::sweep::table::opt;
+use crate::sweep::table::{num, opt};
 use crate::sweep::{stats_markdown, CellStats};
 
 pub const BASIN_CSV_HEADER: [&str; 8] = [
@@ -30,7 +30,7 @@ pub fn basin_csv(maps: &[BasinMap]) -> String {
                 m.diverged.to_string(),
                 m.transmissions.to_string(),
                 opt(m.max_abs_x_last_half),
-                m.iae.to_string(),
+                num(m.iae),
             ]);
         }
     }

@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use super::csv_out::CsvTable;
 use super::mc::{CellKey, CellRuns};
-use super::table::{md_cell, opt, significant};
+use super::table::{md_cell, num, opt, significant};
 use crate::ensemble::{Dist, EnsembleStats};
 
 /// One cell's ensemble statistics.
@@ -170,9 +170,9 @@ pub fn runs_csv(cells: &[CellRuns]) -> String {
                 m.transmissions.to_string(),
                 opt(m.min_inter_event_s),
                 opt(m.mean_inter_event_s),
-                m.iae.to_string(),
-                m.ise.to_string(),
-                m.control_effort.to_string(),
+                num(m.iae),
+                num(m.ise),
+                num(m.control_effort),
                 opt(m.max_abs_x_last_half),
                 m.diverged.to_string(),
                 opt(m.diverged_t),

@@ -20,9 +20,15 @@ pub struct SweepRow {
 pub const CSV_HEADER: &str = "preset,controller,attack,etm,seed,steps_run,transmissions,\
 min_inter_event_s,mean_inter_event_s,iae,ise,control_effort,max_abs_x_last_half,diverged";
 
-/// A float in Rust's shortest round-trip form; None is an empty cell.
+/// A float in Rust's shortest round-trip form, in exponent form when very large or small
+/// (a diverged run's effort is `6.6e66`, not 67 digits); it parses back to the same f64.
+pub fn num(v: f64) -> String {
+    cpsloop_common::error::Num(v).to_string()
+}
+
+/// [`num`]; None is an empty cell.
 pub fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| x.to_string())
+    v.map_or(String::new(), num)
 }
 
 /// The CSV file: header and one line per row, in the given order.
@@ -40,9 +46,9 @@ pub fn csv(rows: &[SweepRow]) -> String {
             m.transmissions.to_string(),
             opt(m.min_inter_event_s),
             opt(m.mean_inter_event_s),
-            m.iae.to_string(),
-            m.ise.to_string(),
-            m.control_effort.to_string(),
+            num(m.iae),
+            num(m.ise),
+            num(m.control_effort),
             opt(m.max_abs_x_last_half),
             m.diverged.to_string(),
         ]);
@@ -143,13 +149,17 @@ mod tests {
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(
             lines[1],
-            "paper,paper,paper,switching,7,100,12,0.001,,0.123456789,0.00000015,1234.5678,0.37712,false"
+            "paper,paper,paper,switching,7,100,12,0.001,,0.123456789,1.5e-7,1234.5678,0.37712,false"
         );
         assert!(lines[2].starts_with("paper,paper,\"a,b.toml\",switching,"));
         // A diverged run has no band: an empty cell.
         assert!(lines[2].ends_with(",,true"), "{}", lines[2]);
         let iae: f64 = lines[1].split(',').nth(9).unwrap().parse().unwrap();
         assert_eq!(iae, 0.123456789);
+        for v in [6.627450882752484e66, 1.5e-7, 0.1 + 0.2] {
+            assert_eq!(num(v).parse::<f64>().unwrap(), v);
+        }
+        assert_eq!(num(6.627450882752484e66), "6.627450882752484e66");
     }
 
     #[test]
