@@ -477,8 +477,14 @@ pub fn run_with(args: &RunArgs, progress: &dyn Fn(u64, u64)) -> Result<RunOutcom
                 break;
             }
         } else if all_done {
-            failure = Some("every role exited before the plant reported its last step".into());
-            break;
+            // The plant's last telemetry may have arrived after this round's drain, just
+            // before the roles exited: look once more before calling it a failure.
+            ports.drain(&mut rec)?;
+            if !rec.finished {
+                failure = Some("every role exited before the plant reported its last step".into());
+                break;
+            }
+            continue;
         }
         if last_progress.elapsed() > progress_timeout {
             failure = Some(format!(
