@@ -11,6 +11,9 @@ fn percent(part: u64, whole: u64) -> String {
     format!("{:.2} %", 100.0 * part as f64 / whole.max(1) as f64)
 }
 
+/// Most profile segments the console lists (summary.json has all of them).
+const MAX_SEGMENTS_SHOWN: usize = 6;
+
 impl Summary {
     /// A short human summary.
     pub fn human(&self) -> String {
@@ -93,9 +96,10 @@ impl Summary {
         };
         let mut s = format!("  attack: residual max|x − x̌| = {}", fixed(r, 5));
         if a.segments.len() > 1 {
-            let segs: Vec<String> = a
+            let mut segs: Vec<String> = a
                 .segments
                 .iter()
+                .take(MAX_SEGMENTS_SHOWN)
                 .map(|g| {
                     format!(
                         "[{} from t={} s: IAE={} max|x|={}]",
@@ -106,6 +110,10 @@ impl Summary {
                     )
                 })
                 .collect();
+            let more = a.segments.len().saturating_sub(MAX_SEGMENTS_SHOWN);
+            if more > 0 {
+                segs.push(format!("(+{more} more in summary.json)"));
+            }
             s += &format!("  per profile {}", segs.join(" "));
         }
         s + "\n"
@@ -181,4 +189,40 @@ pub fn latency_table(loop_ns: &LatencyStats, hops: Option<&HopsNs>) -> String {
         s += &row("attacker → plant", &h.attacker_to_plant);
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use cpsloop_common::impact::Segment;
+
+    use super::*;
+
+    #[test]
+    fn the_console_lists_the_first_segments_and_says_how_many_more() {
+        let mut s = Summary::default();
+        s.metrics.attack_impact.residual_max_abs = Some(0.5);
+        s.metrics.attack_impact.segments = (0..10)
+            .map(|i| Segment {
+                profile: i,
+                from_t: f64::from(i) * 0.1,
+                ..Segment::default()
+            })
+            .collect();
+        let line = s.impact_line();
+        assert!(
+            line.starts_with("  attack: residual max|x − x̌| = 0.50000  per profile [0 from t=0 s")
+        );
+        assert!(line.contains("[5 from t=0.5 s"), "{line}");
+        assert!(!line.contains("[6 from"), "{line}");
+        assert!(
+            line.trim_end().ends_with("(+4 more in summary.json)"),
+            "{line}"
+        );
+        // A diverged run's band and a huge effort read as such.
+        s.metrics.diverged = true;
+        s.metrics.control_effort = 6.6e104;
+        let h = s.human();
+        assert!(h.contains("max|x| (t ≥ T/2) = –"), "{h}");
+        assert!(h.contains("effort=6.6e104"), "{h}");
+    }
 }
