@@ -137,6 +137,23 @@ impl Loaded {
             .with_context(|| format!("attack profile `{}`", self.scenario.attack))
     }
 
+    /// Warns about each window of a timeline profile that is over when the profile comes
+    /// into force (windows count seconds of the run: such a component never acts). Called by
+    /// `sim` and the launcher of `run` (not by each role, which would repeat it).
+    pub fn warn_windows_in_past(&self) {
+        for (j, (entry, spec)) in self
+            .scenario
+            .timeline
+            .iter()
+            .zip(&self.timeline)
+            .enumerate()
+        {
+            for w in cpsloop_attacker::windows::windows_in_past(spec, entry.t) {
+                tracing::warn!("timeline[{j}]: profile `{}`: {w}", spec.name);
+            }
+        }
+    }
+
     /// Compiles the timeline: (step from which it is in force, profile) per entry.
     pub fn compiled_timeline(&self) -> Result<Vec<(u64, CompiledProfile)>> {
         let ctx = self.compile_context();

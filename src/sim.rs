@@ -103,6 +103,7 @@ pub fn run_sim(
     crate::scenario_file::write_scenario(loaded, dir)?;
     let n = loaded.scenario.plant.order;
     traj.warn_if_large(loaded.scenario.steps, n);
+    loaded.warn_windows_in_past();
     let mut writer = traj.writer(dir, n)?;
     let res = simulate_with(
         loaded,

@@ -116,3 +116,27 @@ fn profile_size_limits_name_the_key_and_the_limit() {
         assert!(err.contains(needle), "{needle}: {err}");
     }
 }
+
+#[test]
+fn a_timeline_profile_whose_window_is_over_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = cpsloop(&[
+        "sim",
+        "--steps",
+        "16000",
+        "--attack",
+        "none",
+        "--set",
+        "timeline=[{t = 15.0, attack = \"replay\"}]",
+        "--no-trajectory",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("timeline[0]: profile `replay`: component 1 (replay): record = [10, 14) s is over at t = 15 s"),
+        "{err}"
+    );
+}

@@ -322,6 +322,7 @@ pub fn run_with(args: &RunArgs, progress: &dyn Fn(u64, u64)) -> Result<RunOutcom
     let ports = TelemetryPorts::open(&node, &loop_id)?;
     let n = s.plant.order;
     args.trajectory.warn_if_large(s.steps, n);
+    loaded.warn_windows_in_past();
     let writer = args
         .trajectory
         .writer(&dir, n)?
