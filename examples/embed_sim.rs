@@ -9,8 +9,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use cpsloop::load::ScenarioOpts;
-use cpsloop::sim::run_sim;
+use cpsloop::sim::{run_sim, SimControl};
 use cpsloop::summary::Summary;
+use cpsloop::traj_opts::TrajectoryOpts;
 
 /// Loads the default scenario (every option left at its default), runs it in one process and
 /// writes `dir/trajectory.csv` and `dir/summary.json`.
@@ -18,7 +19,13 @@ pub fn embed_sim(dir: &Path) -> Result<Summary> {
     let loaded = ScenarioOpts::default()
         .load()
         .context("loading the default scenario")?;
-    run_sim(&loaded, dir).context("running the loop in-process")
+    run_sim(
+        &loaded,
+        dir,
+        &TrajectoryOpts::default(),
+        &SimControl::none(),
+    )
+    .context("running the loop in-process")
 }
 
 #[allow(dead_code)] // the tests include this file for `embed_sim` alone
@@ -28,6 +35,9 @@ fn main() -> Result<()> {
         .map_or_else(|| PathBuf::from("out/embed_sim"), PathBuf::from);
     let summary = embed_sim(&dir)?;
     println!("{}", summary.human());
-    println!("trajectory_sha256 = {}", summary.trajectory_sha256);
+    println!(
+        "trajectory_sha256 = {}",
+        summary.trajectory_sha256.as_deref().unwrap_or("-")
+    );
     Ok(())
 }

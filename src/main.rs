@@ -13,7 +13,8 @@ fn main() -> std::process::ExitCode {
         // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
         unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     }
-    cpsloop::cli::init_logging();
+    // A role started by hand says what it waits for; one started by `run` stays quiet.
+    cpsloop::logging::init(!cli.started_by_hand());
     match cmd::dispatch(cli) {
         Ok(code) => code,
         Err(e) => {

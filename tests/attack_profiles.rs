@@ -236,8 +236,8 @@ fn a_timeline_swaps_at_known_steps_in_sim_and_run() {
     assert_eq!(
         s["swaps"],
         serde_json::json!([
-            {"step": 5000, "t": 5.0, "profile": "paper"},
-            {"step": 8000, "t": 8.0, "profile": "replay"}
+            {"step": 5000, "t": 5.0, "profile": "paper", "index": 1, "sender": null},
+            {"step": 8000, "t": 8.0, "profile": "replay", "index": 2, "sender": null}
         ])
     );
     let run_dir = dir.path().join("run");

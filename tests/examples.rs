@@ -10,7 +10,8 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use cpsloop::load::ScenarioOpts;
-use cpsloop::sim::run_sim;
+use cpsloop::sim::{run_sim, SimControl};
+use cpsloop::traj_opts::TrajectoryOpts;
 
 /// An example binary next to the test binary: target/<profile>/examples/NAME.
 fn example_binary(name: &str) -> PathBuf {
@@ -45,19 +46,19 @@ fn embed_sim_reproduces_the_command_lines_sim() {
     let reference = run_sim(
         &ScenarioOpts::default().load().unwrap(),
         &dir.path().join("reference"),
+        &TrajectoryOpts::default(),
+        &SimControl::none(),
     )
     .unwrap();
-    assert_eq!(summary.trajectory_sha256.len(), 64);
+    let sha = summary.trajectory_sha256.clone().unwrap_or_default();
+    assert_eq!(sha.len(), 64);
     assert_eq!(summary.trajectory_sha256, reference.trajectory_sha256);
-    assert!(summary.complete && !summary.diverged);
+    assert!(summary.complete && !summary.metrics.diverged);
 
     let out_dir = dir.path().join("binary");
     let stdout = run_example("embed_sim", &[out_dir.to_str().unwrap()]);
     assert!(
-        stdout.contains(&format!(
-            "trajectory_sha256 = {}",
-            reference.trajectory_sha256
-        )),
+        stdout.contains(&format!("trajectory_sha256 = {}", sha)),
         "{stdout}"
     );
     assert!(out_dir.join("summary.json").is_file());

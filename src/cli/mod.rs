@@ -134,6 +134,39 @@ pub struct RunCli {
     /// Restart this role if it crashes (realtime mode; only `attacker`), up to 3 times.
     #[arg(long, value_name = "ROLE", value_parser = ["attacker"])]
     pub restart: Vec<String>,
+    #[command(flatten)]
+    pub trajectory: TrajectoryArgs,
+}
+
+/// How much of the trajectory `sim` and `run` write.
+#[derive(Debug, Clone, Args)]
+pub struct TrajectoryArgs {
+    /// Do not write trajectory.csv (summary.json only; its trajectory_sha256 is null).
+    #[arg(long, conflicts_with = "decimate")]
+    pub no_trajectory: bool,
+    /// Write only the rows of steps that are multiples of N (the SHA-256 in summary.json is
+    /// over the file as written; the metrics still use every step).
+    #[arg(long, value_name = "N", default_value_t = 1,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub decimate: u64,
+}
+
+impl Default for TrajectoryArgs {
+    fn default() -> Self {
+        Self {
+            no_trajectory: false,
+            decimate: 1,
+        }
+    }
+}
+
+impl From<TrajectoryArgs> for crate::traj_opts::TrajectoryOpts {
+    fn from(a: TrajectoryArgs) -> Self {
+        Self {
+            no_trajectory: a.no_trajectory,
+            decimate: a.decimate,
+        }
+    }
 }
 
 impl From<RunCli> for RunArgs {
@@ -146,6 +179,7 @@ impl From<RunCli> for RunArgs {
             out: a.out,
             timeout: a.timeout,
             restart: a.restart,
+            trajectory: a.trajectory.into(),
         }
     }
 }
@@ -212,14 +246,7 @@ pub fn role_binary_main(role: RoleName) -> std::process::ExitCode {
 
 /// Logs to stderr, filtered by `RUST_LOG` (default: warnings, iceoryx2's own logger quiet).
 pub fn init_logging() {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-                tracing_subscriber::EnvFilter::new("warn,iceoryx2_bb_loggers=error")
-            }),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    crate::logging::init(!crate::logging::role_started_by_hand());
 }
 
 #[cfg(test)]

@@ -13,7 +13,6 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
-use cpsloop_attacker::builtin;
 use cpsloop_common::frames::{AttackerTelemetry, ControllerTelemetry, PlantTelemetry};
 use cpsloop_common::metrics::MetricsAccumulator;
 use cpsloop_common::naming::{validate_loop_id, Channel};
@@ -23,11 +22,12 @@ use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::{token_path, RunToken, TokenFile};
 use crate::ipc::{create_node, Rx, WaitStrategy};
 use crate::load::{Loaded, ScenarioOpts};
-use crate::output::{ensure_dir, write_atomic, TrajectoryWriter};
+use crate::output::ensure_dir;
 use crate::proc::{Mode, DEFAULT_WAIT};
 use crate::runtime::recorder::{self, stats, Recorder};
 use crate::runtime::RoleName;
 use crate::summary::{Outage, Summary};
+use crate::traj_opts::TrajectoryOpts;
 use supervisor::{RoleGroup, STOP_GRACE};
 use writer::{DeferredRows, RowSink};
 
@@ -46,6 +46,8 @@ pub struct RunArgs {
     pub timeout: f64,
     /// Roles restarted if they crash (realtime mode; only `attacker`), up to 3 times.
     pub restart: Vec<String>,
+    /// How much of the trajectory to write.
+    pub trajectory: TrajectoryOpts,
 }
 
 impl Default for RunArgs {
@@ -59,6 +61,7 @@ impl Default for RunArgs {
             out: None,
             timeout: crate::runtime::DEFAULT_TIMEOUT_S,
             restart: Vec::new(),
+            trajectory: TrajectoryOpts::default(),
         }
     }
 }
@@ -96,23 +99,11 @@ pub struct RunOutcome {
     pub failure: Option<String>,
 }
 
-/// Writes the scenario the roles load (the attack resolved to a file of its own unless
-/// built-in), so they do not depend on the launcher's working folder.
-fn write_role_scenario(loaded: &Loaded, dir: &Path) -> Result<PathBuf> {
-    let mut s = loaded.scenario.clone();
-    if builtin::builtin_toml(&s.attack).is_none() {
-        let path = dir.join("attack.toml");
-        write_atomic(&path, loaded.profile.to_toml().as_bytes())?;
-        s.attack = abs(&path)?.display().to_string();
-    }
-    let path = dir.join("scenario.toml");
-    write_atomic(
-        &path,
-        toml::to_string(&s)
-            .context("serialising the scenario")?
-            .as_bytes(),
-    )?;
-    abs(&path)
+/// Writes the scenario the roles load, and returns its absolute path and that of its profile
+/// file (None for a built-in), so the roles do not depend on the launcher's working folder.
+fn write_role_scenario(loaded: &Loaded, dir: &Path) -> Result<(PathBuf, Option<PathBuf>)> {
+    let attack = crate::scenario_file::write_scenario(loaded, dir)?;
+    Ok((abs(&dir.join("scenario.toml"))?, attack))
 }
 
 fn abs(p: &Path) -> Result<PathBuf> {
@@ -246,15 +237,15 @@ fn silent_role(seen: &[(RoleName, Instant); 3], silence: Duration) -> Option<(Ro
         .find(|(_, quiet)| *quiet > silence)
 }
 
-/// The command line every role gets.
+/// The command line every role gets (`attack`: the profile file, absolute).
 fn role_args(
     args: &RunArgs,
     loop_id: &str,
-    scenario: &Path,
+    (scenario, attack): &(PathBuf, Option<PathBuf>),
     wait: WaitStrategy,
     swap_log: &Path,
 ) -> Vec<String> {
-    vec![
+    let mut v = vec![
         "--swap-log".into(),
         swap_log.display().to_string(),
         "--loop".into(),
@@ -268,7 +259,11 @@ fn role_args(
         "--record".into(),
         "--timeout".into(),
         args.timeout.to_string(),
-    ]
+    ];
+    if let Some(a) = attack {
+        v.extend(["--attack".into(), a.display().to_string()]);
+    }
+    v
 }
 
 /// Starts the three roles; if one cannot start, the group drops and stops the others.
@@ -296,7 +291,27 @@ fn missing_failure(mode: Mode, missing: &recorder::MissingSteps) -> Option<Strin
     })
 }
 
+/// Which samples the latency histograms hold: a sample counts when the controller's answer
+/// to it reached the plant (in realtime the controller answers only on ETM events, the
+/// attacker forwarding the held command in between).
+fn latency_covers(mode: Mode, count: u64) -> String {
+    match mode {
+        Mode::Lockstep => format!("{count} steps: every step the controller answered"),
+        Mode::Realtime => format!(
+            "{count} samples: those the controller answered with an ETM event before the \
+             deadline (on the others the attacker forwards the held command)"
+        ),
+    }
+}
+
+/// Runs the loop of `args` (see the module documentation).
 pub fn run(args: &RunArgs) -> Result<RunOutcome> {
+    run_with(args, &|_, _| {})
+}
+
+/// [`run`], telling `progress` the rows recorded so far and the steps planned, as they come
+/// (for a progress bar).
+pub fn run_with(args: &RunArgs, progress: &dyn Fn(u64, u64)) -> Result<RunOutcome> {
     let started = Instant::now();
     let loaded = args.scenario.load()?;
     let s = &loaded.scenario;
@@ -331,16 +346,22 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let node = create_node(&loop_id, "launcher", Some(&token))?;
     let ports = TelemetryPorts::open(&node, &loop_id)?;
     let n = s.plant.order;
-    let writer = TrajectoryWriter::create(&dir.join("trajectory.csv"), n)?;
+    args.trajectory.warn_if_large(s.steps, n);
+    loaded.warn_windows_in_past();
+    let writer = args
+        .trajectory
+        .writer(&dir, n)?
+        .map(RowSink::spawn)
+        .transpose()?;
     let mut rec = Recorder::new(
-        DeferredRows::new(RowSink::spawn(writer)?),
+        DeferredRows::new(writer),
         MetricsAccumulator::new(n, s.dt, s.steps, s.divergence_bound),
     );
 
     let exe = std::env::current_exe().context("locating the cpsloop executable")?;
     // A fresh log of accepted hot swaps, for an attacker that is restarted.
     let swap_log = dir.join("swaps.jsonl");
-    write_atomic(&swap_log, b"")?;
+    crate::output::write_atomic(&swap_log, b"")?;
     let role_args = role_args(args, &loop_id, &role_scenario, wait, &abs(&swap_log)?);
     // Declared last, so dropped first: any early return stops and reaps the roles before the
     // ports and the node go.
@@ -362,6 +383,7 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let mut seen: Option<[(RoleName, Instant); 3]> = None;
     loop {
         let drained = ports.drain(&mut rec)?;
+        progress(rec.rows, s.steps);
         let got = drained.any;
         if got {
             last_progress = Instant::now();
@@ -486,8 +508,14 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
                 break;
             }
         } else if all_done {
-            failure = Some("every role exited before the plant reported its last step".into());
-            break;
+            // The plant's last telemetry may have arrived after this round's drain, just
+            // before the roles exited: look once more before calling it a failure.
+            ports.drain(&mut rec)?;
+            if !rec.finished {
+                failure = Some("every role exited before the plant reported its last step".into());
+                break;
+            }
+            continue;
         }
         let allowed = if seen.is_none() {
             startup_timeout
@@ -524,7 +552,7 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     let (rows, metrics, latency) = rec.finish();
     let sha = rows.finish()?;
     let m = metrics.finish();
-    let mut summary = Summary::new(args.mode.name(), s, &m);
+    let mut summary = Summary::new(args.mode.name(), s, &loaded.profile.name, &m);
     summary.complete = failure.is_none();
     summary.failure = failure.clone();
     // Realtime runs skip samples by design (deadline misses, outages); only lockstep has a
@@ -538,10 +566,13 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     summary.outages = outages;
     summary.rejected_frames = counters.rejected_frames;
     summary.deadline_misses = (args.mode == Mode::Realtime).then_some(counters.deadline_misses);
-    summary.latency_ns = Some(stats(&latency.loop_rt));
+    let loop_rt = stats(&latency.loop_rt);
+    summary.latency_covers = Some(latency_covers(args.mode, loop_rt.count));
+    summary.latency_ns = Some(loop_rt);
     summary.hops_ns = Some(latency.hops_ns());
     summary.swaps = swaps;
     summary.trajectory_sha256 = sha;
+    summary.decimate = args.trajectory.decimate;
     summary.wall_s = started.elapsed().as_secs_f64();
     summary.wait = Some(wait.name().into());
     summary.loop_id = Some(loop_id);

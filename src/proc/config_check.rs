@@ -129,14 +129,14 @@ pub fn exchange(
         .with_context(|| format!("the resolved scenario is {} bytes long", ours.len()))?;
     publisher
         .send_copy(frame)
-        .with_context(|| format!("publishing the configuration"))?;
+        .context("publishing the configuration")?;
     let started = Instant::now();
     let mine = digest(ours);
     while peers.iter().any(|(_, _, seen)| !seen) {
         // A peer that subscribed after our send gets the history at our next update.
         publisher
             .update_connections()
-            .with_context(|| format!("update_connections"))?;
+            .context("update_connections")?;
         for (peer, sub, seen) in peers.iter_mut().filter(|(_, _, s)| !s) {
             let Some(sample) = sub
                 .receive()
@@ -165,7 +165,7 @@ pub fn exchange(
     // A peer whose frame we read last had subscribed before it published: deliver ours.
     publisher
         .update_connections()
-        .with_context(|| format!("update_connections"))?;
+        .context("update_connections")?;
     Ok(ConfigExchange {
         _services: services,
         _publisher: publisher,

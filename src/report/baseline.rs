@@ -1,16 +1,16 @@
 //! The non-resilient baseline run of Fig. 7: read from another run's folder, or simulated
 //! in-process with the same scenario as the run being reported.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use cpsloop_common::scenario::Scenario;
 use cpsloop_common::telemetry::TrajectoryRow;
 
 use super::csv::{read_trajectory, Trajectory};
-use super::run_info::RunInfo;
 use crate::load::{ControllerKind, EtmKind, ScenarioOpts};
 use crate::sim::simulate;
+use crate::summary::Summary;
 
 /// A baseline trajectory and what it was.
 #[derive(Debug, Clone)]
@@ -23,11 +23,11 @@ pub struct Baseline {
 
 /// Reads the baseline from DIR/trajectory.csv and DIR/summary.json.
 pub fn from_dir(dir: &Path) -> Result<Baseline> {
-    let info = RunInfo::read(&dir.join("summary.json"))?;
+    let info = Summary::read(&dir.join("summary.json"))?;
     let traj = read_trajectory(&dir.join("trajectory.csv"))?;
     Ok(Baseline {
         traj,
-        diverged_t: info.diverged_t.filter(|_| info.diverged),
+        diverged_t: info.metrics.diverged_t.filter(|_| info.metrics.diverged),
         source: if info.controller == "baseline" {
             format!("{} run", info.mode)
         } else {
@@ -36,15 +36,32 @@ pub fn from_dir(dir: &Path) -> Result<Baseline> {
     })
 }
 
-/// The options that re-create the run of `info` with the baseline controller. A run of a
-/// scenario file needs that file (`scenario`): summary.json names the scenario only.
-pub fn baseline_opts(info: &RunInfo, scenario: Option<&Path>) -> Result<ScenarioOpts> {
+/// The options that re-create the run of `info` (its folder `run_dir`) with the baseline
+/// controller. The scenario is `scenario` if given, else the folder's `scenario.toml` (what
+/// `sim` and `run` write); only a folder without one (an older run) of a scenario other than
+/// the built-in example needs `--scenario`. The profile is the folder's `attack.toml` when it
+/// has one (a profile file), else the built-in that summary.json names.
+pub fn baseline_opts(
+    info: &Summary,
+    run_dir: &Path,
+    scenario: Option<&Path>,
+) -> Result<ScenarioOpts> {
+    let written = crate::scenario_file::read_back(run_dir);
+    let attack = written
+        .as_ref()
+        .and_then(|(_, a)| a.as_ref())
+        .map_or_else(|| info.attack.clone(), |a| a.display().to_string());
+    let scenario = scenario
+        .map(Path::to_path_buf)
+        .or_else(|| written.map(|(s, _)| s));
     let default_name = Scenario::default_scenario().name;
     if scenario.is_none() && info.scenario != default_name {
         bail!(
-            "the run used scenario `{}`, not the built-in `{default_name}`: pass its file with \
-             --scenario FILE, or a baseline run with --baseline DIR",
-            info.scenario
+            "the run used scenario `{}`, not the built-in `{default_name}`, and {} has no \
+             scenario.toml: pass its file with --scenario FILE, or a baseline run with \
+             --baseline DIR",
+            info.scenario,
+            run_dir.display()
         );
     }
     let etm = info
@@ -52,9 +69,9 @@ pub fn baseline_opts(info: &RunInfo, scenario: Option<&Path>) -> Result<Scenario
         .parse::<EtmKind>()
         .with_context(|| format!("summary.json etm `{}`", info.etm))?;
     Ok(ScenarioOpts {
-        scenario: scenario.map(PathBuf::from),
+        scenario,
         preset: Some(info.preset.clone()),
-        attack: Some(info.attack.clone()),
+        attack: Some(attack),
         etm: Some(etm),
         controller: Some(ControllerKind::Baseline),
         steps: Some(info.steps),
@@ -64,9 +81,9 @@ pub fn baseline_opts(info: &RunInfo, scenario: Option<&Path>) -> Result<Scenario
     })
 }
 
-/// Simulates the baseline in-process with the run's scenario.
-pub fn simulated(info: &RunInfo, scenario: Option<&Path>) -> Result<Baseline> {
-    let loaded = baseline_opts(info, scenario)?
+/// Simulates the baseline in-process with the scenario of the run in `run_dir`.
+pub fn simulated(info: &Summary, run_dir: &Path, scenario: Option<&Path>) -> Result<Baseline> {
+    let loaded = baseline_opts(info, run_dir, scenario)?
         .load()
         .context("loading the baseline scenario")?;
     let n = loaded.scenario.plant.order;

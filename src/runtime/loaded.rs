@@ -24,6 +24,23 @@ impl Loaded {
         toml::to_string(&self.scenario).context("serialising the resolved scenario")
     }
 
+    /// Warns about each window of a timeline profile that is over when the profile comes
+    /// into force (windows count seconds of the run: such a component never acts). Called by
+    /// `sim` and the launcher of `run` (not by each role, which would repeat it).
+    pub fn warn_windows_in_past(&self) {
+        for (j, (entry, spec)) in self
+            .scenario
+            .timeline
+            .iter()
+            .zip(&self.timeline)
+            .enumerate()
+        {
+            for w in cpsloop_attacker::windows::windows_in_past(spec, entry.t) {
+                tracing::warn!("timeline[{j}]: profile `{}`: {w}", spec.name);
+            }
+        }
+    }
+
     /// What this scenario's profiles are compiled for.
     pub fn compile_context(&self) -> CompileContext {
         let s = &self.scenario;

@@ -20,9 +20,15 @@ pub struct SweepRow {
 pub const CSV_HEADER: &str = "preset,controller,attack,etm,seed,steps_run,transmissions,\
 min_inter_event_s,mean_inter_event_s,iae,ise,control_effort,max_abs_x_last_half,diverged";
 
-/// A float in Rust's shortest round-trip form; None is an empty cell.
+/// A float in Rust's shortest round-trip form, in exponent form when very large or small
+/// (a diverged run's effort is `6.6e66`, not 67 digits); it parses back to the same f64.
+pub fn num(v: f64) -> String {
+    cpsloop_common::error::Num(v).to_string()
+}
+
+/// [`num`]; None is an empty cell.
 pub fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| x.to_string())
+    v.map_or(String::new(), num)
 }
 
 /// The CSV file: header and one line per row, in the given order.
@@ -40,10 +46,10 @@ pub fn csv(rows: &[SweepRow]) -> String {
             m.transmissions.to_string(),
             opt(m.min_inter_event_s),
             opt(m.mean_inter_event_s),
-            m.iae.to_string(),
-            m.ise.to_string(),
-            m.control_effort.to_string(),
-            m.max_abs_x_last_half.to_string(),
+            num(m.iae),
+            num(m.ise),
+            num(m.control_effort),
+            opt(m.max_abs_x_last_half),
             m.diverged.to_string(),
         ]);
     }
@@ -98,12 +104,9 @@ pub fn markdown(rows: &[SweepRow]) -> String {
             significant(m.iae, 4),
             significant(m.ise, 4),
             significant(m.control_effort, 4),
-            // A run that diverged before T/2 never measured the second half.
-            if m.diverged && m.max_abs_x_last_half == 0.0 {
-                "–".to_string()
-            } else {
-                significant(m.max_abs_x_last_half, 4)
-            },
+            // A diverged run, or one stopped before T/2, has no band.
+            m.max_abs_x_last_half
+                .map_or("–".to_string(), |b| significant(b, 4)),
             diverged
         );
     }
@@ -127,12 +130,13 @@ mod tests {
                 iae: 0.123456789,
                 ise: 1.5e-7,
                 control_effort: 1234.5678,
-                max_abs_x_last_half: 0.37712,
+                max_abs_x_last_half: (!diverged).then_some(0.37712),
                 min_inter_event_s: Some(0.001),
                 mean_inter_event_s: None,
                 diverged,
                 diverged_step: diverged.then_some(99),
                 diverged_t: diverged.then_some(0.099),
+                ..RunMetrics::default()
             },
         }
     }
@@ -145,12 +149,17 @@ mod tests {
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(
             lines[1],
-            "paper,paper,paper,switching,7,100,12,0.001,,0.123456789,0.00000015,1234.5678,0.37712,false"
+            "paper,paper,paper,switching,7,100,12,0.001,,0.123456789,1.5e-7,1234.5678,0.37712,false"
         );
         assert!(lines[2].starts_with("paper,paper,\"a,b.toml\",switching,"));
-        assert!(lines[2].ends_with(",true"));
+        // A diverged run has no band: an empty cell.
+        assert!(lines[2].ends_with(",,true"), "{}", lines[2]);
         let iae: f64 = lines[1].split(',').nth(9).unwrap().parse().unwrap();
         assert_eq!(iae, 0.123456789);
+        for v in [6.627450882752484e66, 1.5e-7, 0.1 + 0.2] {
+            assert_eq!(num(v).parse::<f64>().unwrap(), v);
+        }
+        assert_eq!(num(6.627450882752484e66), "6.627450882752484e66");
     }
 
     #[test]
@@ -162,6 +171,7 @@ mod tests {
         assert!(lines.iter().all(|l| cells(l) == cells(lines[0])));
         assert!(lines[2].contains("| 0.1235 | 1.500e-7 | 1235 | 0.3771 | no |"));
         assert!(lines[3].contains("**yes** (t = 0.099 s)"));
+        assert!(lines[3].contains("| – | **yes**"), "{}", lines[3]);
         assert!(lines[3].contains("x\\|y"));
     }
 
