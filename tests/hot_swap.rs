@@ -551,3 +551,36 @@ fn a_restarted_attacker_keeps_the_profile_in_force_and_the_pending_swaps() {
         assert_eq!(profile, want, "step {step}");
     }
 }
+
+#[test]
+fn a_swap_whose_windows_are_over_is_accepted_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let id = loop_id("late-window");
+    let child = spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "30000",
+        "--attack",
+        "none",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    // `replay` records 10–14 s: swapped in at step 20000 (t = 20 s) its record window is over.
+    let out = attack_set(&id, &["replay", "--at-step", "20000"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out)
+            .contains("warning: component 1 (replay): record = [10, 14) s is over at t = 20 s"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(
+        stdout(&out).contains("profile `replay` in force from step 20000"),
+        "{}",
+        stdout(&out)
+    );
+    assert!(child.wait_with_output().unwrap().status.success());
+}

@@ -155,10 +155,6 @@ fn check(a: &CheckArgs) -> Result<ExitCode> {
 
 fn set(a: &SetArgs) -> Result<ExitCode> {
     let (text, _) = profile_text(&a.profile, None)?;
-    // The client knows the time of an --at-time swap: say so before a window is missed.
-    if let (Some(t), Ok(spec)) = (a.at_time, parse_profile(&text, &a.profile)) {
-        warn_windows_in_past(&spec, t);
-    }
     let at = match (a.at_step, a.at_time) {
         (Some(k), _) => SwapAt::Step(k),
         (None, Some(t)) => SwapAt::Time(t),
@@ -173,6 +169,7 @@ fn set(a: &SetArgs) -> Result<ExitCode> {
             index,
             profile,
             replaced,
+            warnings,
         } => {
             let t = (t * 1e9).round() / 1e9;
             println!(
@@ -185,6 +182,10 @@ fn set(a: &SetArgs) -> Result<ExitCode> {
                     "it replaces the swap to `{name}` (profile index {old}) that was pending \
                      at the same step: that one never takes effect"
                 );
+            }
+            // The attacker knows the swap's time in every case (--at-step, next step).
+            for w in warnings {
+                eprintln!("warning: {w}");
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -33,6 +33,8 @@ pub enum SwapReply {
         profile: String,
         /// The swap pending at the same step that this one replaced: (index, profile name).
         replaced: Option<(u32, String)>,
+        /// The profile's windows that are already over at its step (they never act).
+        warnings: Vec<String>,
     },
     Refused(String),
 }
@@ -69,11 +71,14 @@ pub fn request_swap(
     })?;
     let r = exchange(loop_id, token, req, timeout)?;
     Ok(if r.accepted != 0 {
+        // The message is the profile's name, then one line per window already over.
+        let mut lines = r.message().lines().map(str::to_string);
         SwapReply::Accepted {
             step: r.step,
             t: r.t,
             index: r.index,
-            profile: r.message().to_string(),
+            profile: lines.next().unwrap_or_default(),
+            warnings: lines.collect(),
             replaced: (r.replaced != 0).then(|| (r.replaced, r.replaced_name.as_str().to_string())),
         }
     } else {

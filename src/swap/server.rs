@@ -28,6 +28,7 @@ use crate::ipc::token::{token_path, RunToken, TokenFile};
 use crate::ipc::Ipc;
 use crate::runtime::role::{AttackerRole, SwapAccepted};
 use crate::runtime::runner::SwapRequests;
+use cpsloop_attacker::windows::windows_in_past;
 
 type Factory = PortFactory<Ipc, ProfileRequest, (), ProfileResponse, ()>;
 type Request = ActiveRequest<Ipc, ProfileRequest, (), ProfileResponse, ()>;
@@ -146,7 +147,16 @@ impl SwapServer {
         let Some(p) = self.pending.take() else {
             return Ok(());
         };
-        let answer = compiled.and_then(|profile| role.schedule_swap(p.at, profile, p.sender));
+        let mut warnings = Vec::new();
+        let answer = compiled.and_then(|(profile, spec)| {
+            let a = role.schedule_swap(p.at, profile, p.sender)?;
+            // Windows count seconds of the run: say which of them are over at the swap.
+            warnings = windows_in_past(&spec, a.t)
+                .iter()
+                .map(ToString::to_string)
+                .collect();
+            Ok(a)
+        });
         if let (Ok(a), Some(log)) = (&answer, self.log.as_mut()) {
             log.append(&LoggedSwap {
                 index: a.index,
@@ -155,6 +165,16 @@ impl SwapServer {
                 text: p.text,
             })?;
         }
+        for w in &warnings {
+            tracing::warn!("hot-swapped profile: {w}");
+        }
+        let answer = answer.map(|mut a| {
+            for w in warnings {
+                a.profile.push('\n');
+                a.profile.push_str(&w);
+            }
+            a
+        });
         respond(p.request, answer, p.sender)
     }
 

@@ -5,10 +5,12 @@ use std::sync::mpsc::{channel, Receiver, Sender, TryRecvError};
 use std::thread::JoinHandle;
 
 use anyhow::{Context, Result};
-use cpsloop_attacker::{compile_text, CompileContext, CompiledProfile};
+use cpsloop_attacker::{parse_profile, CompileContext, CompiledProfile};
+use cpsloop_common::profile::AttackProfileSpec;
 
 type Job = (String, CompileContext);
-type Outcome = Result<CompiledProfile, String>;
+/// A compiled profile and the spec it was compiled from, or why it was refused.
+pub type Outcome = Result<(CompiledProfile, AttackProfileSpec), String>;
 
 /// The validation thread: one job at a time, in order.
 pub struct Validator {
@@ -25,7 +27,8 @@ impl Validator {
             .name("swap-validator".into())
             .spawn(move || {
                 for (text, ctx) in job_rx {
-                    let out = compile_text(&text, "the requested profile", &ctx)
+                    let out = parse_profile(&text, "the requested profile")
+                        .and_then(|spec| Ok((CompiledProfile::compile(&spec, &ctx)?, spec)))
                         .map_err(|e| e.to_string());
                     if result_tx.send(out).is_err() {
                         break;
@@ -96,7 +99,7 @@ mod tests {
             std::thread::yield_now();
         }
         assert_eq!(
-            got[0].as_ref().map(|p| p.name.clone()),
+            got[0].as_ref().map(|p| p.0.name.clone()),
             Ok("ok".to_string())
         );
         assert!(got[1].is_err());
