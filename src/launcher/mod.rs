@@ -226,15 +226,32 @@ fn name_the_stalled(children: &mut RoleGroup, first: usize) -> String {
 /// Realtime: the attacker or controller whose telemetry stopped for `silence` while the plant
 /// (the loop's clock) went on; nobody waits on the controller in realtime (it answers only
 /// on events), so its silence is the only sign it hangs.
-fn silent_role(seen: &[(RoleName, Instant); 3], silence: Duration) -> Option<(RoleName, Duration)> {
-    let plant = seen.iter().find(|(r, _)| *r == RoleName::Plant)?.1;
-    if plant.elapsed() > silence {
+///
+/// The controller hears only from the attacker, so a controller falls silent with a silent
+/// attacker: then the attacker is named, unless only the controller's process is stopped.
+fn silent_role(
+    seen: &[(RoleName, Instant); 3],
+    silence: Duration,
+    stopped: impl Fn(RoleName) -> bool,
+) -> Option<(RoleName, Duration)> {
+    let quiet = |role: RoleName| {
+        seen.iter()
+            .find(|(r, _)| *r == role)
+            .map(|(_, t)| t.elapsed())
+    };
+    if quiet(RoleName::Plant)? > silence {
         return None;
     }
-    seen.iter()
-        .filter(|(r, _)| *r != RoleName::Plant)
-        .map(|(r, t)| (*r, t.elapsed()))
-        .find(|(_, quiet)| *quiet > silence)
+    let attacker = quiet(RoleName::Attacker)?;
+    let controller = quiet(RoleName::Controller)?;
+    let attacker_silent = attacker > silence / 2 || stopped(RoleName::Attacker);
+    if attacker > silence || (controller > silence && attacker_silent) {
+        if stopped(RoleName::Controller) && !stopped(RoleName::Attacker) {
+            return Some((RoleName::Controller, controller));
+        }
+        return Some((RoleName::Attacker, attacker));
+    }
+    (controller > silence).then_some((RoleName::Controller, controller))
 }
 
 /// The command line every role gets (`attack`: the profile file, absolute).
@@ -456,7 +473,12 @@ pub fn run_with(args: &RunArgs, progress: &dyn Fn(u64, u64)) -> Result<RunOutcom
         if let (Mode::Realtime, false, None, Some(s)) =
             (args.mode, rec.finished, outage.as_ref(), seen.as_ref())
         {
-            if let Some((role, quiet)) = silent_role(s, silence) {
+            let stopped = |role: RoleName| {
+                children
+                    .iter()
+                    .any(|c| c.role == role.name() && c.is_stopped())
+            };
+            if let Some((role, quiet)) = silent_role(s, silence, stopped) {
                 let state = children
                     .iter()
                     .find(|c| c.role == role.name())
@@ -578,4 +600,46 @@ pub fn run_with(args: &RunArgs, progress: &dyn Fn(u64, u64)) -> Result<RunOutcom
     summary.loop_id = Some(loop_id);
     summary.write(&dir)?;
     Ok(RunOutcome { summary, failure })
+}
+
+#[cfg(test)]
+mod silent_role_tests {
+    use super::*;
+
+    fn seen(attacker_ms: u64, controller_ms: u64) -> [(RoleName, Instant); 3] {
+        let now = Instant::now();
+        let ago = |ms| now.checked_sub(Duration::from_millis(ms)).unwrap_or(now);
+        [
+            (RoleName::Plant, now),
+            (RoleName::Attacker, ago(attacker_ms)),
+            (RoleName::Controller, ago(controller_ms)),
+        ]
+    }
+
+    #[test]
+    fn a_silent_attacker_is_named_before_the_controller_it_silences() {
+        let s = Duration::from_millis(1000);
+        let none = |_| false;
+        let name = |r: Option<(RoleName, Duration)>| r.map(|(role, _)| role);
+        assert_eq!(name(silent_role(&seen(10, 10), s, none)), None);
+        assert_eq!(
+            name(silent_role(&seen(10, 1500), s, none)),
+            Some(RoleName::Controller)
+        );
+        // The controller went quiet a moment before the attacker: it only echoes the attacker.
+        assert_eq!(
+            name(silent_role(&seen(900, 1100), s, none)),
+            Some(RoleName::Attacker)
+        );
+        assert_eq!(
+            name(silent_role(&seen(1500, 1500), s, none)),
+            Some(RoleName::Attacker)
+        );
+        // Unless it is the controller whose process is stopped.
+        let controller_stopped = |r| r == RoleName::Controller;
+        assert_eq!(
+            name(silent_role(&seen(1500, 1500), s, controller_stopped)),
+            Some(RoleName::Controller)
+        );
+    }
 }
