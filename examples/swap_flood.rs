@@ -3,8 +3,11 @@
 //! (`docs/measure-swap-flood.sh` compares the loop's p50 with and without it).
 //!
 //! ```sh
-//! cargo run --release --example swap_flood -- LOOP_ID [CLIENTS] [SECONDS]
+//! cargo run --release --example swap_flood -- LOOP_ID [CLIENTS] [SECONDS] [idle]
 //! ```
+//!
+//! With `idle`, the clients wake up exactly as often but send nothing: the machine load of
+//! the flood without the requests, to tell the two costs apart.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
