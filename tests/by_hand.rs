@@ -48,10 +48,12 @@ fn roles_that_agree_run_and_roles_that_differ_refuse_naming_the_keys() {
         );
     }
     let all: String = outs.iter().map(stderr).collect();
+    // Whichever role compares first names the other and every key that differs.
+    assert!(all.contains("loaded another scenario than this"), "{all}");
     assert!(
-        all.contains("the controller loaded another scenario than this"),
+        all.contains("`steps` = 700 vs 500") || all.contains("`steps` = 500 vs 700"),
         "{all}"
     );
-    assert!(all.contains("`steps` = 700 vs 500"), "{all}");
+    assert!(all.contains("`controller.preset` ="), "{all}");
     assert!(loop_leftovers(&id).is_empty(), "{:?}", loop_leftovers(&id));
 }

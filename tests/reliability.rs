@@ -473,18 +473,26 @@ fn a_forged_stop_or_an_exhausted_sequence_ends_the_controller_with_an_error() {
         ),
     ] {
         let id = loop_id(tag);
-        let node = create_node(&id, "attacker", None).unwrap();
+        // The test is the controller's attacker, with a run token as a launcher would give.
+        let token = cpsloop::ipc::token::RunToken::generate().unwrap();
+        let node = create_node(&id, "attacker", Some(&token)).unwrap();
         let tx = Tx::<SensorFrame>::new(&node, &id, Channel::SensorAttacked, false).unwrap();
         let rx = Rx::<CommandFrame>::new(&node, &id, Channel::Command, false).unwrap();
-        let child = spawn(&[
-            "controller",
-            "--loop",
-            &id,
-            "--mode",
-            mode,
-            "--timeout",
-            "5",
-        ]);
+        let child = std::process::Command::new(exe())
+            .args([
+                "controller",
+                "--loop",
+                &id,
+                "--mode",
+                mode,
+                "--timeout",
+                "5",
+            ])
+            .env(cpsloop::ipc::token::RUN_TOKEN_ENV, token.as_str())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
         assert!(
             wait_for(Duration::from_secs(10), || tx.subscribers() >= 1
                 && rx.publishers() == 1),

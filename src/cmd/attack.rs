@@ -155,6 +155,11 @@ fn check(a: &CheckArgs) -> Result<ExitCode> {
 
 fn set(a: &SetArgs) -> Result<ExitCode> {
     let (text, _) = profile_text(&a.profile, None)?;
+    // The client knows the time of an --at-time swap: it says so before it asks the loop
+    // (the attacker's answer repeats it for every kind of swap).
+    if let (Some(t), Ok(spec)) = (a.at_time, parse_profile(&text, &a.profile)) {
+        warn_windows_in_past(&spec, t);
+    }
     let at = match (a.at_step, a.at_time) {
         (Some(k), _) => SwapAt::Step(k),
         (None, Some(t)) => SwapAt::Time(t),
@@ -183,9 +188,12 @@ fn set(a: &SetArgs) -> Result<ExitCode> {
                      at the same step: that one never takes effect"
                 );
             }
-            // The attacker knows the swap's time in every case (--at-step, next step).
-            for w in warnings {
-                eprintln!("warning: {w}");
+            // The attacker knows the swap's time in every case (--at-step, next step); an
+            // --at-time swap was warned about above.
+            if a.at_time.is_none() {
+                for w in warnings {
+                    eprintln!("warning: {w}");
+                }
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -77,14 +77,19 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
             .concat()
         },
     )?;
-    let _config = super::config_check::exchange(
-        &node,
-        &args.loop_id,
-        crate::runtime::RoleName::Attacker,
-        &loaded.resolved_toml()?,
-        args.connect_timeout(),
-        &shutdown,
-    )?;
+    // Started by hand, the roles may have been given different options: compare. A launcher
+    // gives its roles one scenario file (and a restarted role joins a loop already running).
+    let _config = match token {
+        None => Some(super::config_check::exchange(
+            &node,
+            &args.loop_id,
+            crate::runtime::RoleName::Attacker,
+            &loaded.resolved_toml()?,
+            args.connect_timeout(),
+            &shutdown,
+        )?),
+        Some(_) => None,
+    };
     ports.sensor_true.update_connections()?;
     ports.sensor_attacked.update_connections()?;
     ports.command.update_connections()?;

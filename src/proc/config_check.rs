@@ -1,4 +1,5 @@
-//! Before step 0 the roles of a loop compare the scenarios they resolved: each publishes its
+//! Before step 0 the roles of a loop started by hand compare the scenarios they resolved
+//! (a launcher's roles all load the one scenario file it wrote): each publishes its
 //! own (TOML text and sha256) on `cpsloop/<id>/config/<role>`, kept as history for peers that
 //! connect later, and reads its two peers'. Roles started by hand with different options (a
 //! controller for n = 3 against a plant with n = 2, another dt or preset) refuse each other,

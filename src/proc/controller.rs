@@ -40,14 +40,19 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         },
         || [rx.ports(), tx.ports(), tel.ports()].concat(),
     )?;
-    let _config = super::config_check::exchange(
-        &node,
-        &args.loop_id,
-        crate::runtime::RoleName::Controller,
-        &loaded.resolved_toml()?,
-        args.connect_timeout(),
-        &shutdown,
-    )?;
+    // Started by hand, the roles may have been given different options: compare. A launcher
+    // gives its roles one scenario file (and a restarted role joins a loop already running).
+    let _config = match token {
+        None => Some(super::config_check::exchange(
+            &node,
+            &args.loop_id,
+            crate::runtime::RoleName::Controller,
+            &loaded.resolved_toml()?,
+            args.connect_timeout(),
+            &shutdown,
+        )?),
+        Some(_) => None,
+    };
     rx.update_connections()?;
     tx.update_connections()?;
     tel.update_connections()?;

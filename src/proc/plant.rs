@@ -38,14 +38,19 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         },
         || [tx.ports(), rx.ports(), tel.ports()].concat(),
     )?;
-    let _config = super::config_check::exchange(
-        &node,
-        &args.loop_id,
-        crate::runtime::RoleName::Plant,
-        &loaded.resolved_toml()?,
-        args.connect_timeout(),
-        &shutdown,
-    )?;
+    // Started by hand, the roles may have been given different options: compare. A launcher
+    // gives its roles one scenario file (and a restarted role joins a loop already running).
+    let _config = match token {
+        None => Some(super::config_check::exchange(
+            &node,
+            &args.loop_id,
+            crate::runtime::RoleName::Plant,
+            &loaded.resolved_toml()?,
+            args.connect_timeout(),
+            &shutdown,
+        )?),
+        Some(_) => None,
+    };
     tx.update_connections()?;
     rx.update_connections()?;
     tel.update_connections()?;
