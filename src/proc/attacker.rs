@@ -5,6 +5,7 @@ use anyhow::{Context, Result};
 use cpsloop_common::frames::{ActuatorFrame, AttackerTelemetry, CommandFrame, SensorFrame};
 use cpsloop_common::naming::Channel;
 
+use super::config_check::compare_if_by_hand;
 use super::connect::join_loop;
 use super::RoleArgs;
 use crate::ipc::clock::now_ns;
@@ -13,6 +14,7 @@ use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Rx, Tx};
 use crate::runtime::role::AttackerRole;
 use crate::runtime::runner::{drive, AttackerPorts, AttackerRunner};
+use crate::runtime::RoleName;
 use crate::swap::log::SwapLog;
 use crate::swap::server::SwapServer;
 
@@ -77,19 +79,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
             .concat()
         },
     )?;
-    // Started by hand, the roles may have been given different options: compare. A launcher
-    // gives its roles one scenario file (and a restarted role joins a loop already running).
-    let _config = match token {
-        None => Some(super::config_check::exchange(
-            &node,
-            &args.loop_id,
-            crate::runtime::RoleName::Attacker,
-            &loaded.resolved_toml()?,
-            args.connect_timeout(),
-            &shutdown,
-        )?),
-        Some(_) => None,
-    };
+    let _config = compare_if_by_hand(&node, args, RoleName::Attacker, &loaded, token, &shutdown)?;
     ports.sensor_true.update_connections()?;
     ports.sensor_attacked.update_connections()?;
     ports.command.update_connections()?;

@@ -173,6 +173,32 @@ pub fn exchange(
     })
 }
 
+/// [`exchange`] for a role started by hand (no launcher token), which may have been given
+/// different options than its peers. A launcher gives its roles one scenario file, and a
+/// restarted role joins a loop already running: no comparison.
+pub fn compare_if_by_hand(
+    node: &Node<Ipc>,
+    args: &super::RoleArgs,
+    me: RoleName,
+    loaded: &crate::runtime::Loaded,
+    token: Option<&crate::ipc::token::RunToken>,
+    shutdown: &Shutdown,
+) -> Result<Option<ConfigExchange>> {
+    if token.is_some() {
+        return Ok(None);
+    }
+    let ours = loaded.resolved_toml()?;
+    exchange(
+        node,
+        &args.loop_id,
+        me,
+        &ours,
+        args.connect_timeout(),
+        shutdown,
+    )
+    .map(Some)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

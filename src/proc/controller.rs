@@ -6,6 +6,7 @@ use anyhow::{bail, Result};
 use cpsloop_common::frames::{CommandFrame, ControllerTelemetry, SensorFrame};
 use cpsloop_common::naming::Channel;
 
+use super::config_check::compare_if_by_hand;
 use super::connect::join_loop;
 use super::RoleArgs;
 use crate::ipc::clock::now_ns;
@@ -13,6 +14,7 @@ use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Rx, Tx};
 use crate::runtime::runner::{drive, ControllerRunner};
+use crate::runtime::RoleName;
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
     let loaded = args.scenario.load()?;
@@ -40,19 +42,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         },
         || [rx.ports(), tx.ports(), tel.ports()].concat(),
     )?;
-    // Started by hand, the roles may have been given different options: compare. A launcher
-    // gives its roles one scenario file (and a restarted role joins a loop already running).
-    let _config = match token {
-        None => Some(super::config_check::exchange(
-            &node,
-            &args.loop_id,
-            crate::runtime::RoleName::Controller,
-            &loaded.resolved_toml()?,
-            args.connect_timeout(),
-            &shutdown,
-        )?),
-        Some(_) => None,
-    };
+    let _config = compare_if_by_hand(&node, args, RoleName::Controller, &loaded, token, &shutdown)?;
     rx.update_connections()?;
     tx.update_connections()?;
     tel.update_connections()?;

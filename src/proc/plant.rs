@@ -4,6 +4,7 @@ use anyhow::{bail, Result};
 use cpsloop_common::frames::{ActuatorFrame, PlantTelemetry, SensorFrame};
 use cpsloop_common::naming::Channel;
 
+use super::config_check::compare_if_by_hand;
 use super::connect::join_loop;
 use super::RoleArgs;
 use crate::ipc::clock::now_ns;
@@ -11,6 +12,7 @@ use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Rx, Tx};
 use crate::runtime::runner::{drive, PlantRunner};
+use crate::runtime::RoleName;
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
     let loaded = args.scenario.load()?;
@@ -38,19 +40,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         },
         || [tx.ports(), rx.ports(), tel.ports()].concat(),
     )?;
-    // Started by hand, the roles may have been given different options: compare. A launcher
-    // gives its roles one scenario file (and a restarted role joins a loop already running).
-    let _config = match token {
-        None => Some(super::config_check::exchange(
-            &node,
-            &args.loop_id,
-            crate::runtime::RoleName::Plant,
-            &loaded.resolved_toml()?,
-            args.connect_timeout(),
-            &shutdown,
-        )?),
-        Some(_) => None,
-    };
+    let _config = compare_if_by_hand(&node, args, RoleName::Plant, &loaded, token, &shutdown)?;
     tx.update_connections()?;
     rx.update_connections()?;
     tel.update_connections()?;
