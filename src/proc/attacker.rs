@@ -26,7 +26,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
             let (log, earlier) = SwapLog::open(path)?;
             for s in &earlier {
                 attacker
-                    .resume_swap(s)
+                    .resume_swap(s.index, s.step, s.sender, &s.text)
                     .with_context(|| format!("putting back the swaps of {}", path.display()))?;
             }
             if !earlier.is_empty() {

@@ -193,21 +193,20 @@ impl AttackerRole {
         })
     }
 
-    /// Schedules a swap an earlier attacker of this run accepted (from its log), with the
-    /// index it had then.
-    pub fn resume_swap(&mut self, s: &crate::swap::log::LoggedSwap) -> Result<()> {
-        let profile = compile_text(&s.text, "a logged swap", &self.attacker.context())?;
-        let scheduled = self.attacker.schedule(s.step, profile)?;
+    /// Schedules a swap an earlier attacker of this run accepted (from its log): the profile
+    /// `text` at `step`, sent by the client node `sender` (0: none), with the index `index` it
+    /// had then.
+    pub fn resume_swap(&mut self, index: u32, step: u64, sender: u128, text: &str) -> Result<()> {
+        let profile = compile_text(text, "a logged swap", &self.attacker.context())?;
+        let scheduled = self.attacker.schedule(step, profile)?;
         anyhow::ensure!(
-            scheduled.index == s.index,
-            "the logged swap to step {} had profile index {}, not {}: the log does not \
+            scheduled.index == index,
+            "the logged swap to step {step} had profile index {index}, not {}: the log does not \
              belong to this scenario",
-            s.step,
-            s.index,
             scheduled.index
         );
-        if s.sender != 0 {
-            self.senders.push((s.index, s.sender));
+        if sender != 0 {
+            self.senders.push((index, sender));
         }
         Ok(())
     }
