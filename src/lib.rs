@@ -73,23 +73,15 @@ pub mod basin;
 pub mod bench;
 pub mod cli;
 pub mod ensemble;
-pub mod fair_baseline;
-pub mod ipc;
-pub mod launcher;
-pub mod load;
-pub mod logging;
-pub mod output;
 pub mod parallel;
-pub mod proc;
 pub mod progress;
 pub mod report;
 pub mod resilience;
-pub mod runtime;
-pub mod scenario_file;
 pub mod search;
-pub mod sim;
-pub mod summary;
-pub mod swap;
 pub mod sweep;
-pub mod text;
-pub mod traj_opts;
+
+// The loop itself lives in the runtime crate; its modules keep their paths here.
+pub use cpsloop_runtime::{
+    fair_baseline, ipc, launcher, load, logging, output, proc, runtime, scenario_file, sim,
+    summary, swap, text, traj_opts,
+};

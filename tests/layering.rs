@@ -1,6 +1,7 @@
-//! The library's layers, checked on the source: the runtime (roles, runner, transports,
-//! recorder) depends on nothing above it, so nothing can form a cycle through it, and only the
-//! command-line module knows clap.
+//! The workspace's layers, checked on the source, the manifests and the built role binaries:
+//! inside the runtime crate, the runtime module (roles, runner, transports, recorder) depends
+//! on nothing above it, so nothing can form a cycle through it; only the command-line crate and
+//! modules know clap; and the role processes link neither the reports nor the progress bars.
 
 use std::path::{Path, PathBuf};
 
@@ -50,15 +51,15 @@ fn the_runtime_depends_on_no_module_above_it() {
         "crate::fair_baseline",
         "crate::report",
     ];
-    let found = uses("src/runtime", &above);
+    let found = uses("runtime/src/runtime", &above);
     assert!(found.is_empty(), "{found:#?}");
 }
 
 #[test]
 fn loading_a_scenario_forms_no_cycle() {
     // load -> fair_baseline -> sim -> runtime: none of them may name load again, nor swap.
-    let mut found = uses("src/load.rs", &["crate::swap"]);
-    for f in ["src/fair_baseline.rs", "src/sim.rs"] {
+    let mut found = uses("runtime/src/load.rs", &["crate::swap"]);
+    for f in ["runtime/src/fair_baseline.rs", "runtime/src/sim.rs"] {
         found.extend(uses(f, &["crate::load", "crate::swap"]));
     }
     assert!(found.is_empty(), "{found:#?}");
@@ -67,17 +68,58 @@ fn loading_a_scenario_forms_no_cycle() {
 #[test]
 fn only_the_command_line_modules_know_clap() {
     let mut found = Vec::new();
-    for dir in [
-        "src/runtime",
-        "src/launcher",
-        "src/proc",
-        "src/ipc",
-        "src/swap",
-        "src/bench",
-        "src/load.rs",
-        "src/sim.rs",
-    ] {
+    for dir in ["runtime/src", "src/bench", "src/report", "src/sweep"] {
         found.extend(uses(dir, &["clap"]));
     }
     assert!(found.is_empty(), "{found:#?}");
+}
+
+/// The `[dependencies]` table of a workspace member's manifest.
+fn dependencies(member: &str) -> toml::Table {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(member)
+        .join("Cargo.toml");
+    let text = std::fs::read_to_string(&path).expect("reading a manifest");
+    let manifest: toml::Table = text.parse().expect("a manifest parses");
+    manifest["dependencies"]
+        .as_table()
+        .expect("a [dependencies] table")
+        .clone()
+}
+
+#[test]
+fn the_runtime_crate_depends_on_no_command_line_plotting_or_progress_crate() {
+    let deps = dependencies("runtime");
+    assert!(deps.contains_key("iceoryx2"), "{deps:?}");
+    for heavy in ["clap", "plotters", "indicatif", "csv", "cpsloop-cli"] {
+        assert!(!deps.contains_key(heavy), "runtime depends on {heavy}");
+    }
+    let cli = dependencies("cli");
+    for heavy in ["plotters", "indicatif", "csv"] {
+        assert!(!cli.contains_key(heavy), "cli depends on {heavy}");
+    }
+}
+
+#[test]
+fn the_role_binaries_link_no_report_or_progress_code() {
+    let bins = [
+        env!("CARGO_BIN_EXE_cpsloop-plant"),
+        env!("CARGO_BIN_EXE_cpsloop-attacker"),
+        env!("CARGO_BIN_EXE_cpsloop-controller"),
+    ];
+    let contains = |hay: &[u8], needle: &[u8]| hay.windows(needle.len()).any(|w| w == needle);
+    // The `cpsloop` command links both, so the check can see them when they are there.
+    let main = std::fs::read(env!("CARGO_BIN_EXE_cpsloop")).expect("reading cpsloop");
+    assert!(contains(&main, b"plotters") && contains(&main, b"indicatif"));
+    for bin in bins {
+        let bytes = std::fs::read(bin).expect("reading a role binary");
+        assert!(contains(&bytes, b"iceoryx2"), "{bin}");
+        for crate_name in [&b"plotters"[..], b"indicatif", b"cpsloop::report"] {
+            assert!(
+                !contains(&bytes, crate_name),
+                "{bin} links {}",
+                String::from_utf8_lossy(crate_name)
+            );
+        }
+    }
 }

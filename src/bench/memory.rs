@@ -48,10 +48,9 @@ pub fn loop_processes(loop_id: &str) -> Vec<(u32, String)> {
             .windows(2)
             .any(|w| w[0] == b"--loop" && w[1] == loop_id.as_bytes());
         if has_loop {
-            let role = args
-                .get(1)
-                .map(|a| String::from_utf8_lossy(a).into_owned())
-                .unwrap_or_default();
+            let role = crate::launcher::role_exe::role_of_cmdline(&args)
+                .unwrap_or_default()
+                .to_string();
             found.push((pid, role));
         }
     }

@@ -216,6 +216,15 @@ fn p99(r: &LoopResult) -> Option<u64> {
     r.latency.map(|s| s.p99)
 }
 
+/// What every measurement of one bench run shares.
+struct Ctx<'a> {
+    args: &'a BenchArgs,
+    out: PathBuf,
+    exe: PathBuf,
+    shutdown: Shutdown,
+    pid: u32,
+}
+
 /// Runs every measurement, writes DIR/bench.json and DIR/bench.md, returns the report.
 /// `progress` receives one line per measurement as it starts ([`BenchArgs::measurements`] in
 /// all when nothing fails or is interrupted).
@@ -223,136 +232,31 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     let started = Instant::now();
     let load_before = loadavg();
     ensure_dir(&args.out)?;
-    let out = std::fs::canonicalize(&args.out)
-        .with_context(|| format!("resolving {}", args.out.display()))?;
-    let exe = std::env::current_exe().context("locating the cpsloop executable")?;
-    let shutdown = Shutdown::install()?;
-    let pid = std::process::id();
-
+    let ctx = Ctx {
+        args,
+        out: std::fs::canonicalize(&args.out)
+            .with_context(|| format!("resolving {}", args.out.display()))?,
+        exe: std::env::current_exe().context("locating the cpsloop executable")?,
+        shutdown: Shutdown::install()?,
+        pid: std::process::id(),
+    };
     let mut lockstep = Vec::new();
     for &w in &args.strategies {
-        if shutdown.requested() {
+        if ctx.shutdown.requested() {
             break;
         }
-        let capped = w == WaitStrategy::Spin && args.steps > args.spin_steps;
-        let steps = if capped { args.spin_steps } else { args.steps };
-        let name = w.name();
-        progress(&format!("lockstep {name}: real loop, {steps} steps"));
-        let real_loop = or_failed(
-            steps,
-            real::lockstep(
-                w,
-                steps,
-                &format!("bench-{pid}-{name}"),
-                &out.join(format!("loop-{name}")),
-            ),
-        );
-        progress(&format!("lockstep {name}: iceoryx2 floor"));
-        let floor_iceoryx2 = or_failed(
-            steps,
-            children::run_floor(
-                &FloorSpec {
-                    exe: &exe,
-                    transport: Transport::Iceoryx2,
-                    wait: w,
-                    steps,
-                    loop_id: format!("bench-{pid}-floor-{name}"),
-                    dir: out.join(format!("floor-iceoryx2-{name}")),
-                    sockets: None,
-                    timeout: crate::runtime::DEFAULT_TIMEOUT_S,
-                },
-                &shutdown,
-            ),
-        );
-        progress(&format!("lockstep {name}: Unix datagram floor"));
-        let sockets = std::env::temp_dir().join(format!("cpsloop-bench-{pid}-{name}"));
-        let floor_uds = or_failed(
-            steps,
-            ensure_dir(&sockets).and_then(|()| {
-                children::run_floor(
-                    &FloorSpec {
-                        exe: &exe,
-                        transport: Transport::Uds,
-                        wait: w,
-                        steps,
-                        loop_id: format!("bench-{pid}-uds-{name}"),
-                        dir: out.join(format!("floor-uds-{name}")),
-                        sockets: Some(sockets.clone()),
-                        timeout: crate::runtime::DEFAULT_TIMEOUT_S,
-                    },
-                    &shutdown,
-                )
-            }),
-        );
-        let _ = std::fs::remove_dir_all(&sockets);
-        lockstep.push(StrategyRow {
-            strategy: name.into(),
-            steps,
-            capped,
-            loop_over_floor_p50: ratio(p50(&real_loop), p50(&floor_iceoryx2)),
-            loop_over_floor_p99: ratio(p99(&real_loop), p99(&floor_iceoryx2)),
-            uds_over_iceoryx2_p50: ratio(p50(&floor_uds), p50(&floor_iceoryx2)),
-            uds_over_iceoryx2_p99: ratio(p99(&floor_uds), p99(&floor_iceoryx2)),
-            real_loop,
-            floor_iceoryx2,
-            floor_uds,
-        });
+        lockstep.push(lockstep_row(&ctx, w, progress));
     }
-
     let mut realtime = Vec::new();
     for &w in &args.realtime_strategies {
-        if shutdown.requested() || args.realtime_steps == 0 {
+        if ctx.shutdown.requested() || args.realtime_steps == 0 {
             break;
         }
-        let name = w.name();
-        progress(&format!(
-            "realtime {name}: {} steps of {} s",
-            args.realtime_steps, args.realtime_dt
-        ));
-        let row = real::realtime(
-            w,
-            args.realtime_steps,
-            args.realtime_dt,
-            &format!("bench-{pid}-rt-{name}"),
-            &out.join(format!("realtime-{name}")),
-        )
-        .unwrap_or_else(|e| RealtimeRow {
-            strategy: name.into(),
-            dt: args.realtime_dt,
-            steps: args.realtime_steps,
-            steps_run: 0,
-            complete: false,
-            diverged: false,
-            deadline_misses: None,
-            lost_frames: 0,
-            rejected_frames: 0,
-            latency: None,
-            failure: Some(format!("{e:#}")),
-        });
-        realtime.push(row);
+        realtime.push(realtime_row(&ctx, w, progress));
     }
-
     progress("throughput: in-process sim");
     let throughput = throughput(args, &lockstep)?;
-
-    let memory = if args.memory_steps > 0 && !shutdown.requested() {
-        progress("memory: watching a lockstep run from /proc");
-        match real::memory(
-            crate::proc::DEFAULT_WAIT,
-            args.memory_steps,
-            &format!("bench-{pid}-mem"),
-            &out.join("memory"),
-        ) {
-            Ok(m) => Some(m),
-            Err(e) => {
-                tracing::warn!("memory measurement failed: {e:#}");
-                None
-            }
-        }
-    } else {
-        None
-    };
-
+    let memory = memory_row(&ctx, progress);
     let report = BenchReport {
         machine: machine(load_before),
         frame_bytes: FrameSizes {
@@ -369,9 +273,123 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         wall_s: started.elapsed().as_secs_f64(),
     };
     let json = serde_json::to_string_pretty(&report).context("serialising bench.json")?;
-    write_atomic(&out.join("bench.json"), format!("{json}\n").as_bytes())?;
-    write_atomic(&out.join("bench.md"), table::markdown(&report).as_bytes())?;
+    write_atomic(&ctx.out.join("bench.json"), format!("{json}\n").as_bytes())?;
+    write_atomic(
+        &ctx.out.join("bench.md"),
+        table::markdown(&report).as_bytes(),
+    )?;
     Ok(report)
+}
+
+/// One wait strategy in lockstep: the real loop, then the iceoryx2 and UDS floors.
+fn lockstep_row(ctx: &Ctx, w: WaitStrategy, progress: &mut dyn FnMut(&str)) -> StrategyRow {
+    let args = ctx.args;
+    let capped = w == WaitStrategy::Spin && args.steps > args.spin_steps;
+    let steps = if capped { args.spin_steps } else { args.steps };
+    let (name, pid) = (w.name(), ctx.pid);
+    progress(&format!("lockstep {name}: real loop, {steps} steps"));
+    let real_loop = or_failed(
+        steps,
+        real::lockstep(
+            w,
+            steps,
+            &format!("bench-{pid}-{name}"),
+            &ctx.out.join(format!("loop-{name}")),
+        ),
+    );
+    let floor = |transport, loop_id: String, dir: &str, sockets| FloorSpec {
+        exe: &ctx.exe,
+        transport,
+        wait: w,
+        steps,
+        loop_id,
+        dir: ctx.out.join(dir),
+        sockets,
+        timeout: crate::runtime::DEFAULT_TIMEOUT_S,
+    };
+    progress(&format!("lockstep {name}: iceoryx2 floor"));
+    let spec = floor(
+        Transport::Iceoryx2,
+        format!("bench-{pid}-floor-{name}"),
+        &format!("floor-iceoryx2-{name}"),
+        None,
+    );
+    let floor_iceoryx2 = or_failed(steps, children::run_floor(&spec, &ctx.shutdown));
+    progress(&format!("lockstep {name}: Unix datagram floor"));
+    let sockets = std::env::temp_dir().join(format!("cpsloop-bench-{pid}-{name}"));
+    let spec = floor(
+        Transport::Uds,
+        format!("bench-{pid}-uds-{name}"),
+        &format!("floor-uds-{name}"),
+        Some(sockets.clone()),
+    );
+    let floor_uds = or_failed(
+        steps,
+        ensure_dir(&sockets).and_then(|()| children::run_floor(&spec, &ctx.shutdown)),
+    );
+    let _ = std::fs::remove_dir_all(&sockets);
+    StrategyRow {
+        strategy: name.into(),
+        steps,
+        capped,
+        loop_over_floor_p50: ratio(p50(&real_loop), p50(&floor_iceoryx2)),
+        loop_over_floor_p99: ratio(p99(&real_loop), p99(&floor_iceoryx2)),
+        uds_over_iceoryx2_p50: ratio(p50(&floor_uds), p50(&floor_iceoryx2)),
+        uds_over_iceoryx2_p99: ratio(p99(&floor_uds), p99(&floor_iceoryx2)),
+        real_loop,
+        floor_iceoryx2,
+        floor_uds,
+    }
+}
+
+/// One wait strategy in realtime (a failure is a row that says so).
+fn realtime_row(ctx: &Ctx, w: WaitStrategy, progress: &mut dyn FnMut(&str)) -> RealtimeRow {
+    let args = ctx.args;
+    let name = w.name();
+    progress(&format!(
+        "realtime {name}: {} steps of {} s",
+        args.realtime_steps, args.realtime_dt
+    ));
+    real::realtime(
+        w,
+        args.realtime_steps,
+        args.realtime_dt,
+        &format!("bench-{}-rt-{name}", ctx.pid),
+        &ctx.out.join(format!("realtime-{name}")),
+    )
+    .unwrap_or_else(|e| RealtimeRow {
+        strategy: name.into(),
+        dt: args.realtime_dt,
+        steps: args.realtime_steps,
+        steps_run: 0,
+        complete: false,
+        diverged: false,
+        deadline_misses: None,
+        lost_frames: 0,
+        rejected_frames: 0,
+        latency: None,
+        failure: Some(format!("{e:#}")),
+    })
+}
+
+/// The roles' memory over a lockstep run, read from /proc (None when skipped or failed).
+fn memory_row(ctx: &Ctx, progress: &mut dyn FnMut(&str)) -> Option<report::Memory> {
+    if ctx.args.memory_steps == 0 || ctx.shutdown.requested() {
+        return None;
+    }
+    progress("memory: watching a lockstep run from /proc");
+    match real::memory(
+        crate::proc::DEFAULT_WAIT,
+        ctx.args.memory_steps,
+        &format!("bench-{}-mem", ctx.pid),
+        &ctx.out.join("memory"),
+    ) {
+        Ok(m) => Some(m),
+        Err(e) => {
+            tracing::warn!("memory measurement failed: {e:#}");
+            None
+        }
+    }
 }
 
 /// Sim steps/s (best of the repetitions) against the default strategy's lockstep run.

@@ -1,5 +1,6 @@
-//! `cpsloop-attacker`: the attacker process of one loop (the same as `cpsloop attacker`).
+//! `cpsloop-attacker`: the attacker process of one loop (the same as `cpsloop attacker`). It links the
+//! runtime and the shared options only, not the reports, benches or sweeps of `cpsloop`.
 
 fn main() -> std::process::ExitCode {
-    cpsloop::cli::role_binary_main(cpsloop::runtime::RoleName::Attacker)
+    cpsloop_cli::role_binary_main(cpsloop_runtime::runtime::RoleName::Attacker)
 }

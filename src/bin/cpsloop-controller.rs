@@ -1,5 +1,6 @@
-//! `cpsloop-controller`: the controller process of one loop (the same as `cpsloop controller`).
+//! `cpsloop-controller`: the controller process of one loop (the same as `cpsloop controller`). It links the
+//! runtime and the shared options only, not the reports, benches or sweeps of `cpsloop`.
 
 fn main() -> std::process::ExitCode {
-    cpsloop::cli::role_binary_main(cpsloop::runtime::RoleName::Controller)
+    cpsloop_cli::role_binary_main(cpsloop_runtime::runtime::RoleName::Controller)
 }

@@ -1,5 +1,6 @@
-//! `cpsloop-plant`: the plant process of one loop (the same as `cpsloop plant`).
+//! `cpsloop-plant`: the plant process of one loop (the same as `cpsloop plant`). It links the
+//! runtime and the shared options only, not the reports, benches or sweeps of `cpsloop`.
 
 fn main() -> std::process::ExitCode {
-    cpsloop::cli::role_binary_main(cpsloop::runtime::RoleName::Plant)
+    cpsloop_cli::role_binary_main(cpsloop_runtime::runtime::RoleName::Plant)
 }

@@ -4,9 +4,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::{mirror_enum, WaitArg};
 use crate::bench::{self, Role, Transport};
 use crate::runtime::DEFAULT_TIMEOUT_S;
+use cpsloop_cli::{mirror_enum, WaitArg};
 
 mirror_enum!(TransportArg => Transport { Iceoryx2, Uds });
 

@@ -163,14 +163,15 @@ pub trait Draw {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, txt: Txt) -> Result<()>;
 }
 
-/// Maps a plotters error (generic over the backend) into anyhow.
+/// Maps a plotters error (generic over the backend, and not `'static`, so it cannot be an
+/// anyhow source) into anyhow with its message.
 pub trait DrawCtx<T> {
     fn drawn(self) -> Result<T>;
 }
 
-impl<T, E: std::fmt::Debug> DrawCtx<T> for std::result::Result<T, E> {
+impl<T, E: std::fmt::Display> DrawCtx<T> for std::result::Result<T, E> {
     fn drawn(self) -> Result<T> {
-        self.map_err(|e| anyhow!("drawing failed: {e:?}"))
+        self.map_err(|e| anyhow!("drawing failed: {e}"))
     }
 }
 

@@ -102,18 +102,15 @@ pub fn rows_started(dir: &Path) -> bool {
         })
 }
 
-/// Pids of the role process `role` (its first argument) of loop `loop_id`.
+/// Pids of the role process `role` of loop `loop_id` (`cpsloop-<role>` or `cpsloop <role>`).
 pub fn role_pids(role: &str, loop_id: &str) -> Vec<i32> {
-    pids_with(&[role, loop_id])
+    pids_with(&[loop_id])
         .into_iter()
         .filter(|pid| {
-            std::fs::read(format!("/proc/{pid}/cmdline"))
-                .map(|c| {
-                    c.split(|b| *b == 0)
-                        .nth(1)
-                        .is_some_and(|a| a == role.as_bytes())
-                })
-                .unwrap_or(false)
+            std::fs::read(format!("/proc/{pid}/cmdline")).is_ok_and(|c| {
+                let args: Vec<&[u8]> = c.split(|b| *b == 0).collect();
+                cpsloop::launcher::role_exe::role_of_cmdline(&args) == Some(role)
+            })
         })
         .collect()
 }

@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use anyhow::{anyhow, Result};
+use anyhow::{Context, Result};
 use cpsloop_common::naming::{node_role, service_name, Channel};
 use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
@@ -61,7 +61,7 @@ pub fn nodes() -> Result<HashMap<u128, NodeSeen>> {
         out.insert(id, seen);
         CallbackProgression::Continue
     })
-    .map_err(|e| anyhow!("listing iceoryx2 nodes: {e:?}"))?;
+    .context("listing iceoryx2 nodes")?;
     Ok(out)
 }
 

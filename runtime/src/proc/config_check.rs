@@ -7,7 +7,7 @@
 
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{bail, Context, Result};
 use cpsloop_common::frames::ConfigFrame;
 use cpsloop_common::naming::loop_prefix;
 use cpsloop_common::scenario::diff::diff;
@@ -111,12 +111,10 @@ pub fn exchange(
     let mut peers: Vec<(RoleName, Subscriber<Ipc, ConfigFrame, ()>, bool)> = Vec::new();
     for peer in RoleName::ALL.into_iter().filter(|r| *r != me) {
         let s = open(node, loop_id, peer)?;
-        let sub = s.subscriber_builder().create().map_err(|e| {
-            anyhow!(
-                "subscriber on {}: {e:?}",
-                config_service_name(loop_id, peer)
-            )
-        })?;
+        let sub = s
+            .subscriber_builder()
+            .create()
+            .with_context(|| format!("subscriber on {}", config_service_name(loop_id, peer)))?;
         services.push(s);
         peers.push((peer, sub, false));
     }

@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result};
 use rustix::process::{Pid, Signal};
 
+use super::role_exe::RoleExe;
 use crate::ipc::cleanup::remove_dead_nodes;
 use crate::ipc::token::{RunToken, RUN_TOKEN_ENV};
 pub use crate::proc::LAUNCHER_PID_ENV;
@@ -117,15 +118,15 @@ fn die_with_parent(cmd: &mut Command) {
 }
 
 impl RoleChild {
-    /// Starts `exe role args…` with the run's `token` in its environment.
+    /// Starts `role` with `args…` and the run's `token` in its environment.
     pub fn spawn(
         role: &'static str,
-        exe: &std::path::Path,
+        exe: &RoleExe,
         args: &[String],
         token: &RunToken,
     ) -> Result<Self> {
-        let mut cmd = Command::new(exe);
-        cmd.arg(role).args(args).env(RUN_TOKEN_ENV, token.as_str());
+        let mut cmd = exe.command(role);
+        cmd.args(args).env(RUN_TOKEN_ENV, token.as_str());
         Self::spawn_command(role, cmd)
     }
 
@@ -272,19 +273,14 @@ impl RoleGroup {
     }
 
     /// Starts `role` and adds it to the group.
-    pub fn spawn(
-        &mut self,
-        role: &'static str,
-        exe: &std::path::Path,
-        args: &[String],
-    ) -> Result<()> {
+    pub fn spawn(&mut self, role: &'static str, exe: &RoleExe, args: &[String]) -> Result<()> {
         self.children
             .push(RoleChild::spawn(role, exe, args, &self.token)?);
         Ok(())
     }
 
     /// Starts `role` again in place of child `index` (which has exited).
-    pub fn respawn(&mut self, index: usize, exe: &std::path::Path, args: &[String]) -> Result<()> {
+    pub fn respawn(&mut self, index: usize, exe: &RoleExe, args: &[String]) -> Result<()> {
         let role = self.children[index].role;
         self.children[index] = RoleChild::spawn(role, exe, args, &self.token)?;
         Ok(())

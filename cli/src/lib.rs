@@ -1,0 +1,304 @@
+//! cpsloop-cli: the command-line options that the `cpsloop` command and the role binaries
+//! (`cpsloop-plant`, `cpsloop-attacker`, `cpsloop-controller`) share, as clap definitions, each
+//! converted into the runtime's plain option type ([`ScenarioOpts`], [`RunArgs`],
+//! [`RoleArgs`]), and the role binaries' `main`. The runtime crate knows no clap: embedding
+//! the loop builds the plain types directly.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use cpsloop_common::scenario::{ControllerKind, EtmKind};
+use toml::Value;
+
+use cpsloop_runtime::ipc::WaitStrategy;
+use cpsloop_runtime::launcher::RunArgs;
+use cpsloop_runtime::load::{parse_set, ScenarioOpts};
+use cpsloop_runtime::proc::RoleArgs;
+use cpsloop_runtime::runtime::{Mode, RoleName, DEFAULT_TIMEOUT_S};
+
+/// A clap value enum mirroring a library enum of the same variant names, and its conversion.
+#[macro_export]
+macro_rules! mirror_enum {
+    ($(#[$meta:meta])* $name:ident => $lib:ty { $($(#[$vmeta:meta])* $variant:ident),+ $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+        pub enum $name {
+            $($(#[$vmeta])* $variant),+
+        }
+
+        impl From<$name> for $lib {
+            fn from(a: $name) -> Self {
+                match a {
+                    $($name::$variant => <$lib>::$variant),+
+                }
+            }
+        }
+    };
+}
+
+mirror_enum!(EtmArg => EtmKind { Switching, Relative, Fixed, Time, TimeRegime });
+
+mirror_enum!(ControllerArg => ControllerKind {
+    /// The paper's resilient scheme.
+    #[value(alias = "resilient")]
+    Paper,
+    /// The non-resilient baseline, its gains matched to the resilient loop's.
+    Baseline,
+    /// The non-resilient baseline with its own searched parameter set.
+    BaselineTuned,
+});
+
+mirror_enum!(ModeArg => Mode { Lockstep, Realtime });
+
+mirror_enum!(WaitArg => WaitStrategy { Event, Spin, Hybrid });
+
+// Options that choose and override the scenario (shared by `sim`, `run` and the roles).
+#[derive(Debug, Clone, Default, Args)]
+pub struct ScenarioArgs {
+    /// Scenario file (TOML) merged over the built-in paper example.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Controller preset: paper (section IV verbatim), paper-free (every printed number kept,
+    /// the unprinted ones searched) or tuned (anything but Φ(0) = 0 searched).
+    #[arg(long, value_name = "paper|paper-free|tuned")]
+    pub preset: Option<String>,
+    /// Attack profile: a built-in name (see `cpsloop attack list`) or a profile file.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub attack: Option<String>,
+    /// Event-trigger strategy.
+    #[arg(long, value_enum)]
+    pub etm: Option<EtmArg>,
+    /// The resilient scheme (paper), the gain-matched baseline, or the searched baseline.
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerArg>,
+    /// Number of sample steps.
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Sample period in seconds.
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Seed of every random choice (random switching, random attacks).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Override any scenario key with a TOML value, e.g. `--set controller.params.c=[2,5]`
+    /// or `--set plant.x0=[1,-1]` (repeatable; applied after the other options).
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_set)]
+    pub set: Vec<(String, Value)>,
+}
+
+impl From<ScenarioArgs> for ScenarioOpts {
+    fn from(a: ScenarioArgs) -> Self {
+        Self {
+            scenario: a.scenario,
+            preset: a.preset,
+            attack: a.attack,
+            etm: a.etm.map(Into::into),
+            controller: a.controller.map(Into::into),
+            steps: a.steps,
+            dt: a.dt,
+            seed: a.seed,
+            set: a.set,
+        }
+    }
+}
+
+impl ScenarioArgs {
+    /// The library's options of these arguments.
+    pub fn opts(&self) -> ScenarioOpts {
+        self.clone().into()
+    }
+}
+
+// Options of `cpsloop run`.
+#[derive(Debug, Clone, Args)]
+pub struct RunCli {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[arg(long, value_enum, default_value = "lockstep")]
+    pub mode: ModeArg,
+    /// Wait strategy of every role (default: hybrid, the fastest that does not starve on 2 cores).
+    #[arg(long, value_enum)]
+    pub wait: Option<WaitArg>,
+    /// Loop id (default: run-<pid>, so two plain runs never collide).
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: Option<String>,
+    /// Output folder for summary.json and trajectory.csv.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Longest wait of any role for one frame, in seconds.
+    #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
+    pub timeout: f64,
+    /// Restart this role if it crashes (realtime mode; only `attacker`), up to 3 times.
+    #[arg(long, value_name = "ROLE", value_parser = ["attacker"])]
+    pub restart: Vec<String>,
+    #[command(flatten)]
+    pub trajectory: TrajectoryArgs,
+}
+
+/// How much of the trajectory `sim` and `run` write.
+#[derive(Debug, Clone, Args)]
+pub struct TrajectoryArgs {
+    /// Do not write trajectory.csv (summary.json only; its trajectory_sha256 is null).
+    #[arg(long, conflicts_with = "decimate")]
+    pub no_trajectory: bool,
+    /// Write only the rows of steps that are multiples of N (the SHA-256 in summary.json is
+    /// over the file as written; the metrics still use every step).
+    #[arg(long, value_name = "N", default_value_t = 1,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub decimate: u64,
+}
+
+impl Default for TrajectoryArgs {
+    fn default() -> Self {
+        Self {
+            no_trajectory: false,
+            decimate: 1,
+        }
+    }
+}
+
+impl From<TrajectoryArgs> for cpsloop_runtime::traj_opts::TrajectoryOpts {
+    fn from(a: TrajectoryArgs) -> Self {
+        Self {
+            no_trajectory: a.no_trajectory,
+            decimate: a.decimate,
+        }
+    }
+}
+
+impl From<RunCli> for RunArgs {
+    fn from(a: RunCli) -> Self {
+        Self {
+            scenario: a.scenario.into(),
+            mode: a.mode.into(),
+            wait: a.wait.map(Into::into),
+            loop_id: a.loop_id,
+            out: a.out,
+            timeout: a.timeout,
+            restart: a.restart,
+            trajectory: a.trajectory.into(),
+        }
+    }
+}
+
+// Options of one role process.
+#[derive(Debug, Clone, Args)]
+pub struct RoleCli {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Loop id: names the loop's iceoryx2 services (cpsloop/<ID>/...).
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: String,
+    #[arg(long, value_enum, default_value = "lockstep")]
+    pub mode: ModeArg,
+    #[arg(long, value_enum, default_value = "hybrid")]
+    pub wait: WaitArg,
+    /// Publish telemetry and wait for its subscriber (the launcher) before step 0.
+    #[arg(long)]
+    pub record: bool,
+    /// Longest wait for any one frame or connection, in seconds (the connection waits before
+    /// step 0 take at least 5 s).
+    #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
+    pub timeout: f64,
+    /// Attacker: log accepted hot swaps to FILE, and put back the swaps already in it (a
+    /// restarted attacker resumes the profile in force and the pending swaps).
+    #[arg(long, value_name = "FILE")]
+    pub swap_log: Option<PathBuf>,
+}
+
+impl From<RoleCli> for RoleArgs {
+    fn from(a: RoleCli) -> Self {
+        Self {
+            scenario: a.scenario.into(),
+            loop_id: a.loop_id,
+            mode: a.mode.into(),
+            wait: a.wait.into(),
+            record: a.record,
+            timeout: a.timeout,
+            swap_log: a.swap_log,
+        }
+    }
+}
+
+/// One role process of a loop (the same options as `cpsloop plant|attacker|controller`).
+#[derive(Debug, clap::Parser)]
+struct RoleBinary {
+    #[command(flatten)]
+    args: RoleCli,
+}
+
+/// `main` of a role binary: parses its options, logs to stderr (`RUST_LOG`), runs the role.
+pub fn role_binary_main(role: RoleName) -> std::process::ExitCode {
+    use clap::Parser;
+    let cli = RoleBinary::parse();
+    init_logging();
+    match cpsloop_runtime::proc::run_role(role, &cli.args.into()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            cpsloop_runtime::proc::exit_code(&e)
+        }
+    }
+}
+
+/// Logs to stderr, filtered by `RUST_LOG` (default: warnings, iceoryx2's own logger quiet).
+pub fn init_logging() {
+    cpsloop_runtime::logging::init(!cpsloop_runtime::logging::role_started_by_hand());
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Parser)]
+    struct Run {
+        #[command(flatten)]
+        run: RunCli,
+    }
+
+    #[test]
+    fn run_without_options_is_the_library_default() {
+        let parsed: RunArgs = Run::parse_from(["run"]).run.into();
+        let default = RunArgs::default();
+        assert_eq!(format!("{parsed:?}"), format!("{default:?}"));
+    }
+
+    #[test]
+    fn options_reach_the_library_types() {
+        let parsed: RunArgs = Run::parse_from([
+            "run",
+            "--mode",
+            "realtime",
+            "--wait",
+            "spin",
+            "--controller",
+            "resilient",
+            "--etm",
+            "time-regime",
+            "--set",
+            "plant.x0=[1,-1]",
+        ])
+        .run
+        .into();
+        assert_eq!(parsed.mode, Mode::Realtime);
+        assert_eq!(parsed.wait, Some(WaitStrategy::Spin));
+        assert_eq!(parsed.scenario.controller, Some(ControllerKind::Paper));
+        assert_eq!(parsed.scenario.etm, Some(EtmKind::TimeRegime));
+        assert_eq!(parsed.scenario.set.len(), 1);
+    }
+
+    #[derive(Parser)]
+    struct Role {
+        #[command(flatten)]
+        role: RoleCli,
+    }
+
+    #[test]
+    fn a_role_without_options_is_the_library_default() {
+        let parsed: RoleArgs = Role::parse_from(["plant", "--loop", "x"]).role.into();
+        let default = RoleArgs::new("x");
+        assert_eq!(format!("{parsed:?}"), format!("{default:?}"));
+    }
+}

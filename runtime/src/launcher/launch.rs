@@ -1,0 +1,188 @@
+//! What a run holds while its roles run, set up in the order the loop needs it: the loop's
+//! lock, its outputs, the run token, the telemetry ports and recorder, then the roles.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use cpsloop_common::metrics::MetricsAccumulator;
+use cpsloop_common::naming::validate_loop_id;
+use iceoryx2::prelude::Node;
+
+use super::lock::LoopLock;
+use super::role_exe::RoleExe;
+use super::supervisor::RoleGroup;
+use super::telemetry::TelemetryPorts;
+use super::writer::{DeferredRows, RowSink};
+use super::RunArgs;
+use crate::ipc::cleanup::{alive_nodes, remove_dead_nodes};
+use crate::ipc::shutdown::Shutdown;
+use crate::ipc::token::{token_path, RunToken, TokenFile};
+use crate::ipc::{create_node, Ipc, WaitStrategy};
+use crate::load::Loaded;
+use crate::output::ensure_dir;
+use crate::proc::{Mode, DEFAULT_WAIT};
+use crate::runtime::recorder::Recorder;
+
+/// A running loop. Fields drop in declaration order: the roles are stopped and reaped first,
+/// then the outputs, ports and node go, and the lock is released last.
+pub(super) struct Launch {
+    pub children: RoleGroup,
+    pub rec: Recorder<DeferredRows>,
+    pub ports: TelemetryPorts,
+    pub node: Node<Ipc>,
+    pub loaded: Loaded,
+    pub loop_id: String,
+    pub wait: WaitStrategy,
+    pub dir: PathBuf,
+    pub exe: RoleExe,
+    pub role_args: Vec<String>,
+    pub shutdown: Shutdown,
+    /// Held for the run, removed when it ends.
+    pub _token_files: (TokenFile, TokenFile),
+    /// Held for the run, released last.
+    pub _lock: LoopLock,
+}
+
+/// Checks the options, claims the loop id, prepares the outputs and starts the three roles.
+pub(super) fn start(args: &RunArgs) -> Result<Launch> {
+    let loaded = args.scenario.load()?;
+    let loop_id = args
+        .loop_id
+        .clone()
+        .unwrap_or_else(|| format!("run-{}", std::process::id()));
+    validate_loop_id(&loop_id)?;
+    let wait = args.wait.unwrap_or(DEFAULT_WAIT);
+    if !args.restart.is_empty() && args.mode != Mode::Realtime {
+        bail!(
+            "--restart {}: only in --mode realtime (a lockstep loop cannot skip steps)",
+            args.restart.join(",")
+        );
+    }
+    let shutdown = Shutdown::install()?;
+    // Before anything of the loop is touched (a second launcher would remove the first's
+    // resources or fight over its services); released after the roles are reaped.
+    let lock = LoopLock::acquire(&loop_id)?;
+    claim_loop_id(&loop_id)?;
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out/run"));
+    ensure_dir(&dir)?;
+    let role_scenario = write_role_scenario(&loaded, &dir)?;
+    // The roles' proof of membership and the key to the swap service; `attack set` finds it
+    // in the loop's token file, a user also in the run folder.
+    let token = RunToken::generate()?;
+    let token_files = (
+        TokenFile::write(&token_path(&loop_id), &token)?,
+        TokenFile::write(&dir.join("run.token"), &token)?,
+    );
+    let node = create_node(&loop_id, "launcher", Some(&token))?;
+    let ports = TelemetryPorts::open(&node, &loop_id)?;
+    let rec = recorder(args, &loaded, &dir)?;
+    let exe = RoleExe::current()?;
+    // A fresh log of accepted hot swaps, for an attacker that is restarted.
+    let swap_log = dir.join("swaps.jsonl");
+    crate::output::write_atomic(&swap_log, b"")?;
+    let role_args = role_args(args, &loop_id, &role_scenario, wait, &abs(&swap_log)?);
+    let children = spawn_roles(&loop_id, &token, &exe, &role_args)?;
+    Ok(Launch {
+        children,
+        rec,
+        ports,
+        node,
+        loaded,
+        loop_id,
+        wait,
+        dir,
+        exe,
+        role_args,
+        shutdown,
+        _token_files: token_files,
+        _lock: lock,
+    })
+}
+
+/// The recorder of the run's rows and metrics, writing the trajectory the options ask for.
+fn recorder(args: &RunArgs, loaded: &Loaded, dir: &Path) -> Result<Recorder<DeferredRows>> {
+    let s = &loaded.scenario;
+    let n = s.plant.order;
+    args.trajectory.warn_if_large(s.steps, n);
+    loaded.warn_windows_in_past();
+    let writer = args
+        .trajectory
+        .writer(dir, n)?
+        .map(RowSink::spawn)
+        .transpose()?;
+    Ok(Recorder::new(
+        DeferredRows::new(writer),
+        MetricsAccumulator::new(n, s.dt, s.steps, s.divergence_bound),
+    ))
+}
+
+/// Checks the loop id is free, after removing what an earlier crash of it left behind.
+fn claim_loop_id(loop_id: &str) -> Result<()> {
+    let removed = remove_dead_nodes(Some(loop_id))?;
+    if !removed.is_empty() {
+        tracing::info!(
+            ?removed,
+            "removed stale resources of an earlier crashed run"
+        );
+    }
+    let alive = alive_nodes(loop_id)?;
+    if !alive.is_empty() {
+        bail!("--loop {loop_id}: already in use by running nodes {alive:?}; choose another id");
+    }
+    Ok(())
+}
+
+/// Writes the scenario the roles load, and returns its absolute path and that of its profile
+/// file (None for a built-in), so the roles do not depend on the launcher's working folder.
+fn write_role_scenario(loaded: &Loaded, dir: &Path) -> Result<(PathBuf, Option<PathBuf>)> {
+    let attack = crate::scenario_file::write_scenario(loaded, dir)?;
+    Ok((abs(&dir.join("scenario.toml"))?, attack))
+}
+
+fn abs(p: &Path) -> Result<PathBuf> {
+    std::fs::canonicalize(p).with_context(|| format!("resolving {}", p.display()))
+}
+
+/// The command line every role gets (`attack`: the profile file, absolute).
+fn role_args(
+    args: &RunArgs,
+    loop_id: &str,
+    (scenario, attack): &(PathBuf, Option<PathBuf>),
+    wait: WaitStrategy,
+    swap_log: &Path,
+) -> Vec<String> {
+    let mut v = vec![
+        "--swap-log".into(),
+        swap_log.display().to_string(),
+        "--loop".into(),
+        loop_id.into(),
+        "--scenario".into(),
+        scenario.display().to_string(),
+        "--mode".into(),
+        args.mode.name().into(),
+        "--wait".into(),
+        wait.name().into(),
+        "--record".into(),
+        "--timeout".into(),
+        args.timeout.to_string(),
+    ];
+    if let Some(a) = attack {
+        v.extend(["--attack".into(), a.display().to_string()]);
+    }
+    v
+}
+
+/// Starts the three roles; if one cannot start, the group drops and stops the others.
+fn spawn_roles(
+    loop_id: &str,
+    token: &RunToken,
+    exe: &RoleExe,
+    role_args: &[String],
+) -> Result<RoleGroup> {
+    let mut roles = RoleGroup::new(loop_id, token);
+    for role in crate::runtime::RoleName::ALL {
+        roles.spawn(role.name(), exe, role_args)?;
+    }
+    tracing::info!(loop_id, pids = ?roles.pids(), "roles started");
+    Ok(roles)
+}

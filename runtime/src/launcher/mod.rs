@@ -1,0 +1,83 @@
+//! `cpsloop run`: launches the three role processes of one loop, waits until they are
+//! connected, records their telemetry into the same outputs as `sim`, and supervises them: if
+//! one fails it stops the others, names the failed one, writes what it has with
+//! `"complete": false` and exits non-zero. Its roles never outlive it (see [`supervisor`]).
+//! A lockstep run records every step or fails: the roles' telemetry waits for room in the
+//! launcher's queues rather than drop, and any step without a row fails the run.
+
+mod finish;
+mod launch;
+pub mod lock;
+pub mod role_exe;
+mod stall;
+pub mod supervisor;
+mod telemetry;
+mod watch;
+pub mod writer;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Result;
+
+use crate::ipc::WaitStrategy;
+use crate::load::ScenarioOpts;
+use crate::proc::Mode;
+use crate::summary::Summary;
+use crate::traj_opts::TrajectoryOpts;
+
+/// Options of `cpsloop run`.
+#[derive(Debug, Clone)]
+pub struct RunArgs {
+    pub scenario: ScenarioOpts,
+    pub mode: Mode,
+    /// Wait strategy of every role (None: [`DEFAULT_WAIT`]).
+    pub wait: Option<WaitStrategy>,
+    /// Loop id (None: run-<pid>, so two plain runs never collide).
+    pub loop_id: Option<String>,
+    /// Output folder for summary.json and trajectory.csv (None: `out/run`).
+    pub out: Option<PathBuf>,
+    /// Longest wait of any role for one frame, in seconds.
+    pub timeout: f64,
+    /// Roles restarted if they crash (realtime mode; only `attacker`), up to 3 times.
+    pub restart: Vec<String>,
+    /// How much of the trajectory to write.
+    pub trajectory: TrajectoryOpts,
+}
+
+impl Default for RunArgs {
+    /// What `cpsloop run` does without options.
+    fn default() -> Self {
+        Self {
+            scenario: ScenarioOpts::default(),
+            mode: Mode::Lockstep,
+            wait: None,
+            loop_id: None,
+            out: None,
+            timeout: crate::runtime::DEFAULT_TIMEOUT_S,
+            restart: Vec::new(),
+            trajectory: TrajectoryOpts::default(),
+        }
+    }
+}
+
+/// What a finished `run` reports.
+pub struct RunOutcome {
+    pub summary: Summary,
+    pub failure: Option<String>,
+}
+
+/// Runs the loop of `args` (see the module documentation).
+pub fn run(args: &RunArgs) -> Result<RunOutcome> {
+    run_with(args, &|_, _| {})
+}
+
+/// [`run`], telling `progress` the rows recorded so far and the steps planned, as they come
+/// (for a progress bar).
+pub fn run_with(args: &RunArgs, progress: &dyn Fn(u64, u64)) -> Result<RunOutcome> {
+    let started = Instant::now();
+    let mut launch = launch::start(args)?;
+    let mut watch = watch::Watch::new(args);
+    let failure = watch.supervise(&mut launch, progress)?;
+    finish::finish(launch, args, failure, watch.outages, started)
+}
