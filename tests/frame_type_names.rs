@@ -4,8 +4,9 @@
 //! frame's layout must bump its version here and in the type's attribute.
 
 use cpsloop_common::frames::{
-    ActuatorFrame, AttackerTelemetry, CommandFrame, ControllerTelemetry, HopStamps, NameBytes,
-    PlantTelemetry, ProfileRequest, ProfileResponse, SensorFrame,
+    ActuatorFrame, AttackerTelemetry, AttackerTelemetryBatch, CommandFrame, ControllerTelemetry,
+    ControllerTelemetryBatch, HopStamps, NameBytes, PlantTelemetry, PlantTelemetryBatch,
+    ProfileRequest, ProfileResponse, SensorFrame,
 };
 use cpsloop_common::telemetry::{AttackRecord, ControllerRecord, PlantRecord};
 use iceoryx2::prelude::ZeroCopySend;
@@ -26,6 +27,18 @@ fn frames_have_stable_versioned_type_names() {
         (
             name::<ControllerTelemetry>(),
             "cpsloop::ControllerTelemetry.v1",
+        ),
+        (
+            name::<PlantTelemetryBatch>(),
+            "cpsloop::PlantTelemetryBatch.v1",
+        ),
+        (
+            name::<AttackerTelemetryBatch>(),
+            "cpsloop::AttackerTelemetryBatch.v1",
+        ),
+        (
+            name::<ControllerTelemetryBatch>(),
+            "cpsloop::ControllerTelemetryBatch.v1",
         ),
         (name::<ProfileRequest>(), "cpsloop::ProfileRequest.v1"),
         (name::<ProfileResponse>(), "cpsloop::ProfileResponse.v1"),

@@ -8,8 +8,8 @@ use std::path::Path;
 
 use cpsloop::ipc::{Rx, Tx};
 use cpsloop_common::frames::{
-    ActuatorFrame, AttackerTelemetry, CommandFrame, ControllerTelemetry, PlantTelemetry,
-    ProfileRequest, ProfileResponse, SensorFrame,
+    ActuatorFrame, AttackerTelemetryBatch, CommandFrame, ControllerTelemetryBatch,
+    PlantTelemetryBatch, ProfileRequest, ProfileResponse, SensorFrame,
 };
 use cpsloop_common::naming::{service_name, Channel};
 use iceoryx2::prelude::*;
@@ -50,9 +50,9 @@ fn hold(
         }
         Channel::Command => port::<CommandFrame>(node, id, c, publisher),
         Channel::Actuator => port::<ActuatorFrame>(node, id, c, publisher),
-        Channel::TelemetryPlant => port::<PlantTelemetry>(node, id, c, publisher),
-        Channel::TelemetryAttacker => port::<AttackerTelemetry>(node, id, c, publisher),
-        Channel::TelemetryController => port::<ControllerTelemetry>(node, id, c, publisher),
+        Channel::TelemetryPlant => port::<PlantTelemetryBatch>(node, id, c, publisher),
+        Channel::TelemetryAttacker => port::<AttackerTelemetryBatch>(node, id, c, publisher),
+        Channel::TelemetryController => port::<ControllerTelemetryBatch>(node, id, c, publisher),
     }
 }
 
@@ -186,7 +186,7 @@ fn services_with_other_settings_are_refused_naming_the_setting() {
             200_000,
             16,
             0,
-            "subscriber_max_buffer_size = 200000 (cpsloop uses 8192)",
+            "subscriber_max_buffer_size = 200000 (cpsloop uses 512)",
         ),
     ];
     for (tag, channel, buffer, subs, history, setting) in cases {
@@ -199,7 +199,7 @@ fn services_with_other_settings_are_refused_naming_the_setting() {
             Channel::SensorTrue => {
                 odd_service::<SensorFrame>(&node, &id, channel, buffer, subs, history)
             }
-            _ => odd_service::<PlantTelemetry>(&node, &id, channel, buffer, subs, history),
+            _ => odd_service::<PlantTelemetryBatch>(&node, &id, channel, buffer, subs, history),
         };
         let dir = tempfile::tempdir().unwrap();
         let (ok, failure, stderr) = run_loop(&id, dir.path());

@@ -13,6 +13,7 @@ use toml::Value;
 use cpsloop_runtime::ipc::WaitStrategy;
 use cpsloop_runtime::launcher::RunArgs;
 use cpsloop_runtime::load::{parse_set, ScenarioOpts};
+use cpsloop_runtime::placement::PinSpec;
 use cpsloop_runtime::proc::RoleArgs;
 use cpsloop_runtime::runtime::{Mode, RoleName, DEFAULT_TIMEOUT_S};
 
@@ -131,6 +132,11 @@ pub struct RunCli {
     /// Restart this role if it crashes (realtime mode; only `attacker`), up to 3 times.
     #[arg(long, value_name = "ROLE", value_parser = ["attacker"])]
     pub restart: Vec<String>,
+    /// Where the processes run: auto (on 2 CPUs the attacker alone on one, the plant, the
+    /// controller and the launcher on the other; with 4 or more one each), none, or
+    /// process=CPU pairs (plant=0,attacker=1,controller=0,launcher=0).
+    #[arg(long, default_value = "auto", value_name = "auto|none|LIST")]
+    pub pin: PinSpec,
     #[command(flatten)]
     pub trajectory: TrajectoryArgs,
 }
@@ -177,6 +183,7 @@ impl From<RunCli> for RunArgs {
             timeout: a.timeout,
             restart: a.restart,
             trajectory: a.trajectory.into(),
+            pin: a.pin,
         }
     }
 }
@@ -204,6 +211,10 @@ pub struct RoleCli {
     /// restarted attacker resumes the profile in force and the pending swaps).
     #[arg(long, value_name = "FILE")]
     pub swap_log: Option<PathBuf>,
+    /// Where this role runs: auto (its CPU of the automatic placement, see `cpsloop run
+    /// --help`), none, or process=CPU pairs of which this role takes its own.
+    #[arg(long, default_value = "auto", value_name = "auto|none|LIST")]
+    pub pin: PinSpec,
 }
 
 impl From<RoleCli> for RoleArgs {
@@ -216,6 +227,7 @@ impl From<RoleCli> for RoleArgs {
             record: a.record,
             timeout: a.timeout,
             swap_log: a.swap_log,
+            pin: a.pin,
         }
     }
 }
@@ -227,9 +239,20 @@ struct RoleBinary {
     args: RoleCli,
 }
 
+/// The only argument with which a role binary prints its build id and exits.
+pub const BUILD_ID_FLAG: &str = cpsloop_runtime::launcher::role_exe::BUILD_ID_FLAG;
+
 /// `main` of a role binary: parses its options, logs to stderr (`RUST_LOG`), runs the role.
 pub fn role_binary_main(role: RoleName) -> std::process::ExitCode {
     use clap::Parser;
+    // The launcher's probe: is this binary of its own build?
+    let mut args = std::env::args_os().skip(1);
+    if let (Some(flag), None) = (args.next(), args.next()) {
+        if flag == BUILD_ID_FLAG {
+            println!("{}", cpsloop_runtime::BUILD_ID);
+            return std::process::ExitCode::SUCCESS;
+        }
+    }
     let cli = RoleBinary::parse();
     init_logging();
     match cpsloop_runtime::proc::run_role(role, &cli.args.into()) {

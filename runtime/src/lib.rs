@@ -14,12 +14,17 @@
 //! This crate knows no command line and draws no figures: the `cpsloop-cli` crate maps clap
 //! options onto its plain types, and the `cpsloop` crate adds reports, benches and sweeps.
 
+/// The identity of this build of the loop's code (a hash of its sources and build profile):
+/// the launcher starts a role binary only when the binary reports the same id.
+pub const BUILD_ID: &str = env!("CPSLOOP_BUILD_ID");
+
 pub mod fair_baseline;
 pub mod ipc;
 pub mod launcher;
 pub mod load;
 pub mod logging;
 pub mod output;
+pub mod placement;
 pub mod proc;
 pub mod runtime;
 pub mod scenario_file;

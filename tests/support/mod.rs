@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests that start the real processes.
 #![allow(dead_code)]
 
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -21,9 +22,21 @@ pub fn cpsloop(args: &[&str]) -> Output {
         .expect("cpsloop runs")
 }
 
+/// A `cpsloop` process killed when the test thread that started it ends: a failed test
+/// leaves no loop running (its roles follow their launcher).
 pub fn spawn(args: &[&str]) -> Child {
-    Command::new(exe())
-        .args(args)
+    let mut cmd = Command::new(exe());
+    // SAFETY: the closure runs in the forked child before exec; it makes one
+    // async-signal-safe system call (prctl) and allocates nothing.
+    unsafe {
+        cmd.pre_exec(|| {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    cmd.args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()

@@ -24,9 +24,9 @@ use super::Ipc;
 
 /// Queue depth of the loop's data channels (lockstep has one frame in flight).
 pub const DATA_BUFFER: usize = 16;
-/// Queue depth of telemetry (the launcher drains it; what a full queue does is the
-/// publisher's [`Delivery`]).
-pub const TELEMETRY_BUFFER: usize = 8192;
+/// Queue depth of telemetry, in batches (512 × 16 = 8192 lockstep frames; the launcher drains
+/// it; what a full queue does is the publisher's [`Delivery`]).
+pub const TELEMETRY_BUFFER: usize = 512;
 /// Subscribers a channel may have: its role, a recorder and two spare.
 const MAX_SUBSCRIBERS: usize = 4;
 /// Samples a subscriber may hold at once (ours take one at a time).

@@ -38,8 +38,10 @@ pub(super) fn finish(
     let mut summary = summarize(args, &l.loaded, rec, &failure)?;
     summary.outages = outages;
     summary.wall_s = started.elapsed().as_secs_f64();
-    summary.wait = Some(l.wait.name().into());
+    summary.wait = Some(l.placement.describe_waits(l.wait));
     summary.loop_id = Some(l.loop_id.clone());
+    summary.pin = Some(args.pin.to_string());
+    summary.placement = Some(l.placement.describe());
     summary.write(&l.dir)?;
     // The roles are reaped; the token files and the loop's lock go with the rest of `l`.
     Ok(RunOutcome { summary, failure })

@@ -20,8 +20,10 @@ use crate::ipc::token::{token_path, RunToken, TokenFile};
 use crate::ipc::{create_node, Ipc, WaitStrategy};
 use crate::load::Loaded;
 use crate::output::ensure_dir;
-use crate::proc::{Mode, DEFAULT_WAIT};
+use crate::placement::{allowed_cpus, pin_this_thread, PinSpec, Placement, Process};
+use crate::proc::Mode;
 use crate::runtime::recorder::Recorder;
+use crate::runtime::RoleName;
 
 /// A running loop. Fields drop in declaration order: the roles are stopped and reaped first,
 /// then the outputs, ports and node go, and the lock is released last.
@@ -32,10 +34,12 @@ pub(super) struct Launch {
     pub node: Node<Ipc>,
     pub loaded: Loaded,
     pub loop_id: String,
-    pub wait: WaitStrategy,
+    /// The wait strategy asked for (None: each role's from the placement).
+    pub wait: Option<WaitStrategy>,
     pub dir: PathBuf,
     pub exe: RoleExe,
     pub role_args: Vec<String>,
+    pub placement: Placement,
     pub shutdown: Shutdown,
     /// Held for the run, removed when it ends.
     pub _token_files: (TokenFile, TokenFile),
@@ -43,26 +47,53 @@ pub(super) struct Launch {
     pub _lock: LoopLock,
 }
 
+impl Launch {
+    /// The command line of `role` (to restart it).
+    pub fn args_of(&self, role: RoleName) -> Vec<String> {
+        args_of(&self.role_args, &self.placement, self.wait, role)
+    }
+}
+
+/// The command line of `role`: the roles' common one and its own wait strategy.
+fn args_of(
+    common: &[String],
+    placement: &Placement,
+    wait: Option<WaitStrategy>,
+    role: RoleName,
+) -> Vec<String> {
+    let w = placement.wait_for(role, wait);
+    [common, &["--wait".into(), w.name().into()]].concat()
+}
+
 /// Checks the options, claims the loop id, prepares the outputs and starts the three roles.
 pub(super) fn start(args: &RunArgs) -> Result<Launch> {
+    // Start-up phases at debug level (`RUST_LOG=cpsloop_runtime=debug` shows their times).
+    tracing::debug!("start-up: loading the scenario");
     let loaded = args.scenario.load()?;
     let loop_id = args
         .loop_id
         .clone()
         .unwrap_or_else(|| format!("run-{}", std::process::id()));
     validate_loop_id(&loop_id)?;
-    let wait = args.wait.unwrap_or(DEFAULT_WAIT);
+    let wait = args.wait;
     if !args.restart.is_empty() && args.mode != Mode::Realtime {
         bail!(
             "--restart {}: only in --mode realtime (a lockstep loop cannot skip steps)",
             args.restart.join(",")
         );
     }
+    let cpus = allowed_cpus().context("reading this process's CPUs")?;
+    let placement = Placement::resolve(&args.pin, &cpus)?;
+    // Before the launcher's threads start; the roles get `cpus` back (see RoleExe).
+    pin_launcher(&placement, &args.pin)?;
+    let exe = RoleExe::current(&cpus)?;
     let shutdown = Shutdown::install()?;
     // Before anything of the loop is touched (a second launcher would remove the first's
     // resources or fight over its services); released after the roles are reaped.
+    tracing::debug!("start-up: locking and claiming the loop id");
     let lock = LoopLock::acquire(&loop_id)?;
     claim_loop_id(&loop_id)?;
+    tracing::debug!("start-up: writing the role scenario and the run token");
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out/run"));
     ensure_dir(&dir)?;
     let role_scenario = write_role_scenario(&loaded, &dir)?;
@@ -73,15 +104,19 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
         TokenFile::write(&token_path(&loop_id), &token)?,
         TokenFile::write(&dir.join("run.token"), &token)?,
     );
+    tracing::debug!("start-up: creating the launcher's node and telemetry ports");
     let node = create_node(&loop_id, "launcher", Some(&token))?;
     let ports = TelemetryPorts::open(&node, &loop_id)?;
     let rec = recorder(args, &loaded, &dir)?;
-    let exe = RoleExe::current()?;
     // A fresh log of accepted hot swaps, for an attacker that is restarted.
     let swap_log = dir.join("swaps.jsonl");
     crate::output::write_atomic(&swap_log, b"")?;
-    let role_args = role_args(args, &loop_id, &role_scenario, wait, &abs(&swap_log)?);
-    let children = spawn_roles(&loop_id, &token, &exe, &role_args)?;
+    tracing::debug!("start-up: starting the roles");
+    let mut role_args = role_args(args, &loop_id, &role_scenario, &abs(&swap_log)?);
+    role_args.extend(["--pin".into(), placement.describe()]);
+    let children = spawn_roles(&loop_id, &token, &exe, &|role| {
+        args_of(&role_args, &placement, wait, role)
+    })?;
     Ok(Launch {
         children,
         rec,
@@ -93,10 +128,27 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
         dir,
         exe,
         role_args,
+        placement,
         shutdown,
         _token_files: token_files,
         _lock: lock,
     })
+}
+
+/// Pins the launcher where `placement` puts it (an automatic placement the kernel refuses
+/// only warns).
+fn pin_launcher(placement: &Placement, pin: &PinSpec) -> Result<()> {
+    let Some(cpu) = placement.cpu(Process::Launcher) else {
+        return Ok(());
+    };
+    match (pin_this_thread(cpu), pin) {
+        (Ok(()), _) => tracing::debug!(cpu, "launcher pinned"),
+        (Err(e), PinSpec::Auto) => tracing::warn!(cpu, "launcher not pinned: {e}"),
+        (Err(e), _) => {
+            return Err(e).with_context(|| format!("--pin: pinning the launcher to CPU {cpu}"))
+        }
+    }
+    Ok(())
 }
 
 /// The recorder of the run's rows and metrics, writing the trajectory the options ask for.
@@ -148,7 +200,6 @@ fn role_args(
     args: &RunArgs,
     loop_id: &str,
     (scenario, attack): &(PathBuf, Option<PathBuf>),
-    wait: WaitStrategy,
     swap_log: &Path,
 ) -> Vec<String> {
     let mut v = vec![
@@ -160,8 +211,6 @@ fn role_args(
         scenario.display().to_string(),
         "--mode".into(),
         args.mode.name().into(),
-        "--wait".into(),
-        wait.name().into(),
         "--record".into(),
         "--timeout".into(),
         args.timeout.to_string(),
@@ -177,11 +226,11 @@ fn spawn_roles(
     loop_id: &str,
     token: &RunToken,
     exe: &RoleExe,
-    role_args: &[String],
+    role_args: &dyn Fn(RoleName) -> Vec<String>,
 ) -> Result<RoleGroup> {
     let mut roles = RoleGroup::new(loop_id, token);
-    for role in crate::runtime::RoleName::ALL {
-        roles.spawn(role.name(), exe, role_args)?;
+    for role in RoleName::ALL {
+        roles.spawn(role.name(), exe, &role_args(role))?;
     }
     tracing::info!(loop_id, pids = ?roles.pids(), "roles started");
     Ok(roles)

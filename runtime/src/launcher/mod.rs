@@ -22,6 +22,7 @@ use anyhow::Result;
 
 use crate::ipc::WaitStrategy;
 use crate::load::ScenarioOpts;
+use crate::placement::PinSpec;
 use crate::proc::Mode;
 use crate::summary::Summary;
 use crate::traj_opts::TrajectoryOpts;
@@ -43,6 +44,8 @@ pub struct RunArgs {
     pub restart: Vec<String>,
     /// How much of the trajectory to write.
     pub trajectory: TrajectoryOpts,
+    /// Where the roles and the launcher run (see [`crate::placement`]).
+    pub pin: PinSpec,
 }
 
 impl Default for RunArgs {
@@ -57,6 +60,7 @@ impl Default for RunArgs {
             timeout: crate::runtime::DEFAULT_TIMEOUT_S,
             restart: Vec::new(),
             trajectory: TrajectoryOpts::default(),
+            pin: PinSpec::Auto,
         }
     }
 }

@@ -1,29 +1,51 @@
 //! Which executable runs a role. `cpsloop-<role>` beside the launcher's executable links the
-//! runtime and the shared options only, so it is preferred. It is used only when it is at
-//! least as new as the launcher's executable, so a stale binary of an older build never joins
-//! a loop. Otherwise the launcher's own executable runs the role as its subcommand
-//! (`cpsloop plant` is the same process; `cargo run` builds only the `cpsloop` binary).
+//! runtime and the shared options only, so it is preferred. It is used only when it reports
+//! the launcher's own [`BUILD_ID`] (`cpsloop-plant --build-id`), so a role binary of another
+//! build never joins a loop. Otherwise the launcher's own executable runs the role as its
+//! subcommand (`cpsloop plant` is the same process; `cargo run` builds only the `cpsloop`
+//! binary).
 
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Stdio};
 
 use anyhow::{Context, Result};
+
+use crate::BUILD_ID;
 
 /// How the launcher starts its roles.
 #[derive(Debug, Clone)]
 pub struct RoleExe {
     launcher: PathBuf,
+    /// The CPUs a role may run on, whatever CPU the launcher has pinned itself to since.
+    cpus: rustix::thread::CpuSet,
 }
 
 impl RoleExe {
-    /// Roles started beside (or by) the running executable.
-    pub fn current() -> Result<Self> {
+    /// Roles started beside (or by) the running executable, on `cpus`.
+    pub fn current(cpus: &[usize]) -> Result<Self> {
         let launcher = std::env::current_exe().context("locating the cpsloop executable")?;
-        Ok(Self { launcher })
+        let mut set = rustix::thread::CpuSet::new();
+        cpus.iter().for_each(|&c| set.set(c));
+        Ok(Self {
+            launcher,
+            cpus: set,
+        })
     }
 
     /// The command that starts `role` (arguments after the role's own ones are the caller's).
     pub fn command(&self, role: &str) -> Command {
+        let mut cmd = self.program(role);
+        let cpus = self.cpus;
+        // SAFETY: the closure runs in the forked child before exec; it makes one
+        // async-signal-safe system call (sched_setaffinity) and allocates nothing.
+        unsafe {
+            cmd.pre_exec(move || Ok(rustix::thread::sched_setaffinity(None, &cpus)?));
+        }
+        cmd
+    }
+
+    fn program(&self, role: &str) -> Command {
         match own_binary(&self.launcher, role) {
             Some(bin) => {
                 tracing::debug!(role, bin = %bin.display(), "role binary");
@@ -53,11 +75,34 @@ pub fn role_of_cmdline<'a>(args: &[&'a [u8]]) -> Option<&'a str> {
         .then_some(role)
 }
 
-/// `cpsloop-<role>` beside `launcher`, if it exists and is not older than `launcher`.
+/// The argument with which a role binary prints its build id.
+pub const BUILD_ID_FLAG: &str = "--build-id";
+
+/// `cpsloop-<role>` beside `launcher`, if it exists and is of this build.
 fn own_binary(launcher: &Path, role: &str) -> Option<PathBuf> {
     let bin = launcher.with_file_name(format!("cpsloop-{role}"));
-    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
-    (modified(&bin)? >= modified(launcher)?).then_some(bin)
+    if !bin.is_file() {
+        return None;
+    }
+    let probe = Command::new(&bin)
+        .arg(BUILD_ID_FLAG)
+        .stdin(Stdio::null())
+        .stderr(Stdio::null())
+        .output();
+    match probe {
+        Ok(out) if out.status.success() && out.stdout.trim_ascii() == BUILD_ID.as_bytes() => {
+            Some(bin)
+        }
+        Ok(out) => {
+            let theirs = String::from_utf8_lossy(out.stdout.trim_ascii()).into_owned();
+            tracing::info!(bin = %bin.display(), theirs, ours = BUILD_ID, "a role binary of another build: not used");
+            None
+        }
+        Err(e) => {
+            tracing::info!(bin = %bin.display(), "role binary does not start: {e}");
+            None
+        }
+    }
 }
 
 #[cfg(test)]
@@ -76,20 +121,25 @@ mod tests {
     }
 
     #[test]
-    fn a_role_binary_older_than_the_launcher_is_not_used() {
+    fn only_a_role_binary_of_this_build_is_used() {
+        use std::os::unix::fs::PermissionsExt;
         let dir = tempfile::tempdir().expect("tempdir");
         let launcher = dir.path().join("cpsloop");
         let plant = dir.path().join("cpsloop-plant");
-        std::fs::write(&plant, b"old").expect("write");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        std::fs::write(&launcher, b"new").expect("write");
+        let script = |id: &str| {
+            std::fs::write(&plant, format!("#!/bin/sh\necho {id}\n")).expect("write");
+            std::fs::set_permissions(&plant, std::fs::Permissions::from_mode(0o755))
+                .expect("chmod");
+        };
+        script("0123456789abcdef-another-build");
         assert_eq!(own_binary(&launcher, "plant"), None);
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        std::fs::write(&plant, b"newer").expect("write");
+        script(BUILD_ID);
         assert_eq!(own_binary(&launcher, "plant"), Some(plant));
         assert_eq!(own_binary(&launcher, "attacker"), None);
+        let exe = RoleExe::current(&[0]).expect("current exe");
         let sub = RoleExe {
             launcher: launcher.clone(),
+            ..exe
         }
         .command("attacker");
         assert_eq!(sub.get_program(), launcher.as_os_str());

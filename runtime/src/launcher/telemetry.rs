@@ -1,7 +1,9 @@
 //! The launcher's telemetry subscribers, drained into the recorder.
 
 use anyhow::Result;
-use cpsloop_common::frames::{AttackerTelemetry, ControllerTelemetry, PlantTelemetry};
+use cpsloop_common::frames::{
+    AttackerTelemetryBatch, ControllerTelemetryBatch, PlantTelemetryBatch, TelemetryBatch,
+};
 use cpsloop_common::naming::Channel;
 
 use super::writer::DeferredRows;
@@ -10,9 +12,9 @@ use crate::runtime::recorder::Recorder;
 
 /// The launcher's three telemetry subscribers.
 pub(super) struct TelemetryPorts {
-    plant: Rx<PlantTelemetry>,
-    attacker: Rx<AttackerTelemetry>,
-    controller: Rx<ControllerTelemetry>,
+    plant: Rx<PlantTelemetryBatch>,
+    attacker: Rx<AttackerTelemetryBatch>,
+    controller: Rx<ControllerTelemetryBatch>,
 }
 
 /// What one drain of the telemetry queues found.
@@ -40,18 +42,18 @@ impl TelemetryPorts {
             attacker: false,
             controller: false,
         };
-        while let Some(t) = self.plant.try_recv()? {
-            rec.push_plant(t);
+        while let Some(batch) = self.plant.try_recv()? {
+            batch.items().iter().for_each(|t| rec.push_plant(*t));
             d.any = true;
             d.plant = true;
         }
-        while let Some(t) = self.attacker.try_recv()? {
-            rec.push_attacker(t);
+        while let Some(batch) = self.attacker.try_recv()? {
+            batch.items().iter().for_each(|t| rec.push_attacker(*t));
             d.any = true;
             d.attacker = true;
         }
-        while let Some(t) = self.controller.try_recv()? {
-            rec.push_controller(t);
+        while let Some(batch) = self.controller.try_recv()? {
+            batch.items().iter().for_each(|t| rec.push_controller(*t));
             d.any = true;
             d.controller = true;
         }

@@ -17,7 +17,7 @@ use crate::runtime::RoleName;
 use crate::summary::Outage;
 
 /// How long the launcher sleeps when no telemetry was queued: long enough that its wake-ups
-/// do not steal the loop's core, short enough that the telemetry queues (8192 frames) never
+/// do not steal the loop's core, short enough that the telemetry queues (8192 lockstep frames) never
 /// fill.
 const IDLE_POLL: Duration = Duration::from_millis(2);
 /// Most restarts of a role in one run.
@@ -203,7 +203,12 @@ impl<'a> Watch<'a> {
             since: Instant::now(),
             misses_at_start,
         });
-        if let Err(e) = l.children.respawn(idx, &l.exe, &l.role_args) {
+        let args = RoleName::ALL
+            .into_iter()
+            .find(|r| r.name() == role)
+            .map(|r| l.args_of(r))
+            .unwrap_or_default();
+        if let Err(e) = l.children.respawn(idx, &l.exe, &args) {
             return Ok(Next::Fail(format!("{why}; restarting it failed: {e:#}")));
         }
         self.last_progress = Instant::now();

@@ -2,7 +2,7 @@
 //! the attacker's runner.
 
 use anyhow::{Context, Result};
-use cpsloop_common::frames::{ActuatorFrame, AttackerTelemetry, CommandFrame, SensorFrame};
+use cpsloop_common::frames::{ActuatorFrame, AttackerTelemetryBatch, CommandFrame, SensorFrame};
 use cpsloop_common::naming::Channel;
 
 use super::config_check::compare_if_by_hand;
@@ -14,6 +14,7 @@ use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Rx, Tx};
 use crate::runtime::role::AttackerRole;
 use crate::runtime::runner::{drive, AttackerPorts, AttackerRunner};
+use crate::runtime::transport::batch::BatchTx;
 use crate::runtime::RoleName;
 use crate::swap::log::SwapLog;
 use crate::swap::server::SwapServer;
@@ -48,7 +49,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         sensor_attacked: Tx::<SensorFrame>::new(&node, id, Channel::SensorAttacked, ev)?,
         command: Rx::<CommandFrame>::new(&node, id, Channel::Command, ev)?,
         actuator: Tx::<ActuatorFrame>::new(&node, id, Channel::Actuator, ev)?,
-        telemetry: Tx::<AttackerTelemetry>::telemetry(
+        telemetry: Tx::<AttackerTelemetryBatch>::telemetry(
             &node,
             id,
             Channel::TelemetryAttacker,
@@ -86,6 +87,13 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     ports.actuator.update_connections()?;
     ports.telemetry.update_connections()?;
     let dt = loaded.scenario.dt;
+    let ports = AttackerPorts {
+        telemetry: BatchTx::new(ports.telemetry, args.telemetry_batch()),
+        sensor_true: ports.sensor_true,
+        sensor_attacked: ports.sensor_attacked,
+        command: ports.command,
+        actuator: ports.actuator,
+    };
     let mut runner = AttackerRunner::new(attacker, dt, args.mode, ports, swaps, now_ns);
     drive(&mut runner, &args.timing(), &shutdown)
 }

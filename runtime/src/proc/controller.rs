@@ -3,7 +3,7 @@
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Result};
-use cpsloop_common::frames::{CommandFrame, ControllerTelemetry, SensorFrame};
+use cpsloop_common::frames::{CommandFrame, ControllerTelemetryBatch, SensorFrame};
 use cpsloop_common::naming::Channel;
 
 use super::config_check::compare_if_by_hand;
@@ -14,6 +14,7 @@ use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Rx, Tx};
 use crate::runtime::runner::{drive, ControllerRunner};
+use crate::runtime::transport::batch::BatchTx;
 use crate::runtime::RoleName;
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
@@ -23,7 +24,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     let ev = args.wait.uses_events();
     let rx = Rx::<SensorFrame>::new(&node, &args.loop_id, Channel::SensorAttacked, ev)?;
     let tx = Tx::<CommandFrame>::new(&node, &args.loop_id, Channel::Command, ev)?;
-    let tel = Tx::<ControllerTelemetry>::telemetry(
+    let tel = Tx::<ControllerTelemetryBatch>::telemetry(
         &node,
         &args.loop_id,
         Channel::TelemetryController,
@@ -46,7 +47,12 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     rx.update_connections()?;
     tx.update_connections()?;
     tel.update_connections()?;
-    let mut controller = ControllerRunner::new(s, args.mode, (rx, tx, tel), now_ns)?;
+    let mut controller = ControllerRunner::new(
+        s,
+        args.mode,
+        (rx, tx, BatchTx::new(tel, args.telemetry_batch())),
+        now_ns,
+    )?;
     drive(&mut controller, &args.timing(), &shutdown)?;
     if let Some(why) = controller.unexpected_stop() {
         // The plant stops the loop when its launcher terminates the roles: then this role's

@@ -11,11 +11,14 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 
+use cpsloop_common::frames::TELEMETRY_BATCH;
+
 use crate::ipc::ports::Delivery;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
 use crate::ipc::WaitStrategy;
 use crate::load::ScenarioOpts;
+use crate::placement::{PinSpec, Placement, Process};
 use crate::runtime::{RoleName, DEFAULT_TIMEOUT_S};
 
 pub use crate::runtime::Mode;
@@ -58,6 +61,8 @@ pub struct RoleArgs {
     /// Attacker: log accepted hot swaps to FILE, and put back the swaps already in it (a
     /// restarted attacker resumes the profile in force and the pending swaps).
     pub swap_log: Option<std::path::PathBuf>,
+    /// Where the role runs (`auto`: its CPU of the best placement for this machine).
+    pub pin: PinSpec,
 }
 
 impl RoleArgs {
@@ -72,6 +77,7 @@ impl RoleArgs {
             record: false,
             timeout: DEFAULT_TIMEOUT_S,
             swap_log: None,
+            pin: PinSpec::Auto,
         }
     }
 }
@@ -97,6 +103,15 @@ impl RoleArgs {
         }
     }
 
+    /// Telemetry frames per send: [`TELEMETRY_BATCH`] in lockstep, 1 in realtime (whose
+    /// launcher watches each role's telemetry to see it is alive).
+    pub fn telemetry_batch(&self) -> usize {
+        match self.mode {
+            Mode::Lockstep => TELEMETRY_BATCH,
+            Mode::Realtime => 1,
+        }
+    }
+
     /// What this role's telemetry does when the launcher's queue is full: lockstep waits (at
     /// most the role's timeout) so no step goes unrecorded; realtime drops (the plant keeps
     /// the wall clock) and the launcher reports the missing steps.
@@ -115,6 +130,8 @@ impl RoleArgs {
 /// that started it (if any), and runs the role.
 pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
     cpsloop_common::naming::validate_loop_id(&args.loop_id)?;
+    // Before any thread starts, so that every thread of the role runs where it is placed.
+    pin_role(role, &args.pin)?;
     let shutdown = Shutdown::install()?;
     if let Some(launcher) = launcher_pid()? {
         shutdown.watch_parent(launcher)?;
@@ -127,6 +144,25 @@ pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
         RoleName::Controller => controller::run(args, shutdown, token),
     }
     .with_context(|| format!("{} process (loop {})", role.name(), args.loop_id))
+}
+
+/// Pins this process to the CPU that `pin` places `role` on (none: unpinned). An automatic
+/// placement that the kernel refuses (a container's CPU set, say) only warns.
+fn pin_role(role: RoleName, pin: &PinSpec) -> Result<()> {
+    let cpus = crate::placement::allowed_cpus().context("reading this process's CPUs")?;
+    let placement = Placement::resolve(pin, &cpus)?;
+    let Some(cpu) = placement.cpu(Process::Role(role)) else {
+        return Ok(());
+    };
+    match (crate::placement::pin_this_thread(cpu), pin) {
+        (Ok(()), _) => tracing::debug!(role = role.name(), cpu, "pinned"),
+        (Err(e), PinSpec::Auto) => tracing::warn!(role = role.name(), cpu, "not pinned: {e}"),
+        (Err(e), _) => {
+            return Err(e)
+                .with_context(|| format!("--pin: pinning the {} to CPU {cpu}", role.name()))
+        }
+    }
+    Ok(())
 }
 
 /// The exit code of a role that failed with `e`: [`Stalled::exit_code`] when it gave up

@@ -1,7 +1,7 @@
 //! The plant process: its iceoryx2 ports around the plant's runner.
 
 use anyhow::{bail, Result};
-use cpsloop_common::frames::{ActuatorFrame, PlantTelemetry, SensorFrame};
+use cpsloop_common::frames::{ActuatorFrame, PlantTelemetryBatch, SensorFrame};
 use cpsloop_common::naming::Channel;
 
 use super::config_check::compare_if_by_hand;
@@ -12,6 +12,7 @@ use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Rx, Tx};
 use crate::runtime::runner::{drive, PlantRunner};
+use crate::runtime::transport::batch::BatchTx;
 use crate::runtime::RoleName;
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
@@ -21,7 +22,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     let ev = args.wait.uses_events();
     let tx = Tx::<SensorFrame>::new(&node, &args.loop_id, Channel::SensorTrue, ev)?;
     let rx = Rx::<ActuatorFrame>::new(&node, &args.loop_id, Channel::Actuator, ev)?;
-    let tel = Tx::<PlantTelemetry>::telemetry(
+    let tel = Tx::<PlantTelemetryBatch>::telemetry(
         &node,
         &args.loop_id,
         Channel::TelemetryPlant,
@@ -44,7 +45,12 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     tx.update_connections()?;
     rx.update_connections()?;
     tel.update_connections()?;
-    let mut plant = PlantRunner::new(s, args.mode, (tx, rx, tel), now_ns)?;
+    let mut plant = PlantRunner::new(
+        s,
+        args.mode,
+        (tx, rx, BatchTx::new(tel, args.telemetry_batch())),
+        now_ns,
+    )?;
     drive(&mut plant, &args.timing(), &shutdown)?;
     if let Some(why) = plant.failure() {
         bail!("{why}");

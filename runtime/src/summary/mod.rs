@@ -124,6 +124,12 @@ pub struct Summary {
     pub wait: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub loop_id: Option<String>,
+    /// Where the processes ran: `--pin` as given and the CPU of each process
+    /// (`plant=0,attacker=1,controller=0,launcher=0`, or `none`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pin: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub placement: Option<String>,
     /// Why the run is incomplete (absent when complete).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,

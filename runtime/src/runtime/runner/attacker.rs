@@ -142,6 +142,7 @@ where
             self.phase = Phase::Done;
             self.ports.sensor_attacked.send(&f)?;
             self.flush()?;
+            self.ports.telemetry.flush()?;
             return Ok(Poll::Done);
         }
         // Lockstep: a gap breaks the one-frame-per-step protocol. Realtime has no per-step

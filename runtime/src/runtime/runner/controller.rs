@@ -97,6 +97,7 @@ where
                     f.flags, f.step, self.steps
                 ));
             }
+            self.telemetry.flush()?;
             return Ok(Poll::Done);
         }
         // Lockstep: a gap breaks the one-frame-per-step protocol (the launcher reports the

@@ -186,8 +186,7 @@ fn idle(step: &impl Step, w: Wait, s: &mut Waiting, timing: &Timing) -> Result<(
             expired(s, what)
         }
         (Wait::Frame { what, .. }, WaitStrategy::Spin) => {
-            std::hint::spin_loop();
-            s.polls = s.polls.wrapping_add(1);
+            spin(s);
             if s.polls % 4096 == 0 {
                 expired(s, what)?;
             }
@@ -219,13 +218,27 @@ fn idle(step: &impl Step, w: Wait, s: &mut Waiting, timing: &Timing) -> Result<(
             Ok(())
         }
         (Wait::Deadline { .. } | Wait::Moment, WaitStrategy::Spin) => {
-            std::hint::spin_loop();
+            spin(s);
             Ok(())
         }
         (Wait::Deadline { .. } | Wait::Moment, _) => {
             std::thread::yield_now();
             Ok(())
         }
+    }
+}
+
+/// Busy polls between two yields of a spinning wait (a few µs): on a CPU of its own the yield
+/// returns at once, and on a shared one (two loops on one machine) it lets the other run
+/// instead of waiting for the end of a scheduler slice.
+const SPINS_PER_YIELD: u32 = 256;
+
+/// One poll of a spinning wait.
+fn spin(s: &mut Waiting) {
+    std::hint::spin_loop();
+    s.polls = s.polls.wrapping_add(1);
+    if s.polls % SPINS_PER_YIELD == 0 {
+        std::thread::yield_now();
     }
 }
 

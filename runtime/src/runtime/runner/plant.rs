@@ -120,6 +120,7 @@ where
         self.t.record.step = step;
         self.t.record.t = t;
         self.telemetry.send(&self.t)?;
+        self.telemetry.flush()?;
         Ok(Poll::Done)
     }
 

@@ -3,6 +3,7 @@
 //! Implementations: [`memory`] (one process, what `sim` uses), iceoryx2 ([`iceoryx2`], the role
 //! processes) and Unix datagram sockets ([`uds`], the bench's baseline).
 
+pub mod batch;
 pub mod iceoryx2;
 pub mod memory;
 pub mod uds;
@@ -14,6 +15,10 @@ use anyhow::Result;
 /// Sends frames of type T on one channel.
 pub trait FrameTx<T> {
     fn send(&self, frame: &T) -> Result<()>;
+    /// Sends what a batching transport holds back (the runner calls it when its role ends).
+    fn flush(&self) -> Result<()> {
+        Ok(())
+    }
 }
 
 /// Receives frames of type T on one channel, without waiting (waiting is the runner's).
