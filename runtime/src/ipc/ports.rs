@@ -1,5 +1,9 @@
 //! Send and receive ports of one channel: a publish-subscribe service plus, for the `event`
-//! strategy, an event service of the same name (notify after send, drain on wake-up).
+//! strategy, an event service of the same name (notify after send, drain on wake-up). The event
+//! services use the futex back-end of [`futex_event`] (a service type of their own, so each
+//! port with events has a second node, of that type, with the same name as its data node).
+
+pub mod futex_event;
 
 use std::fmt::Debug;
 use std::time::Duration;
@@ -16,6 +20,8 @@ use iceoryx2::port::{BackpressureAction, BackpressureInfo};
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::event::PortFactory as EventFactory;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
+
+use futex_event::FutexIpc;
 
 use super::qos::{require_exact, MAX_NODES};
 use super::roll_call::{Port, PortKind};
@@ -97,8 +103,24 @@ pub fn open_pubsub<T: Debug + ZeroCopySend + Copy + 'static>(
     Ok(service)
 }
 
-fn open_event(node: &Node<Ipc>, loop_id: &str, channel: Channel) -> Result<EventFactory<Ipc>> {
+/// The event service of a data channel with its own node (see the module's documentation).
+struct Events {
+    service: EventFactory<FutexIpc>,
+    _node: Node<FutexIpc>,
+}
+
+/// The node of `node`'s event ports: the same name, the futex event service type.
+fn event_node(node: &Node<Ipc>) -> Result<Node<FutexIpc>> {
+    NodeBuilder::new()
+        .name(node.name())
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<FutexIpc>()
+        .with_context(|| format!("creating the event node of {:?}", node.name().as_str()))
+}
+
+fn open_event(node: &Node<Ipc>, loop_id: &str, channel: Channel) -> Result<Events> {
     let name = service_name(loop_id, channel);
+    let node = event_node(node)?;
     let service = node
         .service_builder(&sname(loop_id, channel)?)
         .event()
@@ -116,7 +138,10 @@ fn open_event(node: &Node<Ipc>, loop_id: &str, channel: Channel) -> Result<Event
             ("max_nodes", MAX_NODES, c.max_nodes()),
         ],
     )?;
-    Ok(service)
+    Ok(Events {
+        service,
+        _node: node,
+    })
 }
 
 /// What a telemetry publisher does when its subscriber's queue is full.
@@ -153,8 +178,8 @@ pub struct Tx<T: Debug + ZeroCopySend + Copy + 'static> {
     pub channel: Channel,
     service: PubSubFactory<Ipc, T, ()>,
     publisher: Publisher<Ipc, T, ()>,
-    notifier: Option<Notifier<Ipc>>,
-    _event: Option<EventFactory<Ipc>>,
+    notifier: Option<Notifier<FutexIpc>>,
+    _event: Option<Events>,
     delivery: Delivery,
 }
 
@@ -202,6 +227,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
         let (event, notifier) = if events && !is_telemetry(channel) {
             let ev = open_event(node, loop_id, channel)?;
             let n = ev
+                .service
                 .notifier_builder()
                 .create()
                 .with_context(|| format!("notifier on {channel:?}"))?;
@@ -280,8 +306,8 @@ pub struct Rx<T: Debug + ZeroCopySend + Copy + 'static> {
     pub channel: Channel,
     service: PubSubFactory<Ipc, T, ()>,
     subscriber: Subscriber<Ipc, T, ()>,
-    pub(crate) listener: Option<Listener<Ipc>>,
-    _event: Option<EventFactory<Ipc>>,
+    pub(crate) listener: Option<Listener<FutexIpc>>,
+    _event: Option<Events>,
 }
 
 impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
@@ -294,6 +320,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Rx<T> {
         let (event, listener) = if events && !is_telemetry(channel) {
             let ev = open_event(node, loop_id, channel)?;
             let l = ev
+                .service
                 .listener_builder()
                 .create()
                 .with_context(|| format!("listener on {channel:?}"))?;
