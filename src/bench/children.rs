@@ -30,6 +30,8 @@ pub struct FloorSpec<'a> {
     pub sockets: Option<PathBuf>,
     /// Longest wait of a child for one frame, seconds.
     pub timeout: f64,
+    /// Frames padded to this many bytes (the payload sweep); None: the real frame types.
+    pub payload: Option<usize>,
 }
 
 fn report_path(dir: &Path, role: Role) -> PathBuf {
@@ -59,6 +61,9 @@ pub fn run_floor(spec: &FloorSpec, shutdown: &Shutdown) -> Result<LoopResult> {
             .arg(report_path(&spec.dir, role));
         if let Some(s) = &spec.sockets {
             cmd.arg("--sockets").arg(s);
+        }
+        if let Some(b) = spec.payload {
+            cmd.args(["--payload", &b.to_string()]);
         }
         match RoleChild::spawn_command(role.name(), cmd) {
             Ok(child) => running.push(child),

@@ -110,28 +110,9 @@ mod tests {
         for wait in [WaitStrategy::Event, WaitStrategy::Hybrid] {
             let id = format!("floortest-{}-{}", std::process::id(), wait.name());
             let t = Duration::from_secs_f64(crate::runtime::DEFAULT_TIMEOUT_S);
-            let spawn = |role: Role| {
-                let id = id.clone();
-                std::thread::spawn(move || run_role(role, &id, wait, steps, t, Shutdown::never()))
-            };
-            let c = spawn(Role::Controller);
-            let a = spawn(Role::Attacker);
-            let p = spawn(Role::Plant);
-            let out = p
-                .join()
-                .expect("plant thread")
-                .expect("plant")
-                .expect("plant outcome");
-            assert!(a
-                .join()
-                .expect("attacker thread")
-                .expect("attacker")
-                .is_none());
-            assert!(c
-                .join()
-                .expect("controller thread")
-                .expect("controller")
-                .is_none());
+            let out = super::super::roles_in_threads(move |role| {
+                run_role(role, &id, wait, steps, t, Shutdown::never())
+            });
             assert_eq!(out.latency.count, steps);
             assert_eq!(out.hops.plant_to_attacker.count, steps);
         }

@@ -29,6 +29,17 @@ pub struct PlantOutcome {
     pub wall_s: f64,
 }
 
+impl PlantOutcome {
+    /// The statistics of the plant's histograms, with the wall time of its stepping loop.
+    pub fn of(latency: &Latency, wall_s: f64) -> Self {
+        Self {
+            latency: stats(&latency.loop_rt),
+            hops: latency.hops_ns(),
+            wall_s,
+        }
+    }
+}
+
 fn received<T>(r: Result<T, WaitError>, role: &str, step: u64) -> Result<T> {
     match r {
         Ok(f) => Ok(f),
@@ -78,11 +89,7 @@ pub fn plant(
         flags: FLAG_STOP,
         ..Default::default()
     })?;
-    Ok(PlantOutcome {
-        latency: stats(&latency.loop_rt),
-        hops: latency.hops_ns(),
-        wall_s,
-    })
+    Ok(PlantOutcome::of(&latency, wall_s))
 }
 
 /// The attacker: forwards each sensor frame, then the command answering it, stamping both.

@@ -4,13 +4,18 @@
 //! Per wait strategy (lockstep): the real loop (`launcher::run`), the bare 4-hop loop over
 //! iceoryx2 through three `cpsloop bench-child` processes ([`floor`]), and the same loop over
 //! Unix datagram sockets ([`uds`]). Then the realtime loop at 1 kHz, `sim` throughput against
-//! lockstep throughput, and the memory of one loop ([`memory`]). Writes DIR/bench.json and
-//! DIR/bench.md atomically.
+//! lockstep throughput, the memory of one loop ([`memory`]), and the payload sweep
+//! ([`payload`]: the bare loop with frames of 64 B to 1 MiB, iceoryx2 against a Unix stream).
+//! Writes DIR/bench.json, DIR/bench.md and (with a sweep) DIR/bench.png atomically;
+//! [`check`] compares a run with a saved bench.json.
 
+pub mod check;
 pub mod children;
 pub mod floor;
 pub mod hops;
 pub mod memory;
+pub mod payload;
+pub mod poll;
 pub mod real;
 pub mod report;
 pub mod table;
@@ -53,6 +58,12 @@ pub struct BenchArgs {
     pub sim_repeats: u32,
     /// Steps of the lockstep run watched for memory (0: skip).
     pub memory_steps: u64,
+    /// Frame sizes of the payload sweep, bytes (empty: skip it).
+    pub payload: Vec<usize>,
+    /// Round trips per size and transport of the payload sweep.
+    pub payload_steps: u64,
+    /// Wait strategy of the payload sweep.
+    pub payload_wait: WaitStrategy,
 }
 
 impl BenchArgs {
@@ -64,7 +75,13 @@ impl BenchArgs {
         } else {
             0
         };
-        (3 * self.strategies.len() + realtime + 1 + usize::from(self.memory_steps > 0)) as u64
+        let sweep = if self.payload_steps > 0 {
+            2 * self.payload.len()
+        } else {
+            0
+        };
+        (3 * self.strategies.len() + realtime + 1 + usize::from(self.memory_steps > 0) + sweep)
+            as u64
     }
 }
 
@@ -84,6 +101,9 @@ impl Default for BenchArgs {
             realtime_dt: 0.001,
             sim_repeats: 3,
             memory_steps: 5000,
+            payload: vec![64, 1 << 10, 16 << 10, 256 << 10, 1 << 20],
+            payload_steps: 2000,
+            payload_wait: crate::proc::DEFAULT_WAIT,
         }
     }
 }
@@ -138,6 +158,8 @@ pub struct BenchChildArgs {
     pub sockets: Option<PathBuf>,
     /// Where to write this process's report (JSON).
     pub report: PathBuf,
+    /// Frames padded to this many bytes (the payload sweep).
+    pub payload: Option<usize>,
 }
 
 /// Body of `cpsloop bench-child`: runs one floor role, then reports its peak RSS (and, for the
@@ -146,8 +168,19 @@ pub fn child(args: &BenchChildArgs) -> Result<()> {
     validate_loop_id(&args.loop_id)?;
     let shutdown = Shutdown::install()?;
     let timeout = Duration::from_secs_f64(args.timeout.clamp(0.001, 3600.0));
-    let outcome = match args.transport {
-        Transport::Iceoryx2 => floor::run_role(
+    let outcome = match (args.payload, args.transport) {
+        (Some(bytes), transport) => payload::run_role(
+            transport,
+            args.role,
+            &args.loop_id,
+            args.sockets.as_deref(),
+            args.wait,
+            args.steps,
+            bytes,
+            timeout,
+            shutdown,
+        )?,
+        (None, Transport::Iceoryx2) => floor::run_role(
             args.role,
             &args.loop_id,
             args.wait,
@@ -155,7 +188,7 @@ pub fn child(args: &BenchChildArgs) -> Result<()> {
             timeout,
             shutdown,
         )?,
-        Transport::Uds => {
+        (None, Transport::Uds) => {
             let dir = args
                 .sockets
                 .as_deref()
@@ -229,6 +262,12 @@ struct Ctx<'a> {
 /// `progress` receives one line per measurement as it starts ([`BenchArgs::measurements`] in
 /// all when nothing fails or is interrupted).
 pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchReport> {
+    if args.payload_wait == WaitStrategy::Event && args.payload_steps > 0 {
+        anyhow::bail!(
+            "--payload-wait event: the payload sweep's transports have no event wake-up; \
+             use hybrid or spin"
+        );
+    }
     let started = Instant::now();
     let load_before = loadavg();
     ensure_dir(&args.out)?;
@@ -257,6 +296,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     progress("throughput: in-process sim");
     let throughput = throughput(args, &lockstep)?;
     let memory = memory_row(&ctx, progress);
+    let payload = payload_rows(&ctx, progress);
     let report = BenchReport {
         machine: machine(load_before),
         frame_bytes: FrameSizes {
@@ -270,6 +310,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         realtime,
         throughput,
         memory,
+        payload,
         wall_s: started.elapsed().as_secs_f64(),
     };
     let json = serde_json::to_string_pretty(&report).context("serialising bench.json")?;
@@ -278,7 +319,55 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         &ctx.out.join("bench.md"),
         table::markdown(&report).as_bytes(),
     )?;
+    let m = &report.machine;
+    let subtitle = format!(
+        "{} ({} CPUs), {} wait, {} round trips per point, load {} → {}",
+        m.cpu_model,
+        m.cpus,
+        args.payload_wait.name(),
+        args.payload_steps,
+        m.loadavg_before,
+        m.loadavg_after
+    );
+    payload::chart::write(&report.payload, &subtitle, &ctx.out)?;
     Ok(report)
+}
+
+/// Reads a saved bench.json (the baseline of `--check`).
+pub fn load_report(path: &std::path::Path) -> Result<BenchReport> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a bench.json of cpsloop bench", path.display()))
+}
+
+/// The payload sweep: every size over both transports (empty when skipped or interrupted).
+fn payload_rows(ctx: &Ctx, progress: &mut dyn FnMut(&str)) -> Vec<report::PayloadRow> {
+    let args = ctx.args;
+    if args.payload_steps == 0 {
+        return Vec::new();
+    }
+    let sweep = payload::Sweep {
+        exe: &ctx.exe,
+        out: &ctx.out,
+        pid: ctx.pid,
+        wait: args.payload_wait,
+        steps: args.payload_steps,
+        timeout: crate::runtime::DEFAULT_TIMEOUT_S,
+    };
+    let mut rows = Vec::new();
+    for &bytes in &args.payload {
+        if ctx.shutdown.requested() {
+            break;
+        }
+        let name = payload::frame::size_name(bytes);
+        progress(&format!("payload {name}: iceoryx2 floor"));
+        let iox = payload::measure(&sweep, Transport::Iceoryx2, bytes, &ctx.shutdown);
+        progress(&format!("payload {name}: Unix stream floor"));
+        let uds = payload::measure(&sweep, Transport::Uds, bytes, &ctx.shutdown);
+        rows.push(payload::row(&sweep, bytes, iox, uds));
+    }
+    rows
 }
 
 /// One wait strategy in lockstep: the real loop, then the iceoryx2 and UDS floors.
@@ -306,6 +395,7 @@ fn lockstep_row(ctx: &Ctx, w: WaitStrategy, progress: &mut dyn FnMut(&str)) -> S
         dir: ctx.out.join(dir),
         sockets,
         timeout: crate::runtime::DEFAULT_TIMEOUT_S,
+        payload: None,
     };
     progress(&format!("lockstep {name}: iceoryx2 floor"));
     let spec = floor(
@@ -422,17 +512,45 @@ fn throughput(args: &BenchArgs, lockstep: &[StrategyRow]) -> Result<Option<Throu
     }))
 }
 
+/// Runs the three roles of a floor in threads (controller, attacker, then plant), checks that
+/// only the plant reports, and returns what it measured.
+#[cfg(test)]
+pub(crate) fn roles_in_threads<F>(run: F) -> hops::PlantOutcome
+where
+    F: Fn(Role) -> Result<Option<hops::PlantOutcome>> + Clone + Send + 'static,
+{
+    let spawn = |role: Role| {
+        let run = run.clone();
+        std::thread::spawn(move || run(role))
+    };
+    let threads = [Role::Controller, Role::Attacker, Role::Plant].map(spawn);
+    let mut plant = None;
+    for (role, t) in [Role::Controller, Role::Attacker, Role::Plant]
+        .into_iter()
+        .zip(threads)
+    {
+        let out = t
+            .join()
+            .expect("role thread")
+            .unwrap_or_else(|e| panic!("{}: {e:#}", role.name()));
+        assert_eq!(out.is_some(), role == Role::Plant, "{}", role.name());
+        plant = plant.or(out);
+    }
+    plant.expect("the plant's outcome")
+}
+
 #[cfg(test)]
 mod tests {
     use super::BenchArgs;
 
     #[test]
     fn the_default_bench_announces_every_measurement_it_counts() {
-        // 3 lockstep strategies × 3, 2 realtime, throughput, memory.
-        assert_eq!(BenchArgs::default().measurements(), 13);
+        // 3 lockstep strategies × 3, 2 realtime, throughput, memory, 5 payload sizes × 2.
+        assert_eq!(BenchArgs::default().measurements(), 23);
         let quick = BenchArgs {
             realtime_steps: 0,
             memory_steps: 0,
+            payload_steps: 0,
             ..BenchArgs::default()
         };
         assert_eq!(quick.measurements(), 10);

@@ -24,7 +24,7 @@ pub struct ChildReport {
 }
 
 /// One measured loop: the real one, or a floor over iceoryx2 or Unix datagram sockets.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct LoopResult {
     pub steps: u64,
     pub latency: Option<Stats>,
@@ -35,7 +35,7 @@ pub struct LoopResult {
     /// Peak RSS of each process (KiB), where known.
     pub vm_hwm_kib: Vec<(String, u64)>,
     /// Why there is no latency (the run failed).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,
 }
 
@@ -50,7 +50,7 @@ impl LoopResult {
 }
 
 /// The three lockstep measurements of one wait strategy and their ratios (p50 and p99).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StrategyRow {
     pub strategy: String,
     /// Steps actually asked for (pure spin is capped).
@@ -67,7 +67,7 @@ pub struct StrategyRow {
 }
 
 /// The realtime loop at a fixed sample period.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RealtimeRow {
     pub strategy: String,
     pub dt: f64,
@@ -79,12 +79,12 @@ pub struct RealtimeRow {
     pub lost_frames: u64,
     pub rejected_frames: u64,
     pub latency: Option<Stats>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,
 }
 
 /// In-process sim against the three-process lockstep loop.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Throughput {
     pub sim_steps: u64,
     /// Wall time of `sim::simulate` on the default scenario, each repetition.
@@ -98,7 +98,7 @@ pub struct Throughput {
 }
 
 /// Shared memory of one loop: the /dev/shm files its processes map.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct ShmFootprint {
     pub files: usize,
     /// Sum of the files' sizes.
@@ -108,7 +108,7 @@ pub struct ShmFootprint {
 }
 
 /// Peak RSS of the real roles and the floors' children, and the loop's shared memory.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Memory {
     /// How the role processes were measured.
     pub method: String,
@@ -121,7 +121,7 @@ pub struct Memory {
 }
 
 /// The machine and its load while measuring.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Machine {
     pub cpu_model: String,
     pub cpus: usize,
@@ -131,7 +131,7 @@ pub struct Machine {
 }
 
 /// Sizes of the real frames each hop carries.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FrameSizes {
     pub sensor: usize,
     pub command: usize,
@@ -139,7 +139,7 @@ pub struct FrameSizes {
 }
 
 /// The whole `bench.json`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BenchReport {
     pub machine: Machine,
     pub frame_bytes: FrameSizes,
@@ -149,7 +149,24 @@ pub struct BenchReport {
     pub realtime: Vec<RealtimeRow>,
     pub throughput: Option<Throughput>,
     pub memory: Option<Memory>,
+    /// The payload sweep (empty when skipped; absent from reports older than the sweep).
+    #[serde(default)]
+    pub payload: Vec<PayloadRow>,
     pub wall_s: f64,
+}
+
+/// One frame size of the payload sweep: the bare 4-hop loop with every frame `bytes` long,
+/// over iceoryx2 (zero-copy) and a Unix stream socket.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PayloadRow {
+    pub bytes: usize,
+    pub strategy: String,
+    pub steps: u64,
+    pub iceoryx2: LoopResult,
+    pub uds: LoopResult,
+    /// UDS p50 / iceoryx2 p50 (how many times faster zero-copy is).
+    pub uds_over_iceoryx2_p50: Option<f64>,
+    pub uds_over_iceoryx2_p99: Option<f64>,
 }
 
 /// a / b of two p-values, when both exist and b > 0.
@@ -157,6 +174,76 @@ pub fn ratio(a: Option<u64>, b: Option<u64>) -> Option<f64> {
     match (a, b) {
         (Some(a), Some(b)) if b > 0 => Some(a as f64 / b as f64),
         _ => None,
+    }
+}
+
+/// Reports for the tests of the modules that render and compare them.
+#[cfg(test)]
+pub mod fixture {
+    use super::*;
+
+    /// A loop result with these p50, p99 (ns) over 10 steps.
+    pub fn at(p50: u64, p99: u64) -> LoopResult {
+        LoopResult {
+            steps: 10,
+            latency: Some(Stats {
+                count: 10,
+                p50,
+                p90: p50,
+                p99,
+                p999: p99,
+                max: p99,
+            }),
+            ..Default::default()
+        }
+    }
+
+    /// One lockstep strategy's row (ratios left out).
+    pub fn strategy(
+        name: &str,
+        capped: bool,
+        real_loop: LoopResult,
+        floor_iceoryx2: LoopResult,
+        floor_uds: LoopResult,
+    ) -> StrategyRow {
+        StrategyRow {
+            strategy: name.into(),
+            steps: 10,
+            capped,
+            real_loop,
+            floor_iceoryx2,
+            floor_uds,
+            loop_over_floor_p50: None,
+            loop_over_floor_p99: None,
+            uds_over_iceoryx2_p50: None,
+            uds_over_iceoryx2_p99: None,
+        }
+    }
+
+    /// A report of these rows on a made-up 2-CPU machine.
+    pub fn report(lockstep: Vec<StrategyRow>, payload: Vec<PayloadRow>) -> BenchReport {
+        BenchReport {
+            machine: Machine {
+                cpu_model: "cpu".into(),
+                cpus: 2,
+                kernel: "Linux".into(),
+                loadavg_before: "0.1 0.2 0.3".into(),
+                loadavg_after: "0.1 0.2 0.3".into(),
+            },
+            frame_bytes: FrameSizes {
+                sensor: 144,
+                command: 72,
+                actuator: 80,
+            },
+            steps: 10,
+            spin_steps: 5,
+            lockstep,
+            realtime: Vec::new(),
+            throughput: None,
+            memory: None,
+            payload,
+            wall_s: 1.0,
+        }
     }
 }
 

@@ -204,13 +204,57 @@ pub fn markdown(r: &BenchReport) -> String {
             mem.method
         );
     }
+    payload_table(&mut s, r);
     let _ = writeln!(s, "\nBench wall time: {:.1} s.", r.wall_s);
     s
 }
 
+/// The payload sweep: both transports per frame size, and how many times faster iceoryx2 is.
+fn payload_table(s: &mut String, r: &BenchReport) {
+    let Some(first) = r.payload.first() else {
+        return;
+    };
+    let _ = writeln!(
+        s,
+        "\n## Payload sweep: round trip (µs) against frame size\n"
+    );
+    let _ = writeln!(
+        s,
+        "Bare 4-hop lockstep loop, every frame padded to the size, {} wait, {} round trips per \
+         size and transport. Per hop the sender writes every byte of the frame (in place in the \
+         loaned iceoryx2 sample; into its buffer before the socket copies it into the kernel) \
+         and the receiver reads one byte per 64-byte cache line (in place in the sample; in its \
+         buffer after the socket copied it out). UDS here is a Unix stream socket (SOCK_STREAM): \
+         datagrams of 256 KiB and more exceed an unprivileged socket buffer. Chart: bench.png.\n",
+        first.strategy, first.steps
+    );
+    let _ = writeln!(
+        s,
+        "| frame | path | count | p50 | p90 | p99 | p99.9 | max |\n|---|---|---|---|---|---|---|---|"
+    );
+    for p in &r.payload {
+        let name = super::payload::frame::size_name(p.bytes);
+        loop_row(s, &name, "iceoryx2 (zero-copy)", &p.iceoryx2);
+        loop_row(s, &name, "Unix stream socket", &p.uds);
+    }
+    let _ = writeln!(
+        s,
+        "\n| frame | UDS/iceoryx2 p50 | UDS/iceoryx2 p99 |\n|---|---|---|"
+    );
+    for p in &r.payload {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} |",
+            super::payload::frame::size_name(p.bytes),
+            x(p.uds_over_iceoryx2_p50),
+            x(p.uds_over_iceoryx2_p99)
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::super::report::{FrameSizes, Machine, StrategyRow};
+    use super::super::report::{fixture, PayloadRow};
     use super::*;
 
     #[test]
@@ -227,43 +271,37 @@ mod tests {
             }),
             ..Default::default()
         };
-        let report = BenchReport {
-            machine: Machine {
-                cpu_model: "cpu".into(),
-                cpus: 2,
-                kernel: "Linux".into(),
-                loadavg_before: "0.1 0.2 0.3".into(),
-                loadavg_after: "0.1 0.2 0.3".into(),
-            },
-            frame_bytes: FrameSizes {
-                sensor: 144,
-                command: 72,
-                actuator: 80,
-            },
-            steps: 10,
-            spin_steps: 5,
-            lockstep: vec![StrategyRow {
-                strategy: "hybrid".into(),
-                steps: 10,
-                capped: false,
-                real_loop: ok.clone(),
-                floor_iceoryx2: ok,
-                floor_uds: LoopResult::failed(10, "peer silent".into()),
-                loop_over_floor_p50: Some(1.0),
-                loop_over_floor_p99: Some(1.0),
-                uds_over_iceoryx2_p50: None,
-                uds_over_iceoryx2_p99: None,
-            }],
-            realtime: Vec::new(),
-            throughput: None,
-            memory: None,
-            wall_s: 1.0,
-        };
-        let md = markdown(&report);
+        let mut row = fixture::strategy(
+            "hybrid",
+            false,
+            ok.clone(),
+            ok,
+            LoopResult::failed(10, "peer silent".into()),
+        );
+        row.loop_over_floor_p50 = Some(1.0);
+        row.loop_over_floor_p99 = Some(1.0);
+        let md = markdown(&fixture::report(vec![row], Vec::new()));
         assert!(md.contains(
             "| hybrid | loop (3 roles + recorder) | 10 | 18.4 | 20.0 | 30.0 | 40.0 | 50.0 |"
         ));
         assert!(md.contains("| hybrid | floor Unix datagram | failed: peer silent"));
         assert!(md.contains("| hybrid | 1.00× | 1.00× | – | – |"));
+        assert!(!md.contains("Payload sweep"));
+    }
+
+    #[test]
+    fn renders_the_payload_sweep_with_its_ratios() {
+        let row = PayloadRow {
+            bytes: 256 * 1024,
+            strategy: "hybrid".into(),
+            steps: 10,
+            iceoryx2: fixture::at(30_000, 90_000),
+            uds: fixture::at(150_000, 300_000),
+            uds_over_iceoryx2_p50: Some(5.0),
+            uds_over_iceoryx2_p99: Some(3.33),
+        };
+        let md = markdown(&fixture::report(Vec::new(), vec![row]));
+        assert!(md.contains("| 256 KiB | iceoryx2 (zero-copy) | 10 | 30.0 | 30.0 | 90.0 |"));
+        assert!(md.contains("| 256 KiB | 5.00× | 3.33× |"), "{md}");
     }
 }

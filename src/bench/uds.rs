@@ -3,24 +3,20 @@
 //! ([`crate::runtime::transport::uds`]): each receiver binds one socket per channel, each
 //! sender connects to it; every frame is copied into the kernel and out again.
 //!
-//! Waiting mirrors `crate::ipc::wait`: `event` blocks in `poll(2)` (≤ 50 ms at a time, then
-//! checks the timeout and shutdown), `spin` polls the non-blocking socket, `hybrid` polls with
-//! `yield_now` and then with 50 µs sleeps.
+//! Waiting mirrors `crate::ipc::wait` ([`super::poll`]): `event` blocks in `poll(2)`, `spin`
+//! polls the non-blocking socket, `hybrid` polls with `yield_now` and then with 50 µs sleeps.
 
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::Result;
 
 use super::hops::{self, FrameRx, PlantOutcome};
-use super::Role;
+use super::{poll, Role};
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::{WaitError, WaitStrategy, Waiter};
 use crate::runtime::transport::uds::{UdsRx, UdsTx, Wire};
-use crate::runtime::transport::FrameRx as TransportRx;
-
-/// Longest `poll(2)` before the timeout and shutdown are checked (`event`).
-const EVENT_SLICE: Duration = Duration::from_millis(50);
+use crate::runtime::transport::FrameRx as _;
 
 /// A receiver of the runtime's Unix datagram transport with this process's wait strategy.
 struct Waited<T> {
@@ -41,50 +37,14 @@ impl<T: Wire> Waited<T> {
 
 impl<T: Wire> FrameRx<T> for Waited<T> {
     fn recv(&self, what: &'static str) -> Result<T, WaitError> {
-        let started = Instant::now();
-        let check = || -> Result<(), WaitError> {
-            if self.waiter.shutdown.requested() {
-                return Err(WaitError::Shutdown);
-            }
-            if started.elapsed() > self.timeout {
-                return Err(WaitError::Timeout {
-                    what,
-                    after: self.timeout,
-                });
-            }
-            Ok(())
-        };
-        let mut polls: u32 = 0;
-        loop {
-            if let Some(f) = self.rx.try_recv()? {
-                return Ok(f);
-            }
-            match self.waiter.strategy {
-                WaitStrategy::Event => {
-                    self.rx.block(EVENT_SLICE)?;
-                    check()?;
-                }
-                WaitStrategy::Spin => {
-                    std::hint::spin_loop();
-                    polls = polls.wrapping_add(1);
-                    if polls % 4096 == 0 {
-                        check()?;
-                    }
-                }
-                WaitStrategy::Hybrid => {
-                    let yields = self.waiter.yields;
-                    if polls < yields {
-                        std::thread::yield_now();
-                    } else {
-                        std::thread::sleep(Duration::from_micros(50));
-                    }
-                    polls = polls.saturating_add(1);
-                    if polls % 256 == 0 || polls > yields {
-                        check()?;
-                    }
-                }
-            }
-        }
+        let mut block = |slice| self.rx.block(slice).map(|_| ());
+        poll::wait_for(
+            &self.waiter,
+            self.timeout,
+            what,
+            || self.rx.try_recv(),
+            Some(&mut block),
+        )
     }
 }
 
@@ -133,28 +93,9 @@ mod tests {
         for wait in [WaitStrategy::Event, WaitStrategy::Hybrid] {
             let d = dir.path().to_path_buf();
             let t = Duration::from_secs_f64(crate::runtime::DEFAULT_TIMEOUT_S);
-            let spawn = |role: Role| {
-                let d = d.clone();
-                std::thread::spawn(move || run_role(role, &d, wait, steps, t, Shutdown::never()))
-            };
-            let c = spawn(Role::Controller);
-            let a = spawn(Role::Attacker);
-            let p = spawn(Role::Plant);
-            let out = p
-                .join()
-                .expect("plant thread")
-                .expect("plant")
-                .expect("plant outcome");
-            assert!(a
-                .join()
-                .expect("attacker thread")
-                .expect("attacker")
-                .is_none());
-            assert!(c
-                .join()
-                .expect("controller thread")
-                .expect("controller")
-                .is_none());
+            let out = super::super::roles_in_threads(move |role| {
+                run_role(role, &d, wait, steps, t, Shutdown::never())
+            });
             assert_eq!(out.latency.count, steps);
             assert_eq!(out.hops.attacker_to_plant.count, steps);
         }

@@ -52,10 +52,46 @@ pub struct BenchArgs {
     /// Steps of the lockstep run watched for memory (0: skip).
     #[arg(long, default_value_t = 5000)]
     pub memory_steps: u64,
+    /// Frame sizes of the payload sweep (bytes, or with K = 1024, M = 1048576): the bare
+    /// 4-hop loop with every frame this long, iceoryx2 zero-copy against a Unix stream socket.
+    #[arg(
+        long,
+        value_name = "SIZES",
+        value_delimiter = ',',
+        value_parser = bench::payload::frame::parse_size,
+        default_value = "64,1K,16K,256K,1M"
+    )]
+    pub payload: Vec<usize>,
+    /// Round trips per size and transport of the payload sweep (0: skip the sweep).
+    #[arg(long, default_value_t = 2000)]
+    pub payload_steps: u64,
+    /// Wait strategy of the payload sweep (hybrid or spin: its transports have no event
+    /// wake-up).
+    #[arg(long, value_enum, default_value = "hybrid")]
+    pub payload_wait: WaitArg,
+    /// Compare this run with a saved bench.json: p50 ratios against the same run's floors;
+    /// exits with status 1 when one grew beyond --tolerance.
+    #[arg(long, value_name = "FILE")]
+    pub check: Option<PathBuf>,
+    /// How much a ratio may grow before --check calls it a regression, percent.
+    #[arg(long, value_name = "PERCENT", default_value = "25", value_parser = parse_percent)]
+    pub tolerance: f64,
 }
 
-impl From<BenchArgs> for bench::BenchArgs {
-    fn from(a: BenchArgs) -> Self {
+/// A tolerance in percent, as a fraction.
+fn parse_percent(text: &str) -> Result<f64, String> {
+    match text.trim().trim_end_matches('%').parse::<f64>() {
+        Ok(p) if (0.0..=1000.0).contains(&p) => Ok(p / 100.0),
+        _ => Err(format!(
+            "{text}: not a tolerance; use a percentage from 0 to 1000, e.g. 25"
+        )),
+    }
+}
+
+impl From<&BenchArgs> for bench::BenchArgs {
+    fn from(a: &BenchArgs) -> Self {
+        let a = a.clone();
+        // --check and --tolerance are the command's (src/cmd/bench.rs), not the run's.
         Self {
             out: a.out,
             steps: a.steps,
@@ -66,6 +102,9 @@ impl From<BenchArgs> for bench::BenchArgs {
             realtime_dt: a.realtime_dt,
             sim_repeats: a.sim_repeats,
             memory_steps: a.memory_steps,
+            payload: a.payload,
+            payload_steps: a.payload_steps,
+            payload_wait: a.payload_wait.into(),
         }
     }
 }
@@ -92,6 +131,9 @@ pub struct BenchChildArgs {
     /// Where to write this process's report (JSON).
     #[arg(long, value_name = "FILE")]
     pub report: PathBuf,
+    /// Frames padded to this many bytes (the payload sweep).
+    #[arg(long, value_name = "BYTES", value_parser = bench::payload::frame::parse_size)]
+    pub payload: Option<usize>,
 }
 
 impl From<BenchChildArgs> for bench::BenchChildArgs {
@@ -105,6 +147,7 @@ impl From<BenchChildArgs> for bench::BenchChildArgs {
             timeout: a.timeout,
             sockets: a.sockets,
             report: a.report,
+            payload: a.payload,
         }
     }
 }

@@ -6,8 +6,13 @@ use anyhow::Result;
 
 pub use cpsloop::cli::{BenchArgs, BenchChildArgs};
 
-pub fn run(args: BenchArgs) -> Result<ExitCode> {
-    let args = cpsloop::bench::BenchArgs::from(args);
+pub fn run(cli: BenchArgs) -> Result<ExitCode> {
+    let args = cpsloop::bench::BenchArgs::from(&cli);
+    // The baseline is read first: a bad --check FILE fails before minutes of measuring.
+    let baseline = match &cli.check {
+        Some(path) => Some((path, cpsloop::bench::load_report(path)?)),
+        None => None,
+    };
     // On a terminal a bar over the measurements, each named as it starts; else one line each.
     let bar = cpsloop::progress::bar(args.measurements(), "measurements");
     let mut started = 0;
@@ -24,6 +29,24 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
     let report = report?;
     println!("{}", cpsloop::bench::table::markdown(&report));
     println!("wrote {0}/bench.json and {0}/bench.md", args.out.display());
+    let Some((path, before)) = baseline else {
+        return Ok(ExitCode::SUCCESS);
+    };
+    let rows = cpsloop::bench::check::compare(&before, &report, cli.tolerance);
+    let md = cpsloop::bench::check::markdown(&rows, &path.display().to_string(), cli.tolerance);
+    println!("{md}");
+    let check_md = args.out.join("check.md");
+    cpsloop::output::write_atomic(&check_md, md.as_bytes())?;
+    println!("wrote {}", check_md.display());
+    let regressed = cpsloop::bench::check::regressions(&rows);
+    if regressed > 0 {
+        eprintln!(
+            "bench --check: {regressed} ratio(s) regressed beyond {:.0} % against {}",
+            cli.tolerance * 100.0,
+            path.display()
+        );
+        return Ok(ExitCode::FAILURE);
+    }
     Ok(ExitCode::SUCCESS)
 }
 
