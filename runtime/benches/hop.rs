@@ -107,7 +107,12 @@ fn event_case<S: iceoryx2::service::Service>(c: &mut Criterion, name: &str, what
         b.iter(|| {
             notifier.notify().expect("notify");
             listener
-                .timed_wait(|e| drop(black_box(e)), Duration::from_millis(10))
+                .timed_wait(
+                    |e| {
+                        black_box(e);
+                    },
+                    Duration::from_millis(10),
+                )
                 .expect("wait")
         })
     });
