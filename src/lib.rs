@@ -82,6 +82,6 @@ pub mod sweep;
 
 // The loop itself lives in the runtime crate; its modules keep their paths here.
 pub use cpsloop_runtime::{
-    fair_baseline, ipc, launcher, load, logging, output, proc, runtime, scenario_file, sim,
-    summary, swap, text, traj_opts,
+    fair_baseline, ipc, launcher, load, logging, output, placement, proc, runtime, scenario_file,
+    sim, summary, swap, text, traj_opts,
 };

@@ -3,7 +3,9 @@
 //! The attacker takes part in all four hops of a step (plant → attacker → controller →
 //! attacker → plant); the plant and the controller never have work at the same time. So on
 //! two CPUs the attacker gets a CPU of its own and the other two share one; with four or more
-//! every role gets its own. The launcher (the recorder) is kept off the attacker's CPU.
+//! every role gets its own. The launcher (the recorder) is kept off the attacker's CPU. Roles
+//! that block on events instead share one CPU (a wake-up on the waker's CPU is far cheaper
+//! than one on an idle other CPU), and the launcher gets another.
 //! Placement is pure: [`Placement::resolve`] maps the option and the CPUs this process may
 //! use onto one CPU per process; [`pin_this_process`] applies one.
 
@@ -122,10 +124,11 @@ pub struct Placement {
 
 impl Placement {
     /// The placement of `spec` for a process that may use `cpus` (sorted, as the kernel
-    /// reports them).
-    pub fn resolve(spec: &PinSpec, cpus: &[usize]) -> Result<Self, PinError> {
+    /// reports them), for roles that wait on events (`events`) or poll.
+    pub fn resolve(spec: &PinSpec, cpus: &[usize], events: bool) -> Result<Self, PinError> {
         match spec {
             PinSpec::None => Ok(Self::default()),
+            PinSpec::Auto if events => Ok(Self::auto_events(cpus)),
             PinSpec::Auto => Ok(Self::auto(cpus)),
             PinSpec::List(list) => {
                 let mut p = Self::default();
@@ -171,6 +174,22 @@ impl Placement {
         }
     }
 
+    /// Roles that block on events: each hop wakes a sleeping peer, which takes a few µs on
+    /// the waker's own CPU and tens of µs on an idle other one (measured: 16–21 µs round trip
+    /// with the three roles on one CPU against 95–160 µs unpinned or spread). So the roles
+    /// share the first CPU and the launcher gets the second.
+    fn auto_events(cpus: &[usize]) -> Self {
+        match *cpus {
+            [] | [_] => Self::default(),
+            [a, b, ..] => Self {
+                plant: Some(a),
+                attacker: Some(a),
+                controller: Some(a),
+                launcher: Some(b),
+            },
+        }
+    }
+
     fn slot(&mut self, process: Process) -> &mut Option<usize> {
         match process {
             Process::Role(RoleName::Plant) => &mut self.plant,
@@ -210,7 +229,8 @@ impl Placement {
 
     /// `plant=hybrid,attacker=spin,controller=hybrid`, or one name when all roles wait alike.
     pub fn describe_waits(&self, requested: Option<WaitStrategy>) -> String {
-        let waits = RoleName::ALL.map(|r| (r, self.wait_for(r, requested)));
+        let waits = [RoleName::Plant, RoleName::Attacker, RoleName::Controller]
+            .map(|r| (r, self.wait_for(r, requested)));
         if waits.iter().all(|(_, w)| *w == waits[0].1) {
             return waits[0].1.name().into();
         }
@@ -244,6 +264,29 @@ pub fn allowed_cpus() -> std::io::Result<Vec<usize>> {
         .collect())
 }
 
+/// The calling thread pinned to a CPU until this is dropped, when it gets its CPUs back (a
+/// program that embeds the launcher is not left pinned after a run).
+pub struct PinnedThread {
+    before: rustix::thread::CpuSet,
+}
+
+impl PinnedThread {
+    /// Pins the calling thread (and the threads it starts meanwhile) to `cpu`.
+    pub fn pin(cpu: usize) -> std::io::Result<Self> {
+        let before = rustix::thread::sched_getaffinity(None)?;
+        pin_this_thread(cpu)?;
+        Ok(Self { before })
+    }
+}
+
+impl Drop for PinnedThread {
+    fn drop(&mut self) {
+        if let Err(e) = rustix::thread::sched_setaffinity(None, &self.before) {
+            tracing::warn!("restoring this thread's CPUs: {e}");
+        }
+    }
+}
+
 /// Pins the calling thread, and so every thread it starts afterwards, to `cpu`.
 pub fn pin_this_thread(cpu: usize) -> std::io::Result<()> {
     let mut set = rustix::thread::CpuSet::new();
@@ -262,27 +305,32 @@ mod tests {
 
     #[test]
     fn auto_gives_the_attacker_a_cpu_of_its_own() {
-        let two = Placement::resolve(&PinSpec::Auto, &[0, 1]).expect("two CPUs");
+        let two = Placement::resolve(&PinSpec::Auto, &[0, 1], false).expect("two CPUs");
         assert_eq!(two.describe(), "plant=0,attacker=1,controller=0,launcher=0");
         assert!(!two.shares_cpu(RoleName::Attacker));
         assert!(two.shares_cpu(RoleName::Plant) && two.shares_cpu(RoleName::Controller));
-        let four = Placement::resolve(&PinSpec::Auto, &[2, 3, 5, 7, 8]).expect("five CPUs");
+        let four = Placement::resolve(&PinSpec::Auto, &[2, 3, 5, 7, 8], false).expect("five CPUs");
         assert_eq!(
             four.describe(),
             "plant=2,attacker=3,controller=5,launcher=7"
         );
         assert!(RoleName::ALL.iter().all(|r| !four.shares_cpu(*r)));
-        let one = Placement::resolve(&PinSpec::Auto, &[4]).expect("one CPU");
+        let events = Placement::resolve(&PinSpec::Auto, &[0, 1, 2], true).expect("events");
+        assert_eq!(
+            events.describe(),
+            "plant=0,attacker=0,controller=0,launcher=1"
+        );
+        let one = Placement::resolve(&PinSpec::Auto, &[4], false).expect("one CPU");
         assert_eq!(one.describe(), "none");
         assert_eq!(
-            Placement::resolve(&PinSpec::None, &[0, 1]).map(|p| p.describe()),
+            Placement::resolve(&PinSpec::None, &[0, 1], false).map(|p| p.describe()),
             Ok("none".into())
         );
     }
 
     #[test]
     fn a_role_alone_on_its_cpu_spins_and_roles_that_share_one_yield() {
-        let two = Placement::resolve(&PinSpec::Auto, &[0, 1]).expect("two CPUs");
+        let two = Placement::resolve(&PinSpec::Auto, &[0, 1], false).expect("two CPUs");
         assert_eq!(two.wait_for(RoleName::Attacker, None), WaitStrategy::Spin);
         assert_eq!(two.wait_for(RoleName::Plant, None), WaitStrategy::Hybrid);
         assert_eq!(
@@ -294,7 +342,7 @@ mod tests {
         assert_eq!(two.wait_for(RoleName::Attacker, event), WaitStrategy::Event);
         assert_eq!(two.describe_waits(event), "event");
         assert_eq!(Placement::default().describe_waits(None), "hybrid");
-        let four = Placement::resolve(&PinSpec::Auto, &[0, 1, 2, 3]).expect("four CPUs");
+        let four = Placement::resolve(&PinSpec::Auto, &[0, 1, 2, 3], false).expect("four CPUs");
         assert_eq!(four.describe_waits(None), "spin");
     }
 
@@ -302,14 +350,14 @@ mod tests {
     fn a_list_names_processes_and_allowed_cpus_only() {
         let spec = parse("attacker=1, plant=0").expect("a list");
         assert_eq!(spec.to_string(), "attacker=1,plant=0");
-        let p = Placement::resolve(&spec, &[0, 1]).expect("allowed");
+        let p = Placement::resolve(&spec, &[0, 1], false).expect("allowed");
         assert_eq!(p.describe(), "plant=0,attacker=1");
         assert!(
             p.shares_cpu(RoleName::Attacker),
             "the controller is unpinned"
         );
         assert_eq!(
-            Placement::resolve(&spec, &[0, 2]),
+            Placement::resolve(&spec, &[0, 2], false),
             Err(PinError::NotAllowed {
                 process: "attacker",
                 cpu: 1,
@@ -326,6 +374,21 @@ mod tests {
         }
         assert_eq!(parse(" auto "), Ok(PinSpec::Auto));
         assert_eq!(parse("none"), Ok(PinSpec::None));
+    }
+
+    #[test]
+    fn a_pinned_thread_gets_its_cpus_back() {
+        let (first, all) = std::thread::spawn(|| {
+            let all = allowed_cpus().expect("cpus");
+            let pinned = PinnedThread::pin(all[0]).expect("pin");
+            let first = allowed_cpus().expect("cpus");
+            drop(pinned);
+            (first, (all, allowed_cpus().expect("cpus")))
+        })
+        .join()
+        .expect("thread");
+        assert_eq!(first.len(), 1);
+        assert_eq!(all.0, all.1);
     }
 
     #[test]

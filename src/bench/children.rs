@@ -13,6 +13,7 @@ use super::{Role, Transport};
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::WaitStrategy;
 use crate::launcher::supervisor::{describe, RoleChild};
+use crate::placement::{Placement, Process};
 
 /// SIGTERM-to-SIGKILL grace when stopping a floor child.
 const STOP_GRACE: Duration = Duration::from_secs(1);
@@ -32,6 +33,8 @@ pub struct FloorSpec<'a> {
     pub timeout: f64,
     /// Frames padded to this many bytes (the payload sweep); None: the real frame types.
     pub payload: Option<usize>,
+    /// Where the floor's processes run (as the real loop's roles of the same name).
+    pub placement: Placement,
 }
 
 fn report_path(dir: &Path, role: Role) -> PathBuf {
@@ -64,6 +67,9 @@ pub fn run_floor(spec: &FloorSpec, shutdown: &Shutdown) -> Result<LoopResult> {
         }
         if let Some(b) = spec.payload {
             cmd.args(["--payload", &b.to_string()]);
+        }
+        if let Some(cpu) = spec.placement.cpu(Process::Role(role.role_name())) {
+            cmd.args(["--cpu", &cpu.to_string()]);
         }
         match RoleChild::spawn_command(role.name(), cmd) {
             Ok(child) => running.push(child),

@@ -31,6 +31,7 @@ use cpsloop_common::naming::validate_loop_id;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::WaitStrategy;
 use crate::output::{ensure_dir, write_atomic};
+use crate::placement::{PinSpec, Placement};
 use children::FloorSpec;
 use report::{
     ratio, BenchReport, ChildReport, FrameSizes, LoopResult, Machine, RealtimeRow, StrategyRow,
@@ -64,6 +65,8 @@ pub struct BenchArgs {
     pub payload_steps: u64,
     /// Wait strategy of the payload sweep.
     pub payload_wait: WaitStrategy,
+    /// Where the loops' processes run (the real loops and the floors alike).
+    pub pin: PinSpec,
 }
 
 impl BenchArgs {
@@ -104,6 +107,7 @@ impl Default for BenchArgs {
             payload: vec![64, 1 << 10, 16 << 10, 256 << 10, 1 << 20],
             payload_steps: 2000,
             payload_wait: crate::proc::DEFAULT_WAIT,
+            pin: PinSpec::Auto,
         }
     }
 }
@@ -135,6 +139,15 @@ pub enum Role {
 impl Role {
     pub const ALL: [Role; 3] = [Role::Plant, Role::Attacker, Role::Controller];
 
+    /// The loop's role of the same name.
+    pub fn role_name(self) -> crate::runtime::RoleName {
+        match self {
+            Self::Plant => crate::runtime::RoleName::Plant,
+            Self::Attacker => crate::runtime::RoleName::Attacker,
+            Self::Controller => crate::runtime::RoleName::Controller,
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Self::Plant => "plant",
@@ -160,12 +173,18 @@ pub struct BenchChildArgs {
     pub report: PathBuf,
     /// Frames padded to this many bytes (the payload sweep).
     pub payload: Option<usize>,
+    /// The CPU this process runs on (None: unpinned).
+    pub cpu: Option<usize>,
 }
 
 /// Body of `cpsloop bench-child`: runs one floor role, then reports its peak RSS (and, for the
 /// plant, the latency).
 pub fn child(args: &BenchChildArgs) -> Result<()> {
     validate_loop_id(&args.loop_id)?;
+    if let Some(cpu) = args.cpu {
+        crate::placement::pin_this_thread(cpu)
+            .with_context(|| format!("--cpu {cpu}: pinning the floor's {}", args.role.name()))?;
+    }
     let shutdown = Shutdown::install()?;
     let timeout = Duration::from_secs_f64(args.timeout.clamp(0.001, 3600.0));
     let outcome = match (args.payload, args.transport) {
@@ -256,6 +275,9 @@ struct Ctx<'a> {
     exe: PathBuf,
     shutdown: Shutdown,
     pid: u32,
+    /// Where polling loops run, and loops that wait on events.
+    placement: Placement,
+    placement_events: Placement,
 }
 
 /// Runs every measurement, writes DIR/bench.json and DIR/bench.md, returns the report.
@@ -278,6 +300,8 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         exe: std::env::current_exe().context("locating the cpsloop executable")?,
         shutdown: Shutdown::install()?,
         pid: std::process::id(),
+        placement: placement_of(&args.pin, WaitStrategy::Hybrid)?,
+        placement_events: placement_of(&args.pin, WaitStrategy::Event)?,
     };
     let mut lockstep = Vec::new();
     for &w in &args.strategies {
@@ -311,6 +335,9 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         throughput,
         memory,
         payload,
+        pin: args.pin.to_string(),
+        placement: ctx.placement.describe(),
+        placement_events: ctx.placement_events.describe(),
         wall_s: started.elapsed().as_secs_f64(),
     };
     let json = serde_json::to_string_pretty(&report).context("serialising bench.json")?;
@@ -354,6 +381,7 @@ fn payload_rows(ctx: &Ctx, progress: &mut dyn FnMut(&str)) -> Vec<report::Payloa
         wait: args.payload_wait,
         steps: args.payload_steps,
         timeout: crate::runtime::DEFAULT_TIMEOUT_S,
+        placement: ctx.placement,
     };
     let mut rows = Vec::new();
     for &bytes in &args.payload {
@@ -380,6 +408,7 @@ fn lockstep_row(ctx: &Ctx, w: WaitStrategy, progress: &mut dyn FnMut(&str)) -> S
     let real_loop = or_failed(
         steps,
         real::lockstep(
+            &args.pin,
             w,
             steps,
             &format!("bench-{pid}-{name}"),
@@ -396,6 +425,11 @@ fn lockstep_row(ctx: &Ctx, w: WaitStrategy, progress: &mut dyn FnMut(&str)) -> S
         sockets,
         timeout: crate::runtime::DEFAULT_TIMEOUT_S,
         payload: None,
+        placement: if w.uses_events() {
+            ctx.placement_events
+        } else {
+            ctx.placement
+        },
     };
     progress(&format!("lockstep {name}: iceoryx2 floor"));
     let spec = floor(
@@ -441,6 +475,7 @@ fn realtime_row(ctx: &Ctx, w: WaitStrategy, progress: &mut dyn FnMut(&str)) -> R
         args.realtime_steps, args.realtime_dt
     ));
     real::realtime(
+        &args.pin,
         w,
         args.realtime_steps,
         args.realtime_dt,
@@ -469,6 +504,7 @@ fn memory_row(ctx: &Ctx, progress: &mut dyn FnMut(&str)) -> Option<report::Memor
     }
     progress("memory: watching a lockstep run from /proc");
     match real::memory(
+        &ctx.args.pin,
         crate::proc::DEFAULT_WAIT,
         ctx.args.memory_steps,
         &format!("bench-{}-mem", ctx.pid),
@@ -537,6 +573,12 @@ where
         plant = plant.or(out);
     }
     plant.expect("the plant's outcome")
+}
+
+/// The placement of `pin` on this process's CPUs (for the real loops and the floors).
+fn placement_of(pin: &PinSpec, wait: WaitStrategy) -> Result<Placement> {
+    let cpus = crate::placement::allowed_cpus().context("reading this process's CPUs")?;
+    Ok(Placement::resolve(pin, &cpus, wait.uses_events())?)
 }
 
 #[cfg(test)]

@@ -11,10 +11,12 @@ use super::report::{LoopResult, Memory, RealtimeRow};
 use crate::ipc::WaitStrategy;
 use crate::launcher::{self, RunArgs, RunOutcome};
 use crate::load::ScenarioOpts;
+use crate::placement::PinSpec;
 use crate::proc::Mode;
 
 /// `RunArgs` of `cpsloop run --mode MODE --wait WAIT --loop ID --steps N [--dt DT] --out DIR`.
 fn run_args(
+    pin: &PinSpec,
     mode: Mode,
     wait: WaitStrategy,
     steps: u64,
@@ -32,6 +34,7 @@ fn run_args(
         wait: Some(wait),
         loop_id: Some(loop_id.to_string()),
         out: Some(out.to_path_buf()),
+        pin: pin.clone(),
         ..RunArgs::default()
     }
 }
@@ -48,8 +51,22 @@ fn launch(args: &RunArgs) -> Result<RunOutcome> {
 }
 
 /// The three-process loop in lockstep.
-pub fn lockstep(wait: WaitStrategy, steps: u64, loop_id: &str, out: &Path) -> Result<LoopResult> {
-    let o = launch(&run_args(Mode::Lockstep, wait, steps, None, loop_id, out))?;
+pub fn lockstep(
+    pin: &PinSpec,
+    wait: WaitStrategy,
+    steps: u64,
+    loop_id: &str,
+    out: &Path,
+) -> Result<LoopResult> {
+    let o = launch(&run_args(
+        pin,
+        Mode::Lockstep,
+        wait,
+        steps,
+        None,
+        loop_id,
+        out,
+    ))?;
     let s = &o.summary;
     Ok(LoopResult {
         steps: s.metrics.steps_run,
@@ -63,6 +80,7 @@ pub fn lockstep(wait: WaitStrategy, steps: u64, loop_id: &str, out: &Path) -> Re
 
 /// The loop in realtime mode at sample period `dt`.
 pub fn realtime(
+    pin: &PinSpec,
     wait: WaitStrategy,
     steps: u64,
     dt: f64,
@@ -70,6 +88,7 @@ pub fn realtime(
     out: &Path,
 ) -> Result<RealtimeRow> {
     let o = launch(&run_args(
+        pin,
         Mode::Realtime,
         wait,
         steps,
@@ -94,9 +113,23 @@ pub fn realtime(
 }
 
 /// A lockstep run watched from /proc: peak RSS of each role and the shm files the loop maps.
-pub fn memory(wait: WaitStrategy, steps: u64, loop_id: &str, out: &Path) -> Result<Memory> {
+pub fn memory(
+    pin: &PinSpec,
+    wait: WaitStrategy,
+    steps: u64,
+    loop_id: &str,
+    out: &Path,
+) -> Result<Memory> {
     let sampler = Sampler::start(loop_id, 3, Duration::from_millis(20));
-    let run = launch(&run_args(Mode::Lockstep, wait, steps, None, loop_id, out));
+    let run = launch(&run_args(
+        pin,
+        Mode::Lockstep,
+        wait,
+        steps,
+        None,
+        loop_id,
+        out,
+    ));
     let seen = sampler.finish()?;
     let o = run?;
     if let Some(f) = o.failure {

@@ -152,6 +152,15 @@ pub struct BenchReport {
     /// The payload sweep (empty when skipped; absent from reports older than the sweep).
     #[serde(default)]
     pub payload: Vec<PayloadRow>,
+    /// `--pin` as given and the CPU of each process, for the real loops and the floors alike
+    /// (empty in reports older than pinning).
+    #[serde(default)]
+    pub pin: String,
+    #[serde(default)]
+    pub placement: String,
+    /// The placement of the event-waiting loops.
+    #[serde(default)]
+    pub placement_events: String,
     pub wall_s: f64,
 }
 
@@ -242,6 +251,9 @@ pub mod fixture {
             throughput: None,
             memory: None,
             payload,
+            pin: "auto".into(),
+            placement: "plant=0,attacker=1,controller=0,launcher=0".into(),
+            placement_events: "plant=0,attacker=0,controller=0,launcher=1".into(),
             wall_s: 1.0,
         }
     }

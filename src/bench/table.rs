@@ -76,6 +76,11 @@ pub fn markdown(r: &BenchReport) -> String {
         "Machine: {} ({} CPUs), {}. Load average (1, 5, 15 min) before: {}; after: {}.\n",
         m.cpu_model, m.cpus, m.kernel, m.loadavg_before, m.loadavg_after
     );
+    let _ = writeln!(
+        s,
+        "Placement (`--pin {}`), the real loops and the floors alike: {} (event waits: {}).\n",
+        r.pin, r.placement, r.placement_events
+    );
     let f = &r.frame_bytes;
     let _ = writeln!(
         s,

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
+use cpsloop_runtime::placement::PinSpec;
 
 use crate::bench::{self, Role, Transport};
 use crate::runtime::DEFAULT_TIMEOUT_S;
@@ -69,6 +70,10 @@ pub struct BenchArgs {
     /// wake-up).
     #[arg(long, value_enum, default_value = "hybrid")]
     pub payload_wait: WaitArg,
+    /// Where the loops' processes run, the real loops and the floors alike (see `cpsloop run
+    /// --help`): auto, none, or process=CPU pairs.
+    #[arg(long, default_value = "auto", value_name = "auto|none|LIST")]
+    pub pin: PinSpec,
     /// Compare this run with a saved bench.json: p50 ratios against the same run's floors;
     /// exits with status 1 when one grew beyond --tolerance.
     #[arg(long, value_name = "FILE")]
@@ -105,6 +110,7 @@ impl From<&BenchArgs> for bench::BenchArgs {
             payload: a.payload,
             payload_steps: a.payload_steps,
             payload_wait: a.payload_wait.into(),
+            pin: a.pin.clone(),
         }
     }
 }
@@ -134,6 +140,9 @@ pub struct BenchChildArgs {
     /// Frames padded to this many bytes (the payload sweep).
     #[arg(long, value_name = "BYTES", value_parser = bench::payload::frame::parse_size)]
     pub payload: Option<usize>,
+    /// The CPU this process runs on.
+    #[arg(long, value_name = "CPU")]
+    pub cpu: Option<usize>,
 }
 
 impl From<BenchChildArgs> for bench::BenchChildArgs {
@@ -148,6 +157,7 @@ impl From<BenchChildArgs> for bench::BenchChildArgs {
             sockets: a.sockets,
             report: a.report,
             payload: a.payload,
+            cpu: a.cpu,
         }
     }
 }

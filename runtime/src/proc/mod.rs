@@ -131,7 +131,7 @@ impl RoleArgs {
 pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
     cpsloop_common::naming::validate_loop_id(&args.loop_id)?;
     // Before any thread starts, so that every thread of the role runs where it is placed.
-    pin_role(role, &args.pin)?;
+    pin_role(role, &args.pin, args.wait)?;
     let shutdown = Shutdown::install()?;
     if let Some(launcher) = launcher_pid()? {
         shutdown.watch_parent(launcher)?;
@@ -148,9 +148,9 @@ pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
 
 /// Pins this process to the CPU that `pin` places `role` on (none: unpinned). An automatic
 /// placement that the kernel refuses (a container's CPU set, say) only warns.
-fn pin_role(role: RoleName, pin: &PinSpec) -> Result<()> {
+fn pin_role(role: RoleName, pin: &PinSpec, wait: WaitStrategy) -> Result<()> {
     let cpus = crate::placement::allowed_cpus().context("reading this process's CPUs")?;
-    let placement = Placement::resolve(pin, &cpus)?;
+    let placement = Placement::resolve(pin, &cpus, wait.uses_events())?;
     let Some(cpu) = placement.cpu(Process::Role(role)) else {
         return Ok(());
     };

@@ -125,6 +125,8 @@ pub struct Sweep<'a> {
     pub wait: WaitStrategy,
     pub steps: u64,
     pub timeout: f64,
+    /// Where the floor's processes run.
+    pub placement: crate::placement::Placement,
 }
 
 /// One transport at one frame size (a failure is a result that says so).
@@ -141,6 +143,7 @@ pub fn measure(s: &Sweep, transport: Transport, bytes: usize, shutdown: &Shutdow
         sockets: sockets.clone(),
         timeout: s.timeout,
         payload: Some(bytes),
+        placement: s.placement,
     };
     let made = sockets.as_deref().map_or(Ok(()), crate::output::ensure_dir);
     let result = made
