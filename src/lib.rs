@@ -75,6 +75,7 @@ pub mod cli;
 pub mod ensemble;
 pub mod parallel;
 pub mod progress;
+pub mod record;
 pub mod report;
 pub mod resilience;
 pub mod search;

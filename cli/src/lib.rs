@@ -133,6 +133,29 @@ pub struct RunCli {
     pub restart: Vec<String>,
     #[command(flatten)]
     pub trajectory: TrajectoryArgs,
+    #[command(flatten)]
+    pub recording: RecordArgs,
+}
+
+/// Whether `sim` and `run` record the loop (an MCAP file; `run` also writes `latency.csv`).
+#[derive(Debug, Clone, Default, Args)]
+pub struct RecordArgs {
+    /// Record every frame, the telemetry, the profile swaps, the scenario and the build into
+    /// this MCAP file (JSON messages; Foxglove opens it). `run` also writes latency.csv
+    /// (step, hop, ns) beside its trajectory.
+    #[arg(long, value_name = "FILE.mcap", value_parser = parse_mcap_path)]
+    pub record: Option<PathBuf>,
+}
+
+/// `--record FILE`: a file name ending in `.mcap`.
+pub fn parse_mcap_path(arg: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(arg);
+    match p.extension() {
+        Some(e) if e == "mcap" && p.file_stem().is_some() => Ok(p),
+        _ => Err(format!(
+            "`{arg}`: a file name ending in .mcap (e.g. run.mcap)"
+        )),
+    }
 }
 
 /// How much of the trajectory `sim` and `run` write.

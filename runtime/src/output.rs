@@ -36,6 +36,19 @@ fn sync_parent(path: &Path) -> Result<()> {
         .with_context(|| format!("syncing folder {}", dir.display()))
 }
 
+/// A temporary name beside `path` for a file another writer fills (a recording); see
+/// [`rename_into_place`].
+pub fn temporary_for(path: &Path) -> PathBuf {
+    tmp_path(path)
+}
+
+/// Renames the complete temporary `tmp` to `path`, durably.
+pub fn rename_into_place(tmp: &Path, path: &Path) -> Result<()> {
+    std::fs::rename(tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+    sync_parent(path)
+}
+
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = tmp_path(path);

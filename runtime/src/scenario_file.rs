@@ -13,22 +13,33 @@ use crate::output::write_atomic;
 /// The name of the profile file written beside `scenario.toml`.
 pub const ATTACK_FILE: &str = "attack.toml";
 
+/// The texts of `scenario.toml` and, for a profile that is not built in, of `attack.toml`
+/// (which `scenario.toml` then names).
+pub fn scenario_texts(loaded: &Loaded) -> Result<(String, Option<String>)> {
+    let mut s = loaded.scenario.clone();
+    let mut attack = None;
+    if builtin::builtin_toml(&s.attack).is_none() {
+        attack = Some(loaded.profile.to_toml());
+        s.attack = ATTACK_FILE.into();
+    }
+    let text = toml::to_string(&s).context("serialising the scenario")?;
+    Ok((text, attack))
+}
+
 /// Writes DIR/scenario.toml (and DIR/attack.toml for a profile file); returns the absolute
 /// path of the profile file, None for a built-in profile.
 pub fn write_scenario(loaded: &Loaded, dir: &Path) -> Result<Option<PathBuf>> {
-    let mut s = loaded.scenario.clone();
+    let (scenario, attack) = scenario_texts(loaded)?;
     let mut attack_file = None;
-    if builtin::builtin_toml(&s.attack).is_none() {
+    if let Some(text) = attack {
         let path = dir.join(ATTACK_FILE);
-        write_atomic(&path, loaded.profile.to_toml().as_bytes())?;
-        s.attack = ATTACK_FILE.into();
+        write_atomic(&path, text.as_bytes())?;
         attack_file = Some(
             std::fs::canonicalize(&path)
                 .with_context(|| format!("resolving {}", path.display()))?,
         );
     }
-    let text = toml::to_string(&s).context("serialising the scenario")?;
-    write_atomic(&dir.join("scenario.toml"), text.as_bytes())?;
+    write_atomic(&dir.join("scenario.toml"), scenario.as_bytes())?;
     Ok(attack_file)
 }
 

@@ -35,6 +35,9 @@ pub struct SimControl<'a> {
     pub progress: &'a dyn Fn(u64),
 }
 
+/// A second consumer of a sim's joined telemetry (a recording), see [`run_sim_tapped`].
+pub type SimTap = Option<Box<dyn crate::runtime::tap::Tap>>;
+
 /// Steps between two calls of [`SimControl::progress`].
 pub const PROGRESS_EVERY: u64 = 4096;
 
@@ -62,7 +65,20 @@ pub fn simulate_with(
     sink: impl FnMut(&TrajectoryRow) -> Result<()>,
     ctl: &SimControl,
 ) -> Result<SimResult> {
+    simulate_tapped(loaded, sink, ctl, None)
+}
+
+/// [`simulate_with`], the joined telemetry also handed to `tap`.
+pub fn simulate_tapped(
+    loaded: &Loaded,
+    sink: impl FnMut(&TrajectoryRow) -> Result<()>,
+    ctl: &SimControl,
+    tap: SimTap,
+) -> Result<SimResult> {
     let mut lp = InProcess::new(loaded, RowFn(sink))?;
+    if let Some(tap) = tap {
+        lp.recorder.set_tap(tap);
+    }
     let mut interrupted = None;
     let mut rounds = 0u64;
     while lp.round()? {
@@ -98,6 +114,17 @@ pub fn run_sim(
     traj: &TrajectoryOpts,
     ctl: &SimControl,
 ) -> Result<Summary> {
+    run_sim_tapped(loaded, dir, traj, ctl, None)
+}
+
+/// [`run_sim`], the joined telemetry also handed to `tap`.
+pub fn run_sim_tapped(
+    loaded: &Loaded,
+    dir: &Path,
+    traj: &TrajectoryOpts,
+    ctl: &SimControl,
+    tap: SimTap,
+) -> Result<Summary> {
     let started = std::time::Instant::now();
     ensure_dir(dir)?;
     crate::scenario_file::write_scenario(loaded, dir)?;
@@ -105,10 +132,11 @@ pub fn run_sim(
     traj.warn_if_large(loaded.scenario.steps, n);
     loaded.warn_windows_in_past();
     let mut writer = traj.writer(dir, n)?;
-    let res = simulate_with(
+    let res = simulate_tapped(
         loaded,
         |row| writer.as_mut().map_or(Ok(()), |w| w.write(row)),
         ctl,
+        tap,
     )?;
     let sha = writer.map(|w| w.finish()).transpose()?;
     let mut summary = Summary::new("sim", &loaded.scenario, &loaded.profile.name, &res.metrics);

@@ -5,6 +5,8 @@ mod attack;
 mod basin;
 mod bench;
 mod clean;
+mod record;
+mod replay;
 mod report;
 mod resilience;
 mod run;
@@ -38,8 +40,11 @@ pub enum Command {
     Attacker(cpsloop::cli::RoleCli),
     /// Run the controller role alone (what `run` spawns).
     Controller(cpsloop::cli::RoleCli),
-    /// Draw the paper's figures (PNG and SVG) from a run's outputs.
+    /// Draw the paper's figures (PNG and SVG) from a run's outputs or a recording.
     Report(report::ReportArgs),
+    /// Feed a recording's inputs of one role into a fresh instance of it and compare every
+    /// output with the recording.
+    Replay(replay::ReplayArgs),
     /// Run a grid of scenarios in-process and tabulate their metrics.
     Sweep(sweep::SweepArgs),
     /// A preset against another, restoring one departing parameter at a time, on an
@@ -76,6 +81,7 @@ impl Cli {
                 Command::Sim(_)
                     | Command::Attack { .. }
                     | Command::Report(_)
+                    | Command::Replay(_)
                     | Command::Sweep(_)
                     | Command::Search(_)
                     | Command::Ablate(_)
@@ -100,7 +106,7 @@ impl Cli {
 pub fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         None => run::run(&cpsloop::launcher::RunArgs::default()),
-        Some(Command::Run(a)) => run::run(&a.into()),
+        Some(Command::Run(a)) => run::run_cli(a),
         Some(Command::Plant(a)) => run::role(cpsloop::runtime::RoleName::Plant, &a.into()),
         Some(Command::Attacker(a)) => run::role(cpsloop::runtime::RoleName::Attacker, &a.into()),
         Some(Command::Controller(a)) => {
@@ -108,6 +114,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         }
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Report(a)) => report::run(a),
+        Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Search(a)) => search::run(a),
         Some(Command::Ablate(a)) => ablate::run(a),

@@ -1,6 +1,6 @@
 //! `cpsloop report`: figures from a run's folder.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Result;
@@ -9,8 +9,9 @@ use cpsloop::report::{render, BaselineSource, ReportOptions};
 
 #[derive(Debug, Clone, Args)]
 pub struct ReportArgs {
-    /// Run folder holding trajectory.csv and summary.json (from `sim` or `run`).
-    #[arg(value_name = "DIR")]
+    /// Run folder holding trajectory.csv and summary.json (from `sim` or `run`), or a
+    /// recording (`--record FILE.mcap`).
+    #[arg(value_name = "DIR|FILE.mcap")]
     pub dir: PathBuf,
     /// Folder of a non-resilient baseline run for Fig. 7 (default: simulate it in-process
     /// with the run's scenario and `--controller baseline`).
@@ -23,7 +24,8 @@ pub struct ReportArgs {
     /// Skip Fig. 7.
     #[arg(long)]
     pub no_baseline: bool,
-    /// Output folder for the images (default: DIR/figures).
+    /// Output folder for the images (default: DIR/figures; for FILE.mcap, FILE-figures beside
+    /// it).
     #[arg(long, value_name = "FIGDIR")]
     pub out: Option<PathBuf>,
     /// Image width in pixels.
@@ -35,19 +37,40 @@ pub struct ReportArgs {
 }
 
 pub fn run(args: ReportArgs) -> Result<ExitCode> {
-    let out = args.out.unwrap_or_else(|| args.dir.join("figures"));
-    let baseline = match (args.baseline, args.no_baseline) {
+    if args.dir.is_file() {
+        return from_recording(args);
+    }
+    let out = args.out.clone().unwrap_or_else(|| args.dir.join("figures"));
+    draw(&args, &args.dir, &out)
+}
+
+/// The figures of a recording: drawn from the run folder it holds.
+fn from_recording(args: ReportArgs) -> Result<ExitCode> {
+    let rec = cpsloop::record::Recording::read(&args.dir, false)?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        let stem = args.dir.file_stem().unwrap_or_default().to_string_lossy();
+        args.dir.with_file_name(format!("{stem}-figures"))
+    });
+    let dir = super::replay::scratch_dir()?;
+    let drawn =
+        cpsloop::record::export::run_folder(&rec, &dir).and_then(|()| draw(&args, &dir, &out));
+    let _ = std::fs::remove_dir_all(&dir);
+    drawn
+}
+
+fn draw(args: &ReportArgs, dir: &Path, out: &Path) -> Result<ExitCode> {
+    let baseline = match (args.baseline.clone(), args.no_baseline) {
         (_, true) => BaselineSource::Skip,
         (Some(d), false) => BaselineSource::Dir(d),
         (None, false) => BaselineSource::Simulate {
-            scenario: args.scenario,
+            scenario: args.scenario.clone(),
         },
     };
     let opts = ReportOptions {
         size: (args.width, args.height),
         baseline,
     };
-    let files = render(&args.dir, &out, &opts)?;
+    let files = render(dir, out, &opts)?;
     println!(
         "wrote {} images ({}×{}) to {}",
         files.len(),

@@ -5,9 +5,9 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Args;
-use cpsloop::cli::{ScenarioArgs, TrajectoryArgs};
+use cpsloop::cli::{RecordArgs, ScenarioArgs, TrajectoryArgs};
 use cpsloop::ipc::shutdown::Shutdown;
-use cpsloop::sim::{run_sim, SimControl};
+use cpsloop::sim::{run_sim_tapped, SimControl};
 use cpsloop::traj_opts::TrajectoryOpts;
 
 #[derive(Debug, Clone, Default, Args)]
@@ -19,6 +19,8 @@ pub struct SimArgs {
     pub out: Option<PathBuf>,
     #[command(flatten)]
     pub trajectory: TrajectoryArgs,
+    #[command(flatten)]
+    pub recording: RecordArgs,
 }
 
 pub fn run(args: SimArgs) -> Result<ExitCode> {
@@ -26,8 +28,15 @@ pub fn run(args: SimArgs) -> Result<ExitCode> {
     let dir = args.out.unwrap_or_else(|| PathBuf::from("out/sim"));
     // Ctrl-C stops the loop between two steps; what ran is written, marked incomplete.
     let shutdown = Shutdown::install()?;
+    let (recording, tap) = match &args.recording.record {
+        Some(path) => {
+            let (r, tap) = super::record::start_sim(&loaded, path)?;
+            (Some(r), Some(tap))
+        }
+        None => (None, None),
+    };
     let bar = cpsloop::progress::bar(loaded.scenario.steps, "steps");
-    let summary = run_sim(
+    let summary = run_sim_tapped(
         &loaded,
         &dir,
         &TrajectoryOpts::from(args.trajectory.clone()),
@@ -35,11 +44,15 @@ pub fn run(args: SimArgs) -> Result<ExitCode> {
             stop: &|| shutdown.cause(),
             progress: &|rows| bar.set_position(rows),
         },
+        tap,
     );
     bar.finish_and_clear();
     let summary = summary?;
     println!("{}", summary.human());
     println!("  {}", summary.written(&dir));
+    if let Some(r) = recording {
+        super::record::finish(r, &dir)?;
+    }
     if let Some(why) = &summary.failure {
         eprintln!("error: {why}");
         return Ok(ExitCode::FAILURE);

@@ -15,14 +15,15 @@ mod telemetry;
 mod watch;
 pub mod writer;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Result;
 
 use crate::ipc::WaitStrategy;
-use crate::load::ScenarioOpts;
+use crate::load::{Loaded, ScenarioOpts};
 use crate::proc::Mode;
+use crate::runtime::tap::Tap;
 use crate::summary::Summary;
 use crate::traj_opts::TrajectoryOpts;
 
@@ -67,6 +68,9 @@ pub struct RunOutcome {
     pub failure: Option<String>,
 }
 
+/// Makes the [`Tap`] of a run once its scenario is loaded (given the run's folder).
+pub type MakeTap<'a> = &'a mut dyn FnMut(&Loaded, &Path) -> Result<Box<dyn Tap>>;
+
 /// Runs the loop of `args` (see the module documentation).
 pub fn run(args: &RunArgs) -> Result<RunOutcome> {
     run_with(args, &|_, _| {})
@@ -75,8 +79,21 @@ pub fn run(args: &RunArgs) -> Result<RunOutcome> {
 /// [`run`], telling `progress` the rows recorded so far and the steps planned, as they come
 /// (for a progress bar).
 pub fn run_with(args: &RunArgs, progress: &dyn Fn(u64, u64)) -> Result<RunOutcome> {
+    run_tapped(args, progress, None)
+}
+
+/// [`run_with`], the joined telemetry also handed to the tap `make_tap` makes (a recording).
+pub fn run_tapped(
+    args: &RunArgs,
+    progress: &dyn Fn(u64, u64),
+    make_tap: Option<MakeTap>,
+) -> Result<RunOutcome> {
     let started = Instant::now();
     let mut launch = launch::start(args)?;
+    if let Some(make) = make_tap {
+        // No telemetry is drained before supervision starts: the tap sees every step.
+        launch.rec.set_tap(make(&launch.loaded, &launch.dir)?);
+    }
     let mut watch = watch::Watch::new(args);
     let failure = watch.supervise(&mut launch, progress)?;
     finish::finish(launch, args, failure, watch.outages, started)

@@ -7,6 +7,7 @@ pub mod recorder;
 pub mod role;
 pub mod runner;
 mod swaps;
+pub mod tap;
 pub mod transport;
 
 use serde::Serialize;

@@ -12,6 +12,7 @@ use cpsloop_common::metrics::MetricsAccumulator;
 use cpsloop_common::telemetry::TrajectoryRow;
 use hdrhistogram::Histogram;
 
+use super::tap::Tap;
 use super::SwapTracker;
 use crate::summary::{HopsNs, LatencyStats};
 
@@ -147,6 +148,8 @@ pub struct Recorder<S> {
     last_step: Option<u64>,
     /// Attack-profile swaps seen in the recorded rows (`summary.swaps`).
     pub swaps: SwapTracker,
+    /// A second consumer of the joined telemetry (a recording), if any.
+    tap: Option<Box<dyn Tap>>,
 }
 
 impl<S: Rows> Recorder<S> {
@@ -168,7 +171,13 @@ impl<S: Rows> Recorder<S> {
             next_step: 0,
             last_step: None,
             swaps: SwapTracker::default(),
+            tap: None,
         }
+    }
+
+    /// Hands every joined step and the plant's final frame to `tap` as well.
+    pub fn set_tap(&mut self, tap: Box<dyn Tap>) {
+        self.tap = Some(tap);
     }
 
     pub fn push_plant(&mut self, t: PlantTelemetry) {
@@ -181,6 +190,9 @@ impl<S: Rows> Recorder<S> {
             self.metrics.mark_diverged(t.record.step, t.record.t);
         }
         if t.flags & TELEMETRY_LAST != 0 {
+            if let Some(tap) = self.tap.as_mut() {
+                tap.last(&t);
+            }
             self.finished = true;
             self.last_step = Some(t.record.step);
             return;
@@ -222,6 +234,7 @@ impl<S: Rows> Recorder<S> {
                 }
                 continue;
             }
+            let parts = self.tap.as_ref().map(|_| (*p, *a, *c));
             let row = TrajectoryRow {
                 plant: p.record,
                 attack: a.record,
@@ -242,6 +255,9 @@ impl<S: Rows> Recorder<S> {
                 continue;
             }
             self.sink.push(&row)?;
+            if let (Some(tap), Some((p, a, c))) = (self.tap.as_mut(), parts) {
+                tap.step(&p, &a, &c);
+            }
             self.rows += 1;
             self.swaps
                 .observe(row.plant.step, row.plant.t, row.attack.profile, || {

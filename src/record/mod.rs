@@ -1,0 +1,23 @@
+//! Recordings of a loop as MCAP files (`--record FILE.mcap` on `run` and `sim`), read back by
+//! `report` and `replay`. One channel per loop channel (sensor/true, sensor/attacked, command,
+//! actuator), rebuilt from the telemetry the launcher receives ([`messages`] says what it
+//! carries of each frame), the three telemetry channels, the profiles in force with their
+//! text, each step's latency; the resolved scenario, the build and the summary as metadata.
+//! Messages are JSON with a JSON Schema each. The writing runs on a thread of the recording
+//! process (the launcher, or `sim`), never in a role.
+
+pub mod export;
+pub mod info;
+pub mod latency_csv;
+pub mod mcap_out;
+pub mod messages;
+pub mod num;
+pub mod profiles;
+pub mod read;
+pub mod replay;
+pub mod schema;
+pub mod sink;
+pub mod topics;
+
+pub use read::{ReadError, Recording};
+pub use sink::{Outputs, Written};

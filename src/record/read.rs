@@ -1,0 +1,261 @@
+//! Reads a recording back: its metadata and the messages of every channel, decoded with the
+//! `mcap` crate's reader. A file that is not MCAP, or is corrupt or truncated, is refused
+//! with the file, what is wrong and how far it could be read.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use cpsloop_common::telemetry::{AttackRecord, ControllerRecord, PlantRecord, TrajectoryRow};
+use cpsloop_common::MAX_ORDER;
+use mcap::records::Record;
+use serde::de::DeserializeOwned;
+
+use super::messages::{
+    ActuatorMsg, AttackerMsg, CommandMsg, ControllerMsg, LatencyMsg, PlantMsg, ProfileMsg,
+    SensorMsg,
+};
+use super::num::array;
+use super::topics;
+
+/// Why a recording cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("reading {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: not an MCAP file (it does not start with the MCAP magic bytes)")]
+    NotMcap { path: PathBuf },
+    #[error(
+        "{path}: corrupt or truncated MCAP after {messages} messages: {source} (a recording \
+         whose writer was killed is read up to its last complete chunk with `--partial`)"
+    )]
+    Corrupt {
+        path: PathBuf,
+        messages: u64,
+        source: mcap::McapError,
+    },
+    #[error("{path}: message {sequence} on {topic} is not a valid {topic} message: {source}")]
+    Message {
+        path: PathBuf,
+        topic: String,
+        sequence: u32,
+        source: serde_json::Error,
+    },
+    #[error("{path}: no `{name}` metadata: not a cpsloop recording")]
+    NoMetadata { path: PathBuf, name: &'static str },
+    #[error("{path}: {what}")]
+    Inconsistent { path: PathBuf, what: String },
+}
+
+/// A recording, decoded.
+#[derive(Debug, Default)]
+pub struct Recording {
+    pub path: PathBuf,
+    pub run: BTreeMap<String, String>,
+    /// `scenario.toml` (and `attack.toml`) of the run.
+    pub scenario: BTreeMap<String, String>,
+    /// `summary.json` of the run (absent in a partial recording).
+    pub summary: Option<String>,
+    pub sensor_true: Vec<SensorMsg>,
+    pub sensor_attacked: Vec<SensorMsg>,
+    pub command: Vec<CommandMsg>,
+    pub actuator: Vec<ActuatorMsg>,
+    /// The plant's telemetry, its final frame (flags & 1) included.
+    pub plant: Vec<PlantMsg>,
+    pub attacker: Vec<AttackerMsg>,
+    pub controller: Vec<ControllerMsg>,
+    pub profiles: Vec<ProfileMsg>,
+    pub latency: Vec<LatencyMsg>,
+    /// Set when the file ended early and `partial` reading was asked for: why.
+    pub truncated: Option<String>,
+}
+
+fn decode<T: DeserializeOwned>(
+    path: &Path,
+    topic: &str,
+    sequence: u32,
+    data: &[u8],
+) -> Result<T, ReadError> {
+    serde_json::from_slice(data).map_err(|source| ReadError::Message {
+        path: path.to_path_buf(),
+        topic: topic.to_string(),
+        sequence,
+        source,
+    })
+}
+
+impl Recording {
+    /// Reads `path`; `partial`: a file that ends early (its writer killed) is read up to its
+    /// last complete record instead of refused.
+    pub fn read(path: &Path, partial: bool) -> Result<Self, ReadError> {
+        let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        if !bytes.starts_with(mcap::MAGIC) {
+            return Err(ReadError::NotMcap {
+                path: path.to_path_buf(),
+            });
+        }
+        let mut rec = Recording {
+            path: path.to_path_buf(),
+            ..Default::default()
+        };
+        rec.read_messages(&bytes, partial)?;
+        rec.read_metadata(&bytes, partial)?;
+        if rec.run.is_empty() {
+            return Err(ReadError::NoMetadata {
+                path: path.to_path_buf(),
+                name: topics::META_RUN,
+            });
+        }
+        Ok(rec)
+    }
+
+    fn corrupt(&self, messages: u64, source: mcap::McapError) -> ReadError {
+        ReadError::Corrupt {
+            path: self.path.clone(),
+            messages,
+            source,
+        }
+    }
+
+    fn read_messages(&mut self, bytes: &[u8], partial: bool) -> Result<(), ReadError> {
+        let stream = mcap::MessageStream::new(bytes).map_err(|e| self.corrupt(0, e))?;
+        for (count, m) in (0u64..).zip(stream) {
+            let m = match m {
+                Ok(m) => m,
+                Err(e) if partial => {
+                    self.truncated = Some(format!("after {count} messages: {e}"));
+                    break;
+                }
+                Err(e) => return Err(self.corrupt(count, e)),
+            };
+            let topic = m.channel.topic.as_str();
+            let (p, s, d) = (self.path.clone(), m.sequence, &m.data[..]);
+            match topic {
+                topics::SENSOR_TRUE => self.sensor_true.push(decode(&p, topic, s, d)?),
+                topics::SENSOR_ATTACKED => self.sensor_attacked.push(decode(&p, topic, s, d)?),
+                topics::COMMAND => self.command.push(decode(&p, topic, s, d)?),
+                topics::ACTUATOR => self.actuator.push(decode(&p, topic, s, d)?),
+                topics::TELEMETRY_PLANT => self.plant.push(decode(&p, topic, s, d)?),
+                topics::TELEMETRY_ATTACKER => self.attacker.push(decode(&p, topic, s, d)?),
+                topics::TELEMETRY_CONTROLLER => self.controller.push(decode(&p, topic, s, d)?),
+                topics::PROFILE => self.profiles.push(decode(&p, topic, s, d)?),
+                topics::LATENCY => self.latency.push(decode(&p, topic, s, d)?),
+                // Channels a later version may add are not this reader's.
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    fn read_metadata(&mut self, bytes: &[u8], partial: bool) -> Result<(), ReadError> {
+        let reader = mcap::read::LinearReader::new(bytes).map_err(|e| self.corrupt(0, e))?;
+        for r in reader {
+            let r = match r {
+                Ok(r) => r,
+                Err(_) if partial => break,
+                Err(e) => return Err(self.corrupt(0, e)),
+            };
+            if let Record::Metadata(m) = r {
+                match m.name.as_str() {
+                    topics::META_RUN => self.run = m.metadata,
+                    topics::META_SCENARIO => self.scenario = m.metadata,
+                    topics::META_SUMMARY => self.summary = m.metadata.get("summary.json").cloned(),
+                    _ => {}
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The plant's telemetry of the steps (its final frame left out).
+    pub fn plant_steps(&self) -> impl Iterator<Item = &PlantMsg> {
+        self.plant
+            .iter()
+            .filter(|p| p.flags & cpsloop_common::frames::TELEMETRY_LAST == 0)
+    }
+
+    /// `mode` of the run (`lockstep` or `realtime`).
+    pub fn mode(&self) -> &str {
+        self.run.get("mode").map_or("lockstep", String::as_str)
+    }
+
+    /// The trajectory rows the recorded telemetry joins into (the rows of trajectory.csv).
+    pub fn rows(&self) -> Result<Vec<TrajectoryRow>, ReadError> {
+        let plant: Vec<_> = self.plant_steps().collect();
+        if plant.len() != self.attacker.len() || plant.len() != self.controller.len() {
+            return Err(ReadError::Inconsistent {
+                path: self.path.clone(),
+                what: format!(
+                    "{} plant, {} attacker and {} controller telemetry messages: one of each \
+                     per step expected",
+                    plant.len(),
+                    self.attacker.len(),
+                    self.controller.len()
+                ),
+            });
+        }
+        let mut rows = Vec::with_capacity(plant.len());
+        for ((p, a), c) in plant.iter().zip(&self.attacker).zip(&self.controller) {
+            if p.step != a.step || p.step != c.step {
+                return Err(ReadError::Inconsistent {
+                    path: self.path.clone(),
+                    what: format!(
+                        "telemetry out of step: plant {}, attacker {}, controller {}",
+                        p.step, a.step, c.step
+                    ),
+                });
+            }
+            rows.push(TrajectoryRow {
+                plant: plant_record(p),
+                attack: AttackRecord {
+                    step: a.step,
+                    x_attacked: array::<MAX_ORDER>(&a.x_attacked),
+                    v: a.v.0,
+                    rho_u: a.rho_u.0,
+                    profile: a.profile,
+                },
+                controller: controller_record(c),
+            });
+        }
+        Ok(rows)
+    }
+
+    /// The order n of the plant.
+    pub fn order(&self) -> Option<usize> {
+        self.run.get("n").and_then(|n| n.parse().ok())
+    }
+}
+
+pub fn plant_record(p: &PlantMsg) -> PlantRecord {
+    PlantRecord {
+        step: p.step,
+        t: p.t.0,
+        mode: p.mode,
+        n: p.n,
+        x: array::<MAX_ORDER>(&p.x),
+        u_s: p.u_s.0,
+        d: p.d.0,
+    }
+}
+
+pub fn controller_record(c: &ControllerMsg) -> ControllerRecord {
+    ControllerRecord {
+        step: c.step,
+        nu: c.nu.0,
+        v: c.v.0,
+        event: u32::from(c.event),
+        z: array::<MAX_ORDER>(&c.z),
+        theta: array::<MAX_ORDER>(&c.theta),
+        big_phi: array::<MAX_ORDER>(&c.big_phi),
+        lambda: array::<MAX_ORDER>(&c.lambda),
+        alpha_f: array::<MAX_ORDER>(&c.alpha_f),
+        phi_hat: c.phi_hat.0,
+        upsilon: c.upsilon.0,
+        h1: c.h1.0,
+    }
+}

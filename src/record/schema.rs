@@ -1,0 +1,133 @@
+//! The JSON Schemas of a recording's channels (encoding `jsonschema`, messages `json`: what
+//! Foxglove plots directly). Numbers may be the strings "NaN", "inf", "-inf" (see
+//! [`super::num`]).
+
+use serde_json::{json, Value};
+
+fn num() -> Value {
+    json!({"type": ["number", "string"], "description": "a number; \"NaN\", \"inf\" or \"-inf\" when not finite"})
+}
+
+fn nums() -> Value {
+    json!({"type": "array", "items": num()})
+}
+
+fn int() -> Value {
+    json!({"type": "integer", "minimum": 0})
+}
+
+fn stamp() -> Value {
+    json!({
+        "type": ["object", "null"],
+        "description": "null when not stamped",
+        "properties": {
+            "mono_ns": int(),
+            "wall": {"type": "object", "properties": {"sec": int(), "nsec": int()}}
+        }
+    })
+}
+
+fn object(title: &str, props: Value) -> Value {
+    json!({"$schema": "https://json-schema.org/draft/2020-12/schema", "title": title, "type": "object", "properties": props})
+}
+
+/// (schema name, schema) of the channel `topic`.
+pub fn of(topic: &str) -> (&'static str, Value) {
+    match topic {
+        super::topics::SENSOR_TRUE | super::topics::SENSOR_ATTACKED => (
+            "cpsloop.SensorFrame",
+            object(
+                "sensor frame",
+                json!({
+                    "step": int(), "seq": int(), "t": num(), "mode": int(), "x": nums(),
+                    "send": stamp(), "recv": stamp()
+                }),
+            ),
+        ),
+        super::topics::COMMAND => (
+            "cpsloop.CommandFrame",
+            object(
+                "command frame",
+                json!({
+                    "step": int(), "seq": int(), "v": num(), "event": {"type": "boolean"},
+                    "send": stamp(), "recv": stamp()
+                }),
+            ),
+        ),
+        super::topics::ACTUATOR => (
+            "cpsloop.ActuatorFrame",
+            object(
+                "actuator frame",
+                json!({
+                    "step": int(), "seq": int(), "v": num(), "rho_u": num(),
+                    "event": {"type": "boolean"},
+                    "dropped": {"type": ["boolean", "null"], "description": "not carried by the telemetry: null"},
+                    "send": stamp(), "recv": stamp()
+                }),
+            ),
+        ),
+        super::topics::TELEMETRY_PLANT => (
+            "cpsloop.PlantTelemetry",
+            object(
+                "plant telemetry",
+                json!({
+                    "step": int(), "t": num(), "mode": int(), "n": int(), "x": nums(),
+                    "u_s": num(), "d": num(),
+                    "hops": {"type": "object", "description": "CLOCK_MONOTONIC ns, 0 = not stamped", "properties": {
+                        "plant_send": int(), "attacker_sensor": int(), "controller_recv": int(),
+                        "controller_send": int(), "attacker_actuator": int(), "plant_recv": int()
+                    }},
+                    "rejected_frames": int(), "lost_frames": int(), "deadline_misses": int(),
+                    "flags": int()
+                }),
+            ),
+        ),
+        super::topics::TELEMETRY_ATTACKER => (
+            "cpsloop.AttackerTelemetry",
+            object(
+                "attacker telemetry",
+                json!({
+                    "step": int(), "x_attacked": nums(), "v": num(), "rho_u": num(),
+                    "profile": int(), "profile_name": {"type": "string"},
+                    "sender": {"type": ["string", "null"]}, "lost_frames": int()
+                }),
+            ),
+        ),
+        super::topics::TELEMETRY_CONTROLLER => (
+            "cpsloop.ControllerTelemetry",
+            object(
+                "controller telemetry",
+                json!({
+                    "step": int(), "nu": num(), "v": num(), "event": {"type": "boolean"},
+                    "z": nums(), "theta": nums(), "big_phi": nums(), "lambda": nums(),
+                    "alpha_f": nums(), "phi_hat": num(), "upsilon": num(), "h1": num(),
+                    "rejected_frames": int(), "lost_frames": int()
+                }),
+            ),
+        ),
+        super::topics::PROFILE => (
+            "cpsloop.Profile",
+            object(
+                "attack profile in force",
+                json!({
+                    "step": int(), "t": num(), "index": int(), "name": {"type": "string"},
+                    "sender": {"type": ["string", "null"]}, "text": {"type": ["string", "null"]}
+                }),
+            ),
+        ),
+        _ => {
+            let ns = || json!({"type": ["integer", "null"], "minimum": 0});
+            (
+                "cpsloop.Latency",
+                object(
+                    "latency of one step (ns)",
+                    json!({
+                        "step": int(), "loop_ns": ns(), "plant_to_attacker_ns": ns(),
+                        "attacker_to_controller_ns": ns(), "controller_ns": ns(),
+                        "controller_to_attacker_ns": ns(), "attacker_to_plant_ns": ns()
+                    }),
+                ),
+            )
+        }
+    }
+}

@@ -1,0 +1,279 @@
+//! `--record FILE.mcap` on `sim` and `run`, read back with the `mcap` crate's reader, and what
+//! `report` and `replay` do with a recording.
+
+mod support;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use cpsloop::record::Recording;
+use cpsloop_common::telemetry::write_csv_row;
+use support::{cpsloop, loop_id};
+
+fn ok(o: &std::process::Output) -> String {
+    assert!(
+        o.status.success(),
+        "stdout: {}\nstderr: {}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The recording's rows, written as trajectory.csv writes them (shortest round-trip floats:
+/// equal text is equal bits), against the file, line by line.
+fn assert_rows_reproduce_trajectory(mcap: &Path, run_dir: &Path) {
+    let rec = Recording::read(mcap, false).expect("the recording reads");
+    let n = rec.order().expect("the order n is recorded");
+    let csv = std::fs::read_to_string(run_dir.join("trajectory.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().skip(1).collect();
+    let rows = rec.rows().expect("the telemetry joins into rows");
+    assert_eq!(rows.len(), lines.len());
+    for (row, line) in rows.iter().zip(&lines) {
+        let mut s = String::new();
+        write_csv_row(&mut s, n, row);
+        assert_eq!(s.trim_end(), *line, "step {}", row.plant.step);
+    }
+}
+
+/// Messages per topic and the JSON of every message, decoded with the `mcap` crate alone.
+fn raw_messages(path: &Path) -> BTreeMap<String, Vec<serde_json::Value>> {
+    let bytes = std::fs::read(path).unwrap();
+    let mut out: BTreeMap<String, Vec<serde_json::Value>> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.expect("every message decodes");
+        assert_eq!(m.channel.message_encoding, "json");
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .expect("every channel has a schema");
+        assert_eq!(schema.encoding, "jsonschema");
+        let v = serde_json::from_slice(&m.data).expect("a JSON message");
+        out.entry(m.channel.topic.clone()).or_default().push(v);
+    }
+    out
+}
+
+fn column(csv: &str, name: &str) -> Vec<f64> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let i = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| l.split(',').nth(i).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn a_lockstep_run_recording_reproduces_its_trajectory_and_replays_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let file = dir.path().join("run.mcap");
+    let id = loop_id("record");
+    let stdout = ok(&cpsloop(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "3000",
+        "--out",
+        out.to_str().unwrap(),
+        "--record",
+        file.to_str().unwrap(),
+    ]));
+    assert!(stdout.contains("recorded "), "{stdout}");
+    assert_rows_reproduce_trajectory(&file, &out);
+
+    // The loop channels, read with the mcap crate alone, carry the trajectory's values.
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let raw = raw_messages(&file);
+    for topic in [
+        "/sensor/true",
+        "/sensor/attacked",
+        "/command",
+        "/actuator",
+        "/latency",
+    ] {
+        assert_eq!(raw[topic].len(), 3000, "{topic}");
+    }
+    assert_eq!(
+        raw["/telemetry/plant"].len(),
+        3001,
+        "3000 steps and the final frame"
+    );
+    let num = |v: &serde_json::Value| v.as_f64().unwrap();
+    let xa1: Vec<f64> = raw["/sensor/attacked"]
+        .iter()
+        .map(|m| num(&m["x"][0]))
+        .collect();
+    assert_eq!(xa1, column(&csv, "xa1"));
+    let x2: Vec<f64> = raw["/sensor/true"]
+        .iter()
+        .map(|m| num(&m["x"][1]))
+        .collect();
+    assert_eq!(x2, column(&csv, "x2"));
+    let v: Vec<f64> = raw["/command"].iter().map(|m| num(&m["v"])).collect();
+    assert_eq!(v, column(&csv, "v"));
+    let rho: Vec<f64> = raw["/actuator"].iter().map(|m| num(&m["rho_u"])).collect();
+    assert_eq!(rho, column(&csv, "rho_u"));
+    // Stamps of a real transport: every hop sent before it was received.
+    let a = &raw["/sensor/attacked"][10];
+    assert!(a["send"]["mono_ns"].as_u64().unwrap() <= a["recv"]["mono_ns"].as_u64().unwrap());
+    assert!(a["send"]["wall"]["sec"].as_u64().unwrap() > 1_600_000_000);
+    assert_eq!(raw["/profile"].len(), 1);
+    assert!(raw["/profile"][0]["text"]
+        .as_str()
+        .unwrap()
+        .contains("[[component]]"));
+
+    // latency.csv: step, hop, ns for every step.
+    let lat = std::fs::read_to_string(out.join("latency.csv")).unwrap();
+    assert!(lat.starts_with("step,hop,ns\n0,loop,"), "{}", &lat[..80]);
+    assert_eq!(lat.lines().filter(|l| l.contains(",loop,")).count(), 3000);
+
+    // The metadata: the build and the resolved scenario.
+    let rec = Recording::read(&file, false).unwrap();
+    assert_eq!(rec.run["command"], "run");
+    assert_eq!(rec.run["mode"], "lockstep");
+    assert!(!rec.run["git_commit"].is_empty());
+    assert!(rec.scenario["scenario.toml"].contains("steps = 3000"));
+    assert!(rec
+        .summary
+        .as_deref()
+        .unwrap()
+        .contains("\"complete\": true"));
+
+    let stdout = ok(&cpsloop(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--role",
+        "controller",
+    ]));
+    assert!(stdout.contains("identical over 3000 steps"), "{stdout}");
+
+    // A controller changed on purpose parts from the recording at the first step it acts on.
+    let o = cpsloop(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--role",
+        "controller",
+        "--set",
+        "controller.params.c=[0.75,0.26]",
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("first difference at step 1: controller nu"),
+        "{stdout}"
+    );
+
+    // report FILE.mcap draws what report DIR draws.
+    let figs = dir.path().join("figs");
+    let stdout = ok(&cpsloop(&[
+        "report",
+        file.to_str().unwrap(),
+        "--no-baseline",
+        "--out",
+        figs.to_str().unwrap(),
+    ]));
+    let from_dir = dir.path().join("figs-dir");
+    ok(&cpsloop(&[
+        "report",
+        out.to_str().unwrap(),
+        "--no-baseline",
+        "--out",
+        from_dir.to_str().unwrap(),
+    ]));
+    let names = |d: &Path| {
+        let mut v: Vec<_> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&figs), names(&from_dir), "{stdout}");
+    let svg = |d: &Path| std::fs::read_to_string(d.join("fig1_states.svg")).unwrap();
+    assert_eq!(svg(&figs), svg(&from_dir));
+}
+
+#[test]
+fn a_sim_recording_reproduces_its_trajectory() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim");
+    let file = dir.path().join("sim.mcap");
+    ok(&cpsloop(&[
+        "sim",
+        "--steps",
+        "2000",
+        "--attack",
+        "none",
+        "--set",
+        "timeline=[{t = 1.0, attack = \"paper\"}]",
+        "--out",
+        out.to_str().unwrap(),
+        "--record",
+        file.to_str().unwrap(),
+    ]));
+    assert_rows_reproduce_trajectory(&file, &out);
+    let rec = Recording::read(&file, false).unwrap();
+    // The swap to the timeline's profile, with its text; the sim has no transport stamps.
+    let names: Vec<_> = rec
+        .profiles
+        .iter()
+        .map(|p| (p.step, p.name.as_str()))
+        .collect();
+    assert_eq!(names, [(0, "none"), (1000, "paper")]);
+    assert!(rec.profiles[1].text.as_deref().unwrap().contains("cos(t)"));
+    assert!(rec.sensor_attacked.iter().all(|m| m.send.is_none()));
+    assert!(!dir.path().join("sim/latency.csv").exists());
+}
+
+#[test]
+fn a_file_that_is_not_a_whole_recording_is_refused_with_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("sim.mcap");
+    ok(&cpsloop(&[
+        "sim",
+        "--steps",
+        "3000",
+        "--out",
+        dir.path().join("sim").to_str().unwrap(),
+        "--record",
+        file.to_str().unwrap(),
+    ]));
+    let bytes = std::fs::read(&file).unwrap();
+
+    let junk = dir.path().join("junk.mcap");
+    std::fs::write(&junk, b"step,t\n0,0\n").unwrap();
+    let o = cpsloop(&["replay", junk.to_str().unwrap(), "--role", "controller"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("junk.mcap: not an MCAP file"), "{err}");
+
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let o = cpsloop(&["report", cut.to_str().unwrap(), "--no-baseline"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("cut.mcap: corrupt or truncated MCAP after"),
+        "{err}"
+    );
+    // What a killed writer leaves is readable up to its last complete chunk.
+    let partial = Recording::read(&cut, true).expect("a partial read");
+    assert!(partial.truncated.is_some());
+    assert!(!partial.controller.is_empty() && partial.controller.len() < 3000);
+    assert!(partial
+        .controller
+        .iter()
+        .enumerate()
+        .all(|(k, c)| c.step == k as u64));
+
+    let o = cpsloop(&["sim", "--record", "out.csv"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("`out.csv`: a file name ending in .mcap"),
+        "{err}"
+    );
+}
