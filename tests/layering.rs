@@ -1,7 +1,8 @@
 //! The workspace's layers, checked on the source, the manifests and the built role binaries:
 //! inside the runtime crate, the runtime module (roles, runner, transports, recorder) depends
 //! on nothing above it, so nothing can form a cycle through it; only the command-line crate and
-//! modules know clap; and the role processes link neither the reports nor the progress bars.
+//! modules know clap; and the role processes link neither the reports, the progress bars nor
+//! the recordings (the `mcap` crate).
 
 use std::path::{Path, PathBuf};
 
@@ -91,11 +92,18 @@ fn dependencies(member: &str) -> toml::Table {
 fn the_runtime_crate_depends_on_no_command_line_plotting_or_progress_crate() {
     let deps = dependencies("runtime");
     assert!(deps.contains_key("iceoryx2"), "{deps:?}");
-    for heavy in ["clap", "plotters", "indicatif", "csv", "cpsloop-cli"] {
+    for heavy in [
+        "clap",
+        "plotters",
+        "indicatif",
+        "csv",
+        "mcap",
+        "cpsloop-cli",
+    ] {
         assert!(!deps.contains_key(heavy), "runtime depends on {heavy}");
     }
     let cli = dependencies("cli");
-    for heavy in ["plotters", "indicatif", "csv"] {
+    for heavy in ["plotters", "indicatif", "csv", "mcap"] {
         assert!(!cli.contains_key(heavy), "cli depends on {heavy}");
     }
 }
@@ -111,10 +119,17 @@ fn the_role_binaries_link_no_report_or_progress_code() {
     // The `cpsloop` command links both, so the check can see them when they are there.
     let main = std::fs::read(env!("CARGO_BIN_EXE_cpsloop")).expect("reading cpsloop");
     assert!(contains(&main, b"plotters") && contains(&main, b"indicatif"));
+    assert!(contains(&main, b"cpsloop::record") && contains(&main, b"mcap::write"));
     for bin in bins {
         let bytes = std::fs::read(bin).expect("reading a role binary");
         assert!(contains(&bytes, b"iceoryx2"), "{bin}");
-        for crate_name in [&b"plotters"[..], b"indicatif", b"cpsloop::report"] {
+        for crate_name in [
+            &b"plotters"[..],
+            b"indicatif",
+            b"cpsloop::report",
+            b"cpsloop::record",
+            b"mcap::write",
+        ] {
             assert!(
                 !contains(&bytes, crate_name),
                 "{bin} links {}",

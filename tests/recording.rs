@@ -167,6 +167,29 @@ fn a_lockstep_run_recording_reproduces_its_trajectory_and_replays_identically() 
         "{stdout}"
     );
 
+    // The attacker too: identical, and another profile parts at once.
+    let stdout = ok(&cpsloop(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--role",
+        "attacker",
+    ]));
+    assert!(stdout.contains("identical over 3000 steps"), "{stdout}");
+    let o = cpsloop(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--role",
+        "attacker",
+        "--set",
+        "attack=none",
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("first difference at step 0: x̌[0]"),
+        "{stdout}"
+    );
+
     // report FILE.mcap draws what report DIR draws.
     let figs = dir.path().join("figs");
     let stdout = ok(&cpsloop(&[

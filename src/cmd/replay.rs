@@ -15,7 +15,7 @@ pub struct ReplayArgs {
     #[arg(value_name = "FILE.mcap")]
     pub file: PathBuf,
     /// The role fed with its recorded inputs and compared output by output.
-    #[arg(long, value_parser = ["controller"])]
+    #[arg(long, value_parser = ["controller", "attacker"])]
     pub role: String,
     /// Change a key of the recorded scenario for the replayed role (e.g. a controller
     /// parameter, to see where its outputs part from the recording); repeatable.
@@ -37,7 +37,11 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode> {
     let dir = scratch_dir()?;
     let loaded = export::load_scenario(&rec, &dir, args.set);
     let _ = std::fs::remove_dir_all(&dir);
-    let verdict = replay::controller(&rec, &loaded?)?;
+    let loaded = loaded?;
+    let verdict = match args.role.as_str() {
+        "attacker" => cpsloop::record::replay_attacker::attacker(&rec, &loaded)?,
+        _ => replay::controller(&rec, &loaded)?,
+    };
     println!(
         "replay --role {} of {}: {verdict}",
         args.role,

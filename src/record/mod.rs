@@ -15,6 +15,7 @@ pub mod num;
 pub mod profiles;
 pub mod read;
 pub mod replay;
+pub mod replay_attacker;
 pub mod schema;
 pub mod sink;
 pub mod topics;

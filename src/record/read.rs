@@ -20,28 +20,28 @@ use super::topics;
 /// Why a recording cannot be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
-    #[error("reading {path}: {source}")]
+    #[error("reading {path}: {error}")]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
     #[error("{path}: not an MCAP file (it does not start with the MCAP magic bytes)")]
     NotMcap { path: PathBuf },
     #[error(
-        "{path}: corrupt or truncated MCAP after {messages} messages: {source} (a recording \
+        "{path}: corrupt or truncated MCAP after {messages} messages: {error} (a recording \
          whose writer was killed is read up to its last complete chunk with `--partial`)"
     )]
     Corrupt {
         path: PathBuf,
         messages: u64,
-        source: mcap::McapError,
+        error: mcap::McapError,
     },
-    #[error("{path}: message {sequence} on {topic} is not a valid {topic} message: {source}")]
+    #[error("{path}: message {sequence} on {topic} is not a valid {topic} message: {error}")]
     Message {
         path: PathBuf,
         topic: String,
         sequence: u32,
-        source: serde_json::Error,
+        error: serde_json::Error,
     },
     #[error("{path}: no `{name}` metadata: not a cpsloop recording")]
     NoMetadata { path: PathBuf, name: &'static str },
@@ -78,11 +78,11 @@ fn decode<T: DeserializeOwned>(
     sequence: u32,
     data: &[u8],
 ) -> Result<T, ReadError> {
-    serde_json::from_slice(data).map_err(|source| ReadError::Message {
+    serde_json::from_slice(data).map_err(|error| ReadError::Message {
         path: path.to_path_buf(),
         topic: topic.to_string(),
         sequence,
-        source,
+        error,
     })
 }
 
@@ -90,9 +90,9 @@ impl Recording {
     /// Reads `path`; `partial`: a file that ends early (its writer killed) is read up to its
     /// last complete record instead of refused.
     pub fn read(path: &Path, partial: bool) -> Result<Self, ReadError> {
-        let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
+        let bytes = std::fs::read(path).map_err(|error| ReadError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         if !bytes.starts_with(mcap::MAGIC) {
             return Err(ReadError::NotMcap {
@@ -114,11 +114,11 @@ impl Recording {
         Ok(rec)
     }
 
-    fn corrupt(&self, messages: u64, source: mcap::McapError) -> ReadError {
+    fn corrupt(&self, messages: u64, error: mcap::McapError) -> ReadError {
         ReadError::Corrupt {
             path: self.path.clone(),
             messages,
-            source,
+            error,
         }
     }
 

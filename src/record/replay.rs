@@ -12,7 +12,7 @@ use cpsloop_runtime::runtime::transport::{FrameRx, FrameTx};
 use cpsloop_runtime::runtime::Mode;
 
 use super::messages::{CommandMsg, SensorMsg};
-use super::num::array;
+use super::num::{array, Num};
 use super::read::{controller_record, Recording};
 use crate::load::Loaded;
 
@@ -85,7 +85,23 @@ fn record_difference(
     None
 }
 
-fn sensor_frame(m: &SensorMsg, n: usize) -> SensorFrame {
+/// The first entry of `got` that differs from `want` (as recorded), named `what[i]`.
+pub fn first_difference(what: &str, got: &[f64], want: &[Num]) -> Option<String> {
+    if got.len() != want.len() {
+        return Some(format!(
+            "{what}: {} values (recorded {})",
+            got.len(),
+            want.len()
+        ));
+    }
+    got.iter()
+        .zip(want)
+        .position(|(g, w)| !same(*g, w.0))
+        .map(|i| format!("{what}[{i}] = {:e} (recorded {:e})", got[i], want[i].0))
+}
+
+/// The sensor frame a recorded sensor message stands for (stamps left out).
+pub fn sensor_frame(m: &SensorMsg, n: usize) -> SensorFrame {
     SensorFrame {
         seq: m.seq,
         step: m.step,
