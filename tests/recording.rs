@@ -300,3 +300,99 @@ fn a_file_that_is_not_a_whole_recording_is_refused_with_what_is_wrong() {
         "{err}"
     );
 }
+
+/// `attack set` on loop `id`, retried until its attacker answers.
+fn attack_set(id: &str, args: &[&str]) -> std::process::Output {
+    let started = std::time::Instant::now();
+    loop {
+        let mut a = vec!["attack", "set", "--loop", id];
+        a.extend_from_slice(args);
+        let out = cpsloop(&a);
+        if out.status.success() || started.elapsed() > std::time::Duration::from_secs(20) {
+            return out;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_hot_swap_is_recorded_with_its_text_and_the_attacker_replays_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let file = dir.path().join("swap.mcap");
+    let id = loop_id("record-swap");
+    let child = support::spawn(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "60000",
+        "--attack",
+        "none",
+        "--out",
+        out.to_str().unwrap(),
+        "--record",
+        file.to_str().unwrap(),
+    ]);
+    let set = attack_set(&id, &["bias", "--at-step", "45000"]);
+    assert!(
+        set.status.success(),
+        "{}",
+        String::from_utf8_lossy(&set.stderr)
+    );
+    ok(&child.wait_with_output().unwrap());
+    let rec = Recording::read(&file, false).unwrap();
+    let swaps: Vec<_> = rec
+        .profiles
+        .iter()
+        .map(|p| (p.step, p.index, p.name.as_str(), p.sender.is_some()))
+        .collect();
+    assert_eq!(swaps, [(0, 0, "none", false), (45000, 1, "bias", true)]);
+    assert!(rec.profiles[1]
+        .text
+        .as_deref()
+        .unwrap()
+        .contains("sensor_bias"));
+    let stdout = ok(&cpsloop(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--role",
+        "attacker",
+    ]));
+    assert!(stdout.contains("identical over 60000 steps"), "{stdout}");
+}
+
+#[test]
+fn a_realtime_recording_replays_the_controller_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("rt.mcap");
+    let id = loop_id("record-rt");
+    ok(&cpsloop(&[
+        "run",
+        "--loop",
+        &id,
+        "--mode",
+        "realtime",
+        "--steps",
+        "2000",
+        "--out",
+        dir.path().join("run").to_str().unwrap(),
+        "--record",
+        file.to_str().unwrap(),
+    ]));
+    let rec = Recording::read(&file, false).unwrap();
+    assert_eq!(rec.mode(), "realtime");
+    // Realtime sends commands on ETM events only.
+    assert!(rec.command.iter().all(|c| c.event));
+    assert!(rec.command.len() < rec.controller.len());
+    let stdout = ok(&cpsloop(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--role",
+        "controller",
+    ]));
+    assert!(stdout.contains("identical over"), "{stdout}");
+    let o = cpsloop(&["replay", file.to_str().unwrap(), "--role", "attacker"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("needs a lockstep recording"), "{err}");
+}
