@@ -190,6 +190,29 @@ fn a_lockstep_run_recording_reproduces_its_trajectory_and_replays_identically() 
         "{stdout}"
     );
 
+    // And the plant: identical, and another x(0) parts at step 0.
+    let stdout = ok(&cpsloop(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--role",
+        "plant",
+    ]));
+    assert!(stdout.contains("identical over 3000 steps"), "{stdout}");
+    let o = cpsloop(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--role",
+        "plant",
+        "--set",
+        "plant.x0=[0.5,-0.4]",
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("first difference at step 0: true-state x[1]"),
+        "{stdout}"
+    );
+
     // report FILE.mcap draws what report DIR draws.
     let figs = dir.path().join("figs");
     let stdout = ok(&cpsloop(&[
@@ -248,6 +271,22 @@ fn a_sim_recording_reproduces_its_trajectory() {
         .collect();
     assert_eq!(names, [(0, "none"), (1000, "paper")]);
     assert!(rec.profiles[1].text.as_deref().unwrap().contains("cos(t)"));
+    // A DoS profile's drops are not in the telemetry: the plant cannot be replayed.
+    let dos = dir.path().join("dos.mcap");
+    ok(&cpsloop(&[
+        "sim",
+        "--steps",
+        "200",
+        "--attack",
+        "dos",
+        "--out",
+        dir.path().join("dos").to_str().unwrap(),
+        "--record",
+        dos.to_str().unwrap(),
+    ]));
+    let o = cpsloop(&["replay", dos.to_str().unwrap(), "--role", "plant"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("does not carry which were dropped"), "{err}");
     assert!(rec.sensor_attacked.iter().all(|m| m.send.is_none()));
     assert!(!dir.path().join("sim/latency.csv").exists());
 }

@@ -15,7 +15,7 @@ pub struct ReplayArgs {
     #[arg(value_name = "FILE.mcap")]
     pub file: PathBuf,
     /// The role fed with its recorded inputs and compared output by output.
-    #[arg(long, value_parser = ["controller", "attacker"])]
+    #[arg(long, value_parser = ["controller", "attacker", "plant"])]
     pub role: String,
     /// Change a key of the recorded scenario for the replayed role (e.g. a controller
     /// parameter, to see where its outputs part from the recording); repeatable.
@@ -40,6 +40,7 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode> {
     let loaded = loaded?;
     let verdict = match args.role.as_str() {
         "attacker" => cpsloop::record::replay_attacker::attacker(&rec, &loaded)?,
+        "plant" => cpsloop::record::replay_plant::plant(&rec, &loaded)?,
         _ => replay::controller(&rec, &loaded)?,
     };
     println!(

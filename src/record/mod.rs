@@ -16,6 +16,7 @@ pub mod profiles;
 pub mod read;
 pub mod replay;
 pub mod replay_attacker;
+pub mod replay_plant;
 pub mod schema;
 pub mod sink;
 pub mod topics;
