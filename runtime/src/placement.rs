@@ -201,8 +201,12 @@ impl Placement {
 
     /// The CPU of `process` (None: unpinned).
     pub fn cpu(&self, process: Process) -> Option<usize> {
-        let mut copy = *self;
-        *copy.slot(process)
+        match process {
+            Process::Role(RoleName::Plant) => self.plant,
+            Process::Role(RoleName::Attacker) => self.attacker,
+            Process::Role(RoleName::Controller) => self.controller,
+            Process::Launcher => self.launcher,
+        }
     }
 
     /// Whether `role` shares its CPU with another role of the loop.
@@ -253,6 +257,57 @@ impl Placement {
         } else {
             pairs.join(",")
         }
+    }
+}
+
+/// Placing this process failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PlaceError {
+    #[error("reading this process's CPUs")]
+    Cpus(#[source] std::io::Error),
+    #[error(transparent)]
+    Pin(#[from] PinError),
+    #[error("--pin: pinning the {process} to CPU {cpu}")]
+    Refused {
+        process: &'static str,
+        cpu: usize,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// The placement of `spec` on the CPUs this process may use, for roles that wait on events
+/// (`events`) or poll.
+pub fn placement_here(spec: &PinSpec, events: bool) -> Result<Placement, PlaceError> {
+    let cpus = allowed_cpus().map_err(PlaceError::Cpus)?;
+    Ok(Placement::resolve(spec, &cpus, events)?)
+}
+
+/// Pins the calling thread where `placement` puts `process` (None: unpinned). A CPU the
+/// kernel refuses (a container's CPU set, say) only warns under `--pin auto`, and fails a
+/// placement the user named.
+pub fn pin_process(
+    placement: &Placement,
+    process: Process,
+    spec: &PinSpec,
+) -> Result<Option<PinnedThread>, PlaceError> {
+    let Some(cpu) = placement.cpu(process) else {
+        return Ok(None);
+    };
+    match PinnedThread::pin(cpu) {
+        Ok(p) => {
+            tracing::debug!(process = process.name(), cpu, "pinned");
+            Ok(Some(p))
+        }
+        Err(e) if *spec == PinSpec::Auto => {
+            tracing::warn!(process = process.name(), cpu, "not pinned: {e}");
+            Ok(None)
+        }
+        Err(source) => Err(PlaceError::Refused {
+            process: process.name(),
+            cpu,
+            source,
+        }),
     }
 }
 

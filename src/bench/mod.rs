@@ -577,8 +577,7 @@ where
 
 /// The placement of `pin` on this process's CPUs (for the real loops and the floors).
 fn placement_of(pin: &PinSpec, wait: WaitStrategy) -> Result<Placement> {
-    let cpus = crate::placement::allowed_cpus().context("reading this process's CPUs")?;
-    Ok(Placement::resolve(pin, &cpus, wait.uses_events())?)
+    Ok(crate::placement::placement_here(pin, wait.uses_events())?)
 }
 
 #[cfg(test)]

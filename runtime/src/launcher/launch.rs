@@ -20,7 +20,7 @@ use crate::ipc::token::{token_path, RunToken, TokenFile};
 use crate::ipc::{create_node, Ipc, WaitStrategy};
 use crate::load::Loaded;
 use crate::output::ensure_dir;
-use crate::placement::{allowed_cpus, PinSpec, PinnedThread, Placement, Process};
+use crate::placement::{allowed_cpus, pin_process, PinnedThread, Placement, Process};
 use crate::proc::Mode;
 use crate::runtime::recorder::Recorder;
 use crate::runtime::RoleName;
@@ -88,7 +88,7 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
     let events = args.wait.is_some_and(|w| w.uses_events());
     let placement = Placement::resolve(&args.pin, &cpus, events)?;
     // Before the launcher's threads start; the roles get `cpus` back (see RoleExe).
-    let pinned = pin_launcher(&placement, &args.pin)?;
+    let pinned = pin_process(&placement, Process::Launcher, &args.pin)?;
     let exe = RoleExe::current(&cpus)?;
     let shutdown = Shutdown::install()?;
     // Before anything of the loop is touched (a second launcher would remove the first's
@@ -137,25 +137,6 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
         _lock: lock,
         _pinned: pinned,
     })
-}
-
-/// Pins the launcher where `placement` puts it (an automatic placement the kernel refuses
-/// only warns).
-fn pin_launcher(placement: &Placement, pin: &PinSpec) -> Result<Option<PinnedThread>> {
-    let Some(cpu) = placement.cpu(Process::Launcher) else {
-        return Ok(None);
-    };
-    match (PinnedThread::pin(cpu), pin) {
-        (Ok(p), _) => {
-            tracing::debug!(cpu, "launcher pinned");
-            return Ok(Some(p));
-        }
-        (Err(e), PinSpec::Auto) => tracing::warn!(cpu, "launcher not pinned: {e}"),
-        (Err(e), _) => {
-            return Err(e).with_context(|| format!("--pin: pinning the launcher to CPU {cpu}"))
-        }
-    }
-    Ok(None)
 }
 
 /// The recorder of the run's rows and metrics, writing the trajectory the options ask for.

@@ -70,8 +70,9 @@ pub fn role_of_cmdline<'a>(args: &[&'a [u8]]) -> Option<&'a str> {
         Some(role) => role,
         None => std::str::from_utf8(args.get(1)?).ok()?,
     };
-    ["plant", "attacker", "controller"]
-        .contains(&role)
+    crate::runtime::RoleName::ALL
+        .iter()
+        .any(|r| r.name() == role)
         .then_some(role)
 }
 

@@ -18,7 +18,7 @@ use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
 use crate::ipc::WaitStrategy;
 use crate::load::ScenarioOpts;
-use crate::placement::{PinSpec, Placement, Process};
+use crate::placement::{pin_process, placement_here, PinSpec, Process};
 use crate::runtime::{RoleName, DEFAULT_TIMEOUT_S};
 
 pub use crate::runtime::Mode;
@@ -131,7 +131,9 @@ impl RoleArgs {
 pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
     cpsloop_common::naming::validate_loop_id(&args.loop_id)?;
     // Before any thread starts, so that every thread of the role runs where it is placed.
-    pin_role(role, &args.pin, args.wait)?;
+    let placement = placement_here(&args.pin, args.wait.uses_events())?;
+    // Held until the role ends (its CPUs back only matter to an embedding program).
+    let _pinned = pin_process(&placement, Process::Role(role), &args.pin)?;
     let shutdown = Shutdown::install()?;
     if let Some(launcher) = launcher_pid()? {
         shutdown.watch_parent(launcher)?;
@@ -144,25 +146,6 @@ pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
         RoleName::Controller => controller::run(args, shutdown, token),
     }
     .with_context(|| format!("{} process (loop {})", role.name(), args.loop_id))
-}
-
-/// Pins this process to the CPU that `pin` places `role` on (none: unpinned). An automatic
-/// placement that the kernel refuses (a container's CPU set, say) only warns.
-fn pin_role(role: RoleName, pin: &PinSpec, wait: WaitStrategy) -> Result<()> {
-    let cpus = crate::placement::allowed_cpus().context("reading this process's CPUs")?;
-    let placement = Placement::resolve(pin, &cpus, wait.uses_events())?;
-    let Some(cpu) = placement.cpu(Process::Role(role)) else {
-        return Ok(());
-    };
-    match (crate::placement::pin_this_thread(cpu), pin) {
-        (Ok(()), _) => tracing::debug!(role = role.name(), cpu, "pinned"),
-        (Err(e), PinSpec::Auto) => tracing::warn!(role = role.name(), cpu, "not pinned: {e}"),
-        (Err(e), _) => {
-            return Err(e)
-                .with_context(|| format!("--pin: pinning the {} to CPU {cpu}", role.name()))
-        }
-    }
-    Ok(())
 }
 
 /// The exit code of a role that failed with `e`: [`Stalled::exit_code`] when it gave up

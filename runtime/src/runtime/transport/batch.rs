@@ -44,12 +44,13 @@ impl<B: TelemetryBatch, X: FrameTx<B>> FrameTx<B::Item> for BatchTx<B, X> {
     }
 
     fn flush(&self) -> Result<()> {
-        let batch = *self.batch.borrow();
+        let mut batch = self.batch.borrow_mut();
         if batch.is_empty() {
             return Ok(());
         }
-        self.batch.borrow_mut().clear();
-        self.tx.send(&batch)
+        let sent = self.tx.send(&batch);
+        batch.clear();
+        sent
     }
 }
 
