@@ -83,6 +83,36 @@ fn lockstep_trajectory_equals_sim_byte_for_byte() {
     }
 }
 
+/// Every telemetry batch size records every step the same way: a batch that does not divide
+/// the steps (5 of 3001) still delivers its last frames.
+#[test]
+fn every_telemetry_batch_size_records_the_same_trajectory() {
+    let sim_dir = tempfile::tempdir().unwrap();
+    let steps = ["--steps", "3001", "--attack", "paper"];
+    let mut sim_args = vec!["sim", "--out", sim_dir.path().to_str().unwrap()];
+    sim_args.extend_from_slice(&steps);
+    assert!(cpsloop(&sim_args).status.success());
+    let want = summary(sim_dir.path())["trajectory_sha256"].clone();
+    for (batch, nice) in [("1", "0"), ("5", "10"), ("16", "19")] {
+        let dir = tempfile::tempdir().unwrap();
+        let id = loop_id(&format!("batch{batch}"));
+        let mut args = vec!["run", "--loop", &id, "--out", dir.path().to_str().unwrap()];
+        args.extend_from_slice(&steps);
+        args.extend_from_slice(&["--telemetry-batch", batch, "--recorder-nice", nice]);
+        let out = cpsloop(&args);
+        assert!(
+            out.status.success(),
+            "batch {batch}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let s = summary(dir.path());
+        assert_eq!(s["trajectory_sha256"], want, "batch {batch}");
+        assert_eq!(s["steps_run"], 3001);
+        assert_eq!(s["telemetry_batch"].as_u64(), batch.parse::<u64>().ok());
+        assert_eq!(s["recorder_nice"].as_i64(), nice.parse::<i64>().ok());
+    }
+}
+
 #[test]
 fn two_loops_at_once_do_not_cross_talk() {
     let dirs: Vec<_> = (0..2).map(|_| tempfile::tempdir().unwrap()).collect();

@@ -10,10 +10,12 @@ use clap::Args;
 use cpsloop_common::scenario::{ControllerKind, EtmKind};
 use toml::Value;
 
+use cpsloop_common::frames::TELEMETRY_BATCH;
 use cpsloop_runtime::ipc::WaitStrategy;
 use cpsloop_runtime::launcher::RunArgs;
 use cpsloop_runtime::load::{parse_set, ScenarioOpts};
 use cpsloop_runtime::placement::PinSpec;
+use cpsloop_runtime::priority::DEFAULT_RECORDER_NICE;
 use cpsloop_runtime::proc::RoleArgs;
 use cpsloop_runtime::runtime::{Mode, RoleName, DEFAULT_TIMEOUT_S};
 
@@ -138,6 +140,13 @@ pub struct RunCli {
     #[arg(long, default_value = "auto", value_name = "auto|none|LIST")]
     pub pin: PinSpec,
     #[command(flatten)]
+    pub telemetry: TelemetryBatchArg,
+    /// Nice value of the launcher's writer threads (trajectory, recording): 0 runs them at
+    /// the loop's priority, up to 19 (lowest). The launcher's receive loop keeps its own.
+    #[arg(long, default_value_t = DEFAULT_RECORDER_NICE, value_name = "0..19",
+          value_parser = clap::value_parser!(i32).range(0..=19))]
+    pub recorder_nice: i32,
+    #[command(flatten)]
     pub trajectory: TrajectoryArgs,
     #[command(flatten)]
     pub recording: RecordArgs,
@@ -207,6 +216,8 @@ impl From<RunCli> for RunArgs {
             restart: a.restart,
             trajectory: a.trajectory.into(),
             pin: a.pin,
+            telemetry_batch: a.telemetry.telemetry_batch,
+            recorder_nice: a.recorder_nice,
         }
     }
 }
@@ -238,6 +249,27 @@ pub struct RoleCli {
     /// --help`), none, or process=CPU pairs of which this role takes its own.
     #[arg(long, default_value = "auto", value_name = "auto|none|LIST")]
     pub pin: PinSpec,
+    #[command(flatten)]
+    pub telemetry: TelemetryBatchArg,
+}
+
+/// How many telemetry frames a role sends at once (`run` and the roles).
+#[derive(Debug, Clone, Default, Args)]
+pub struct TelemetryBatchArg {
+    /// Telemetry frames per send, 1 to 16 (default: 16 in lockstep, 1 in realtime, whose
+    /// launcher watches every frame). Fewer sends take less of the loop's CPU.
+    #[arg(long, value_name = "N", value_parser = parse_telemetry_batch)]
+    pub telemetry_batch: Option<usize>,
+}
+
+/// `--telemetry-batch N`: 1 to [`TELEMETRY_BATCH`].
+fn parse_telemetry_batch(arg: &str) -> Result<usize, String> {
+    match arg.parse::<usize>() {
+        Ok(n) if (1..=TELEMETRY_BATCH).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "`{arg}`: a whole number of frames from 1 to {TELEMETRY_BATCH}"
+        )),
+    }
 }
 
 impl From<RoleCli> for RoleArgs {
@@ -251,6 +283,7 @@ impl From<RoleCli> for RoleArgs {
             timeout: a.timeout,
             swap_log: a.swap_log,
             pin: a.pin,
+            telemetry_batch: a.telemetry.telemetry_batch,
         }
     }
 }
@@ -339,6 +372,34 @@ mod tests {
     struct Role {
         #[command(flatten)]
         role: RoleCli,
+    }
+
+    #[test]
+    fn telemetry_batch_and_recorder_nice_reach_the_library_types() {
+        let run: RunArgs =
+            Run::parse_from(["run", "--telemetry-batch", "4", "--recorder-nice", "0"])
+                .run
+                .into();
+        assert_eq!(run.telemetry_batch, Some(4));
+        assert_eq!(run.recorder_nice, 0);
+        let role: RoleArgs = Role::parse_from(["plant", "--loop", "x", "--telemetry-batch", "1"])
+            .role
+            .into();
+        assert_eq!(role.telemetry_batch(), 1);
+    }
+
+    #[test]
+    fn out_of_range_batches_and_nice_values_are_refused() {
+        for bad in ["0", "17", "x"] {
+            let e = Run::try_parse_from(["run", "--telemetry-batch", bad])
+                .err()
+                .expect("refused");
+            let text = e.to_string();
+            assert!(text.contains("--telemetry-batch"), "{text}");
+            assert!(text.contains("from 1 to 16"), "{text}");
+        }
+        assert!(Run::try_parse_from(["run", "--recorder-nice", "20"]).is_err());
+        assert!(Run::try_parse_from(["run", "--recorder-nice", "-1"]).is_err());
     }
 
     #[test]

@@ -25,6 +25,7 @@ pub mod load;
 pub mod logging;
 pub mod output;
 pub mod placement;
+pub mod priority;
 pub mod proc;
 pub mod runtime;
 pub mod scenario_file;

@@ -42,6 +42,11 @@ pub(super) fn finish(
     summary.loop_id = Some(l.loop_id.clone());
     summary.pin = Some(args.pin.to_string());
     summary.placement = Some(l.placement.describe());
+    summary.telemetry_batch = Some(crate::proc::telemetry_batch(
+        args.mode,
+        args.telemetry_batch,
+    ));
+    summary.recorder_nice = Some(args.recorder_nice);
     summary.write(&l.dir)?;
     // The roles are reaped; the token files and the loop's lock go with the rest of `l`.
     Ok(RunOutcome { summary, failure })

@@ -148,7 +148,7 @@ fn recorder(args: &RunArgs, loaded: &Loaded, dir: &Path) -> Result<Recorder<Defe
     let writer = args
         .trajectory
         .writer(dir, n)?
-        .map(RowSink::spawn)
+        .map(|w| RowSink::spawn(w, args.recorder_nice))
         .transpose()?;
     Ok(Recorder::new(
         DeferredRows::new(writer),
@@ -205,6 +205,9 @@ fn role_args(
     ];
     if let Some(a) = attack {
         v.extend(["--attack".into(), a.display().to_string()]);
+    }
+    if let Some(n) = args.telemetry_batch {
+        v.extend(["--telemetry-batch".into(), n.to_string()]);
     }
     v
 }

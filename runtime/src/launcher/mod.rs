@@ -47,6 +47,11 @@ pub struct RunArgs {
     pub trajectory: TrajectoryOpts,
     /// Where the roles and the launcher run (see [`crate::placement`]).
     pub pin: PinSpec,
+    /// Telemetry frames per send of every role (None: the mode's default, see
+    /// [`crate::proc::RoleArgs::telemetry_batch`]).
+    pub telemetry_batch: Option<usize>,
+    /// Nice value of the launcher's writer threads (see [`crate::priority`]).
+    pub recorder_nice: i32,
 }
 
 impl Default for RunArgs {
@@ -62,6 +67,8 @@ impl Default for RunArgs {
             restart: Vec::new(),
             trajectory: TrajectoryOpts::default(),
             pin: PinSpec::Auto,
+            telemetry_batch: None,
+            recorder_nice: crate::priority::DEFAULT_RECORDER_NICE,
         }
     }
 }

@@ -42,11 +42,15 @@ fn write_rows(mut writer: TrajectoryWriter, rx: Receiver<Msg>) -> Result<String>
 }
 
 impl RowSink {
-    pub fn spawn(writer: TrajectoryWriter) -> Result<Self> {
+    /// The writer thread, at nice value `nice` (see [`crate::priority`]).
+    pub fn spawn(writer: TrajectoryWriter, nice: i32) -> Result<Self> {
         let (tx, rx) = sync_channel(QUEUED_BATCHES);
         let thread = std::thread::Builder::new()
             .name("trajectory-writer".into())
-            .spawn(move || write_rows(writer, rx))
+            .spawn(move || {
+                crate::priority::lower_this_thread(nice, "trajectory-writer");
+                write_rows(writer, rx)
+            })
             .context("starting the trajectory writer thread")?;
         Ok(Self {
             tx: Some(tx),

@@ -63,6 +63,8 @@ pub struct RoleArgs {
     pub swap_log: Option<std::path::PathBuf>,
     /// Where the role runs (`auto`: its CPU of the best placement for this machine).
     pub pin: PinSpec,
+    /// Telemetry frames per send (None: [`RoleArgs::telemetry_batch`]'s default).
+    pub telemetry_batch: Option<usize>,
 }
 
 impl RoleArgs {
@@ -78,6 +80,7 @@ impl RoleArgs {
             timeout: DEFAULT_TIMEOUT_S,
             swap_log: None,
             pin: PinSpec::Auto,
+            telemetry_batch: None,
         }
     }
 }
@@ -103,13 +106,9 @@ impl RoleArgs {
         }
     }
 
-    /// Telemetry frames per send: [`TELEMETRY_BATCH`] in lockstep, 1 in realtime (whose
-    /// launcher watches each role's telemetry to see it is alive).
+    /// Telemetry frames per send ([`telemetry_batch`]).
     pub fn telemetry_batch(&self) -> usize {
-        match self.mode {
-            Mode::Lockstep => TELEMETRY_BATCH,
-            Mode::Realtime => 1,
-        }
+        telemetry_batch(self.mode, self.telemetry_batch)
     }
 
     /// What this role's telemetry does when the launcher's queue is full: lockstep waits (at
@@ -124,6 +123,18 @@ impl RoleArgs {
             Mode::Realtime => Delivery::Discard,
         }
     }
+}
+
+/// Telemetry frames per send: `given` (clamped to 1..=[`TELEMETRY_BATCH`]), else
+/// [`TELEMETRY_BATCH`] in lockstep and 1 in realtime (whose launcher watches each role's
+/// telemetry to see it is alive).
+pub fn telemetry_batch(mode: Mode, given: Option<usize>) -> usize {
+    given
+        .unwrap_or(match mode {
+            Mode::Lockstep => TELEMETRY_BATCH,
+            Mode::Realtime => 1,
+        })
+        .clamp(1, TELEMETRY_BATCH)
 }
 
 /// One role process to its end: installs the termination handlers, watches the launcher

@@ -130,6 +130,12 @@ pub struct Summary {
     pub pin: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub placement: Option<String>,
+    /// Telemetry frames per send of each role, and the nice value of the launcher's writer
+    /// threads (`--telemetry-batch`, `--recorder-nice`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub telemetry_batch: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recorder_nice: Option<i32>,
     /// Why the run is incomplete (absent when complete).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,
