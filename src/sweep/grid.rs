@@ -85,16 +85,22 @@ pub fn split_list(option: &'static str, list: &str) -> Result<Vec<String>, GridE
 
 /// `--etm` list: switching, relative, fixed, time.
 pub fn parse_etms(list: &str) -> Result<Vec<EtmKind>, GridError> {
-    split_list("etm", list)?
-        .into_iter()
-        .map(|item| {
-            item.parse::<EtmKind>().map_err(|e| GridError::BadItem {
+    let mut out = Vec::new();
+    for item in split_list("etm", list)? {
+        let etm = item.parse::<EtmKind>().map_err(|e| GridError::BadItem {
+            option: "etm",
+            allowed: e.allowed,
+            item: item.clone(),
+        })?;
+        if out.contains(&etm) {
+            return Err(GridError::Duplicate {
                 option: "etm",
-                allowed: e.allowed,
                 item,
-            })
-        })
-        .collect()
+            });
+        }
+        out.push(etm);
+    }
+    Ok(out)
 }
 
 /// `--controller` list: the controller kinds of [`ControllerKind`].
@@ -263,6 +269,11 @@ mod tests {
         assert!(e.to_string().starts_with("--etm: empty item"), "{e}");
         let e = parse_etms("switching,sometimes").unwrap_err();
         assert!(e.to_string().contains("`sometimes` is not one of"), "{e}");
+        let e = parse_etms("time,switching,time").unwrap_err();
+        assert!(
+            matches!(e, GridError::Duplicate { option: "etm", .. }),
+            "{e}"
+        );
         let e = parse_controllers("paper,nope").unwrap_err();
         let msg = e.to_string();
         assert!(

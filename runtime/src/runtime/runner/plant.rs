@@ -159,7 +159,7 @@ where
         self.flush()?;
         self.phase = Phase::Answer {
             t,
-            deadline: started + self.period * (k as u32 + 1).max(1),
+            deadline: period_end(started, self.period, k),
             best: None,
         };
         Ok(Poll::Progress)
@@ -193,6 +193,30 @@ where
         self.k += 1;
         self.phase = Phase::Sample;
         Ok(Poll::Progress)
+    }
+}
+
+/// The end of sample period `k` of a realtime run that started at `started`:
+/// `started + (k + 1)·period`, exact in nanoseconds for any k, and the latest representable
+/// instant rather than an overflow for a run too long to end.
+fn period_end(started: Instant, period: Duration, k: u64) -> Instant {
+    let total = period.as_nanos().saturating_mul(u128::from(k) + 1);
+    let secs = u64::try_from(total / 1_000_000_000).unwrap_or(u64::MAX);
+    // The remainder is below 1e9, so it fits.
+    let nanos = (total % 1_000_000_000) as u32;
+    started
+        .checked_add(Duration::new(secs, nanos))
+        .unwrap_or_else(|| far_future(started))
+}
+
+/// An instant about a century after `from` (or as late as the clock can represent).
+fn far_future(from: Instant) -> Instant {
+    let mut step = Duration::from_secs(100 * 365 * 86_400);
+    loop {
+        if let Some(t) = from.checked_add(step) {
+            return t;
+        }
+        step /= 2;
     }
 }
 
@@ -268,5 +292,31 @@ where
 
     fn whereabouts(&self) -> String {
         format!("plant at step {}", self.k)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn period_ends_are_exact_multiples_of_the_period() {
+        let t0 = Instant::now();
+        let p = Duration::from_micros(1000);
+        assert_eq!(period_end(t0, p, 0), t0 + p);
+        assert_eq!(period_end(t0, p, 2999), t0 + Duration::from_secs(3));
+        // Beyond u32 steps (49 days at 1 kHz) the old `k as u32` wrapped around.
+        let k = u64::from(u32::MAX) + 10;
+        assert_eq!(
+            period_end(t0, p, k) - t0,
+            Duration::from_micros(1000 * (k + 1))
+        );
+    }
+
+    #[test]
+    fn a_run_too_long_to_end_does_not_overflow() {
+        let t0 = Instant::now();
+        let end = period_end(t0, Duration::from_secs(u64::MAX / 4), u64::MAX);
+        assert!(end > t0 + Duration::from_secs(86_400 * 365));
     }
 }
