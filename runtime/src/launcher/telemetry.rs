@@ -20,6 +20,8 @@ pub(super) struct TelemetryPorts {
 /// What one drain of the telemetry queues found.
 pub(super) struct Drained {
     pub any: bool,
+    /// The most batches taken from one queue.
+    pub most: usize,
     pub plant: bool,
     pub attacker: bool,
     pub controller: bool,
@@ -38,25 +40,30 @@ impl TelemetryPorts {
     pub fn drain(&self, rec: &mut Recorder<DeferredRows>) -> Result<Drained> {
         let mut d = Drained {
             any: false,
+            most: 0,
             plant: false,
             attacker: false,
             controller: false,
         };
+        let mut n = 0;
         while let Some(batch) = self.plant.try_recv()? {
             batch.items().iter().for_each(|t| rec.push_plant(*t));
-            d.any = true;
-            d.plant = true;
+            n += 1;
         }
+        (d.plant, d.most) = (n > 0, n);
+        n = 0;
         while let Some(batch) = self.attacker.try_recv()? {
             batch.items().iter().for_each(|t| rec.push_attacker(*t));
-            d.any = true;
-            d.attacker = true;
+            n += 1;
         }
+        (d.attacker, d.most) = (n > 0, d.most.max(n));
+        n = 0;
         while let Some(batch) = self.controller.try_recv()? {
             batch.items().iter().for_each(|t| rec.push_controller(*t));
-            d.any = true;
-            d.controller = true;
+            n += 1;
         }
+        (d.controller, d.most) = (n > 0, d.most.max(n));
+        d.any = d.plant || d.attacker || d.controller;
         rec.join()?;
         Ok(d)
     }

@@ -16,10 +16,14 @@ use crate::runtime::recorder::Recorder;
 use crate::runtime::RoleName;
 use crate::summary::Outage;
 
-/// How long the launcher sleeps when no telemetry was queued: long enough that its wake-ups
-/// do not steal the loop's core, short enough that the telemetry queues (8192 lockstep frames) never
-/// fill.
+/// How long the launcher sleeps between drains of the telemetry queues: long enough that its
+/// wake-ups do not steal the loop's core, short enough that the queues never fill (2 ms of
+/// lockstep is ≈ 20 batches of 16 frames per role, in queues of
+/// [`crate::ipc::ports::TELEMETRY_BUFFER`] batches).
 const IDLE_POLL: Duration = Duration::from_millis(2);
+/// Batches drained from one queue at once above which the launcher drains again without
+/// sleeping (it fell behind: a quarter of the queue).
+const BUSY_DRAIN: usize = crate::ipc::ports::TELEMETRY_BUFFER / 4;
 /// Most restarts of a role in one run.
 const MAX_RESTARTS: u32 = 3;
 /// How often the launcher asks iceoryx2 for dead nodes of its loop.
@@ -125,7 +129,9 @@ impl<'a> Watch<'a> {
             check!(self.dead_node(l)?);
             check!(self.end_of_run(l)?);
             check!(self.no_progress());
-            if !drained.any {
+            // Between drains the launcher sleeps unless a queue was filling up: spinning here
+            // would take the CPU it shares with the plant and the controller.
+            if drained.most < BUSY_DRAIN {
                 std::thread::sleep(IDLE_POLL);
             }
         };
