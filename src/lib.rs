@@ -73,6 +73,7 @@ pub mod basin;
 pub mod bench;
 pub mod cli;
 pub mod ensemble;
+pub mod foxglove;
 pub mod parallel;
 pub mod progress;
 pub mod record;

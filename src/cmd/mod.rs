@@ -33,7 +33,7 @@ pub enum Command {
     /// Run the loop in one process (the reference trajectory).
     Sim(sim::SimArgs),
     /// Run the loop as three processes over iceoryx2 (what `cargo run --release` does).
-    Run(cpsloop::cli::RunCli),
+    Run(run::RunCmd),
     /// Run the plant role alone (what `run` spawns).
     Plant(cpsloop::cli::RoleCli),
     /// Run the attacker role alone (what `run` spawns).

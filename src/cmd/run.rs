@@ -1,36 +1,128 @@
 //! `cpsloop run` and the role subcommands it spawns.
 
-use std::process::ExitCode;
-
+use std::net::SocketAddr;
 use std::path::Path;
+use std::process::ExitCode;
+use std::time::Duration;
 
 use anyhow::{Context, Result};
+use cpsloop::foxglove::{Fanout, LiveInfo, Options, Server};
 use cpsloop::launcher::{self, MakeTap, RunArgs};
 use cpsloop::load::Loaded;
-use cpsloop::proc::{self, RoleArgs};
+use cpsloop::proc::{self, Mode, RoleArgs};
+use cpsloop::record::info::wall_offset;
+use cpsloop::record::profiles::ProfileTexts;
 use cpsloop::runtime::tap::Tap;
 use cpsloop::runtime::RoleName;
 
-/// `cpsloop run` with its recording options.
-pub fn run_cli(cli: cpsloop::cli::RunCli) -> Result<ExitCode> {
-    let record = cli.recording.record.clone();
-    run_recorded(&cli.into(), record.as_deref())
+/// `cpsloop run`: the loop's options and its live view.
+#[derive(Debug, clap::Args)]
+pub struct RunCmd {
+    #[command(flatten)]
+    pub run: cpsloop::cli::RunCli,
+    #[command(flatten)]
+    pub foxglove: FoxgloveArgs,
+}
+
+/// The live view of `run` (README: "Watching a loop live in Foxglove").
+#[derive(Debug, Clone, clap::Args)]
+pub struct FoxgloveArgs {
+    /// Serve the loop live to Foxglove at ws://ADDR (default 127.0.0.1:8765): IP:PORT,
+    /// localhost:PORT or a PORT alone (on 127.0.0.1). An address beyond loopback lets anyone
+    /// on the network watch. Same topics and schemas as --record; docs/foxglove-layout.json
+    /// opens both.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1,
+          default_missing_value = "127.0.0.1:8765", value_parser = parse_addr)]
+    pub foxglove: Option<SocketAddr>,
+    /// Show at most HZ steps per second live (and as many ETM events between them; a profile
+    /// swap always shows). Display only: the outputs keep every step.
+    #[arg(long, value_name = "HZ", default_value_t = 100, requires = "foxglove",
+          value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub foxglove_rate: u32,
+    /// Before the loop starts, wait up to SECONDS for a Foxglove client to subscribe (to
+    /// watch a short lockstep run from its first step).
+    #[arg(long, value_name = "SECONDS", requires = "foxglove", value_parser = parse_wait)]
+    pub foxglove_wait: Option<f64>,
+}
+
+fn parse_addr(s: &str) -> Result<SocketAddr, String> {
+    cpsloop::foxglove::parse_addr(s).map_err(|e| e.to_string())
+}
+
+fn parse_wait(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 3600.0 => Ok(v),
+        _ => Err(format!("`{s}`: seconds, more than 0 and at most 3600")),
+    }
+}
+
+/// `cpsloop run` with its recording and live-view options.
+pub fn run_cli(cmd: RunCmd) -> Result<ExitCode> {
+    let record = cmd.run.recording.record.clone();
+    let live = start_live(&cmd.foxglove)?;
+    run_recorded(&cmd.run.into(), record.as_deref(), live)
 }
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
-    run_recorded(args, None)
+    run_recorded(args, None, None)
 }
 
-/// `run`, recording into `record` when given.
-fn run_recorded(args: &RunArgs, record: Option<&Path>) -> Result<ExitCode> {
+/// The live view of `f`, started (and its first client waited for) before the loop.
+fn start_live(f: &FoxgloveArgs) -> Result<Option<Server>> {
+    let Some(addr) = f.foxglove else {
+        return Ok(None);
+    };
+    let opts = Options {
+        rate_hz: f.foxglove_rate,
+        ..Options::default()
+    };
+    let server = Server::start(addr, opts).with_context(|| format!("--foxglove {addr}"))?;
+    println!(
+        "  foxglove: ws://{} (at most {} steps/s shown)",
+        server.local_addr(),
+        f.foxglove_rate
+    );
+    if let Some(secs) = f.foxglove_wait {
+        if !server.wait_for_subscriber(Duration::from_secs_f64(secs)) {
+            tracing::warn!("--foxglove-wait {secs}: no client subscribed; starting the loop");
+        }
+    }
+    Ok(Some(server))
+}
+
+/// What the live view needs of the run in `dir`.
+fn live_info(args: &RunArgs, loaded: &Loaded, dir: &Path) -> LiveInfo {
+    LiveInfo {
+        lockstep: args.mode == Mode::Lockstep,
+        clock: wall_offset(),
+        profiles: ProfileTexts::of(loaded, Some(dir.join("swaps.jsonl"))),
+    }
+}
+
+/// `run`, recording into `record` and serving `live` when given.
+fn run_recorded(
+    args: &RunArgs,
+    record: Option<&Path>,
+    mut live: Option<Server>,
+) -> Result<ExitCode> {
     // The length is known once the scenario is loaded.
     let bar = cpsloop::progress::bar(0, "steps");
     let mut recording = None;
+    let tapped = record.is_some() || live.is_some();
     let mut make_tap = |loaded: &Loaded, dir: &Path| -> Result<Box<dyn Tap>> {
-        let path = record.context("no recording asked for")?;
-        let (r, tap) = super::record::start_run(args, loaded, dir, path)?;
-        recording = Some(r);
-        Ok(tap)
+        let mut taps: Vec<Box<dyn Tap>> = Vec::new();
+        if let Some(path) = record {
+            let (r, tap) = super::record::start_run(args, loaded, dir, path)?;
+            recording = Some(r);
+            taps.push(tap);
+        }
+        if let Some(server) = live.as_mut() {
+            let tap = server
+                .tap(live_info(args, loaded, dir))
+                .context("--foxglove")?;
+            taps.push(Box::new(tap));
+        }
+        Ok(Fanout::of(taps))
     };
     let outcome = launcher::run_tapped(
         args,
@@ -38,7 +130,7 @@ fn run_recorded(args: &RunArgs, record: Option<&Path>) -> Result<ExitCode> {
             bar.set_length(steps);
             bar.set_position(rows);
         },
-        record.is_some().then_some(&mut make_tap as MakeTap),
+        tapped.then_some(&mut make_tap as MakeTap),
     );
     bar.finish_and_clear();
     let outcome = outcome?;
@@ -47,6 +139,13 @@ fn run_recorded(args: &RunArgs, record: Option<&Path>) -> Result<ExitCode> {
     println!("  {}", outcome.summary.written(&dir));
     if let Some(r) = recording {
         super::record::finish(r, &dir)?;
+    }
+    if let Some(server) = live {
+        let s = server.finish();
+        println!(
+            "  foxglove: {} clients; {} frames and {} messages dropped for display",
+            s.clients, s.dropped_frames, s.dropped_messages
+        );
     }
     match outcome.failure {
         None => Ok(ExitCode::SUCCESS),
