@@ -285,3 +285,70 @@ fn a_bad_address_or_rate_is_refused_naming_the_option() {
     let o = cpsloop(&["run", "--foxglove", "nonsense"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("--foxglove"));
 }
+
+/// Every message path of `docs/foxglove-layout.json` names an advertised topic and a field of
+/// its schema (so the layout plots something live and on a recording).
+#[test]
+fn the_layout_plots_fields_of_the_served_schemas() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/foxglove-layout.json"
+    ))
+    .unwrap();
+    let layout: Value = serde_json::from_str(&text).unwrap();
+    let panels = layout["configById"].as_object().unwrap();
+    let mut paths = Vec::new();
+    for (id, cfg) in panels {
+        if id.starts_with("Plot!") {
+            for p in cfg["paths"].as_array().unwrap() {
+                paths.push(p["value"].as_str().unwrap().to_string());
+            }
+        } else if let Some(t) = cfg["topicPath"].as_str() {
+            paths.push(t.to_string());
+        }
+    }
+    assert!(paths.len() >= 10, "{paths:?}");
+    for path in &paths {
+        let (topic, field) = path.split_once('.').unwrap_or((path, ""));
+        assert!(
+            cpsloop::record::topics::ALL.contains(&topic),
+            "{path}: no topic {topic}"
+        );
+        if field.is_empty() {
+            continue;
+        }
+        let field = field.split('[').next().unwrap();
+        let (_, schema) = cpsloop::record::schema::of(topic);
+        assert!(
+            schema["properties"].get(field).is_some(),
+            "{path}: no field {field}"
+        );
+    }
+    // The paper's figures are all there.
+    for want in [
+        "/telemetry/plant.x[0]",
+        "/sensor/attacked.x[0]",
+        "/telemetry/controller.nu",
+        "/telemetry/plant.u_s",
+        "/telemetry/plant.mode",
+        "/latency.loop_ns",
+        "/profile",
+    ] {
+        assert!(paths.iter().any(|p| p == want), "{want} not in the layout");
+    }
+    // Panels of the mosaic all have a configuration.
+    fn leaves(v: &Value, out: &mut Vec<String>) {
+        match v {
+            Value::String(s) => out.push(s.clone()),
+            Value::Object(o) => ["first", "second"]
+                .iter()
+                .filter_map(|k| o.get(*k))
+                .for_each(|c| leaves(c, out)),
+            _ => panic!("not a mosaic node: {v}"),
+        }
+    }
+    let mut ids = Vec::new();
+    leaves(&layout["layout"], &mut ids);
+    assert_eq!(ids.len(), panels.len());
+    assert!(ids.iter().all(|i| panels.contains_key(i)), "{ids:?}");
+}
