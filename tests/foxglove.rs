@@ -225,6 +225,34 @@ fn live_messages_match_the_trajectory_bit_for_bit() {
     }
 }
 
+/// Realtime: commands arrive on ETM events only, each the controller's v of its step.
+#[test]
+fn a_realtime_run_serves_its_events_live() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let realtime = ["--mode", "realtime", "--foxglove-rate", "1000"];
+    let run = live_run("fox-realtime", &out, "1500", &realtime);
+    let (mut ws, channels) = connect(run.addr);
+    let subs = subscribe(&mut ws, &channels, &["/command", "/telemetry/plant"]);
+    let got = read_until_closed(&mut ws, &subs);
+    let stdout = run.finish();
+    assert!(stdout.contains("foxglove: 1 clients"), "{stdout}");
+    let rows = trajectory(&out);
+    let commands: Vec<&Value> = got
+        .iter()
+        .filter(|(t, _, _)| t == "/command")
+        .map(|(_, _, m)| m)
+        .collect();
+    assert!(!commands.is_empty());
+    for m in commands {
+        let row = &rows[&m["step"].as_u64().unwrap()];
+        assert_eq!(m["event"], true, "{m}");
+        assert_eq!(row["event"], "1");
+        assert!(same_bits(&m["v"], &row["v"]), "{m}");
+    }
+    assert!(got.iter().any(|(t, _, _)| t == "/telemetry/plant"));
+}
+
 #[test]
 fn misbehaving_clients_get_error_statuses_and_the_run_goes_on() {
     let dir = tempfile::tempdir().unwrap();
@@ -267,23 +295,31 @@ fn misbehaving_clients_get_error_statuses_and_the_run_goes_on() {
 
 #[test]
 fn a_bad_address_or_rate_is_refused_naming_the_option() {
-    for (args, needle) in [
-        (&["run", "--foxglove", "nonsense"][..], "nonsense"),
+    for (args, needles) in [
+        (
+            &["run", "--foxglove", "nonsense"][..],
+            &["--foxglove", "`nonsense`", "IP:PORT"][..],
+        ),
         (
             &["run", "--foxglove", "--foxglove-rate", "0"][..],
-            "--foxglove-rate",
+            &["--foxglove-rate", "0"][..],
         ),
-        (&["run", "--foxglove-wait", "5"][..], "--foxglove"),
+        (
+            &["run", "--foxglove-wait", "5"][..],
+            &["required", "--foxglove [<ADDR>]"][..],
+        ),
+        (
+            &["run", "--foxglove", "--foxglove-wait", "0"][..],
+            &["--foxglove-wait", "at most 3600"][..],
+        ),
     ] {
         let o = cpsloop(args);
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(
-            !o.status.success() && err.contains(needle),
-            "{args:?}: {err}"
-        );
+        assert!(!o.status.success(), "{args:?} was accepted");
+        for n in needles {
+            assert!(err.contains(n), "{args:?}: no {n} in {err}");
+        }
     }
-    let o = cpsloop(&["run", "--foxglove", "nonsense"]);
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--foxglove"));
 }
 
 /// Every message path of `docs/foxglove-layout.json` names an advertised topic and a field of
