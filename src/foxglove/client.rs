@@ -22,8 +22,10 @@ use super::subscriptions::{Reply, Subscriptions};
 const QUEUE: usize = 4096;
 /// How long a client thread waits for a message before it reads its socket again.
 const POLL: Duration = Duration::from_millis(10);
-/// Longest time a handshake, or the close at the end, may take.
+/// Longest time a handshake (or one blocking write of the greeting) may take.
 const PATIENCE: Duration = Duration::from_secs(5);
+/// Longest wait for a client's answer to the close at the end of the run.
+const CLOSE_PATIENCE: Duration = Duration::from_secs(2);
 /// Frames read from a client per poll (a flooding client cannot starve its writes).
 const READS_PER_POLL: usize = 64;
 
@@ -216,7 +218,7 @@ impl Session {
 
 /// Sends a close frame and waits (a bounded time) for the client's answer.
 fn close(ws: &mut Ws) {
-    let until = Instant::now() + PATIENCE;
+    let until = Instant::now() + CLOSE_PATIENCE;
     let _ = ws.close(None);
     while Instant::now() < until {
         match ws.read() {
