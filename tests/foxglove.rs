@@ -80,13 +80,22 @@ fn live_messages_match_the_trajectory_bit_for_bit() {
 fn a_realtime_run_serves_its_events_live() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
+    let mcap = dir.path().join("run.mcap");
     let realtime = ["--mode", "realtime", "--foxglove-rate", "1000"];
-    let run = live_run("fox-realtime", &out, "1500", &realtime);
+    let args = [&realtime[..], &["--record", mcap.to_str().unwrap()]].concat();
+    let run = live_run("fox-realtime", &out, "1500", &args);
     let (mut ws, channels) = connect(run.addr);
     let subs = subscribe(&mut ws, &channels, &["/command", "/telemetry/plant"]);
+    // A client that comes and goes mid-run.
+    let (mut passer, _) = connect(run.addr);
+    subscribe(&mut passer, &channels, &["/telemetry/plant"]);
+    for _ in 0..3 {
+        while !matches!(passer.read().unwrap(), Message::Binary(_)) {}
+    }
+    drop(passer);
     let got = read_until_closed(&mut ws, &subs);
     let stdout = run.finish();
-    assert!(stdout.contains("foxglove: 1 clients"), "{stdout}");
+    assert!(stdout.contains("foxglove: 2 clients"), "{stdout}");
     let rows = trajectory(&out);
     let commands: Vec<&Value> = got
         .iter()
@@ -101,6 +110,24 @@ fn a_realtime_run_serves_its_events_live() {
         assert!(same_bits(&m["v"], &row["v"]), "{m}");
     }
     assert!(got.iter().any(|(t, _, _)| t == "/telemetry/plant"));
+    assert_same_channels_as_the_recording(&channels, &mcap);
+}
+
+/// The live view's topics, schema names and schemas are the recording's.
+fn assert_same_channels_as_the_recording(live: &client::Channels, mcap: &std::path::Path) {
+    let bytes = std::fs::read(mcap).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+    let mut recorded = BTreeMap::new();
+    for c in summary.channels.values() {
+        let s = c.schema.as_ref().expect("a schema");
+        let schema: Value = serde_json::from_slice(&s.data).unwrap();
+        recorded.insert(c.topic.clone(), (s.name.clone(), schema));
+    }
+    let live: BTreeMap<String, (String, Value)> = live
+        .iter()
+        .map(|(t, (_, name, schema))| (t.clone(), (name.clone(), schema.clone())))
+        .collect();
+    assert_eq!(live, recorded);
 }
 
 #[test]

@@ -69,8 +69,11 @@ impl LiveRun {
     }
 }
 
-/// A client that offers the Foxglove subprotocol; the channels it was advertised by topic.
-pub fn connect(addr: SocketAddr) -> (Ws, BTreeMap<String, u64>) {
+/// The advertised channels by topic: (id, schema name, schema).
+pub type Channels = BTreeMap<String, (u64, String, Value)>;
+
+/// A client that offers the Foxglove subprotocol, and the channels it was advertised.
+pub fn connect(addr: SocketAddr) -> (Ws, Channels) {
     let mut req = format!("ws://{addr}/").into_client_request().unwrap();
     req.headers_mut().insert(
         "Sec-WebSocket-Protocol",
@@ -96,10 +99,9 @@ pub fn connect(addr: SocketAddr) -> (Ws, BTreeMap<String, u64>) {
         );
         let schema: Value = serde_json::from_str(c["schema"].as_str().unwrap()).unwrap();
         assert_eq!(schema["type"], "object");
-        channels.insert(
-            c["topic"].as_str().unwrap().to_string(),
-            c["id"].as_u64().unwrap(),
-        );
+        let name = c["schemaName"].as_str().unwrap().to_string();
+        let topic = c["topic"].as_str().unwrap().to_string();
+        channels.insert(topic, (c["id"].as_u64().unwrap(), name, schema));
     }
     (ws, channels)
 }
@@ -114,14 +116,10 @@ pub fn next_json(ws: &mut Ws) -> Value {
 }
 
 /// Subscribes to `topics` with subscription ids 100, 101, …; the topic of each id.
-pub fn subscribe(
-    ws: &mut Ws,
-    channels: &BTreeMap<String, u64>,
-    topics: &[&str],
-) -> BTreeMap<u32, String> {
+pub fn subscribe(ws: &mut Ws, channels: &Channels, topics: &[&str]) -> BTreeMap<u32, String> {
     let subs: Vec<Value> = (100..)
         .zip(topics)
-        .map(|(id, t)| json!({"id": id, "channelId": channels[*t]}))
+        .map(|(id, t)| json!({"id": id, "channelId": channels[*t].0}))
         .collect();
     let msg = json!({"op": "subscribe", "subscriptions": subs});
     ws.send(Message::text(msg.to_string())).unwrap();
