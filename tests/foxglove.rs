@@ -197,6 +197,26 @@ fn a_bad_address_or_rate_is_refused_naming_the_option() {
             assert!(err.contains(n), "{args:?}: no {n} in {err}");
         }
     }
+    // Beyond loopback on purpose: served, with a warning.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let id = support::loop_id("fox-open");
+    let o = cpsloop(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+        "--foxglove",
+        "0.0.0.0:0",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && err.contains("anyone on the network"),
+        "{err}"
+    );
 }
 
 /// Every message path of `docs/foxglove-layout.json` names an advertised topic and a field of

@@ -10,8 +10,6 @@ use cpsloop::foxglove::{Fanout, LiveInfo, Options, Server};
 use cpsloop::launcher::{self, MakeTap, RunArgs};
 use cpsloop::load::Loaded;
 use cpsloop::proc::{self, Mode, RoleArgs};
-use cpsloop::record::info::wall_offset;
-use cpsloop::record::profiles::ProfileTexts;
 use cpsloop::runtime::tap::Tap;
 use cpsloop::runtime::RoleName;
 
@@ -68,7 +66,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
 }
 
 /// The live view of `f`, started (and its first client waited for) before the loop.
-fn start_live(f: &FoxgloveArgs) -> Result<Option<Server>> {
+pub fn start_live(f: &FoxgloveArgs) -> Result<Option<Server>> {
     let Some(addr) = f.foxglove else {
         return Ok(None);
     };
@@ -90,15 +88,6 @@ fn start_live(f: &FoxgloveArgs) -> Result<Option<Server>> {
     Ok(Some(server))
 }
 
-/// What the live view needs of the run in `dir`.
-fn live_info(args: &RunArgs, loaded: &Loaded, dir: &Path) -> LiveInfo {
-    LiveInfo {
-        lockstep: args.mode == Mode::Lockstep,
-        clock: wall_offset(),
-        profiles: ProfileTexts::of(loaded, Some(dir.join("swaps.jsonl"))),
-    }
-}
-
 /// `run`, recording into `record` and serving `live` when given.
 fn run_recorded(
     args: &RunArgs,
@@ -117,9 +106,9 @@ fn run_recorded(
             taps.push(tap);
         }
         if let Some(server) = live.as_mut() {
-            let tap = server
-                .tap(live_info(args, loaded, dir))
-                .context("--foxglove")?;
+            let lockstep = args.mode == Mode::Lockstep;
+            let info = LiveInfo::now(lockstep, loaded, Some(dir.join("swaps.jsonl")));
+            let tap = server.tap(info).context("--foxglove")?;
             taps.push(Box::new(tap));
         }
         Ok(Fanout::of(taps))

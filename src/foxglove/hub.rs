@@ -1,6 +1,7 @@
 //! The hub thread: turns the frames the tap admitted into the recording's JSON messages
 //! (`cpsloop::record::messages`) and hands each to every client's queue.
 
+use std::path::PathBuf;
 use std::sync::mpsc::Receiver;
 use std::sync::Arc;
 
@@ -9,6 +10,8 @@ use serde::Serialize;
 
 use super::channels::id_of;
 use super::registry::{Outgoing, Registry};
+use crate::load::Loaded;
+use crate::record::info::wall_offset;
 use crate::record::messages::{plant_msg, step_messages, ProfileMsg, StepMessages, WallOffset};
 use crate::record::profiles::ProfileTexts;
 use crate::record::topics;
@@ -31,6 +34,18 @@ pub struct LiveInfo {
     pub lockstep: bool,
     pub clock: WallOffset,
     pub profiles: ProfileTexts,
+}
+
+impl LiveInfo {
+    /// The live view of a run of `loaded` (lockstep or not) whose attacker logs its hot swaps
+    /// into `swap_log` (a run folder's `swaps.jsonl`), its clocks mapped as of now.
+    pub fn now(lockstep: bool, loaded: &Loaded, swap_log: Option<PathBuf>) -> Self {
+        Self {
+            lockstep,
+            clock: wall_offset(),
+            profiles: ProfileTexts::of(loaded, swap_log),
+        }
+    }
 }
 
 /// Loop time t (s) as a message timestamp (ns), as a recording's log time.

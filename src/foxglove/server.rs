@@ -86,7 +86,6 @@ impl Server {
         let addr = listener.local_addr().map_err(bind)?;
         if !addr.ip().is_loopback() {
             tracing::warn!(
-                %addr,
                 "the Foxglove live view listens beyond this machine: anyone on the network \
                  who can reach {addr} can watch the loop"
             );
