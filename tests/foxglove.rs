@@ -10,6 +10,7 @@ mod client;
 
 use std::collections::BTreeMap;
 use std::net::TcpStream;
+use std::time::Duration;
 
 use client::{
     connect, live_run, next_json, read_until_closed, same_bits, subscribe, trajectory, Ws,
@@ -128,6 +129,40 @@ fn assert_same_channels_as_the_recording(live: &client::Channels, mcap: &std::pa
         .map(|(t, (_, name, schema))| (t.clone(), (name.clone(), schema.clone())))
         .collect();
     assert_eq!(live, recorded);
+}
+
+/// A hot swap shows on `/profile` with its name and text, from the step it took effect.
+#[test]
+fn a_hot_swap_updates_the_live_profile() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let run = live_run("fox-swap", &out, "60000", &["--attack", "none"]);
+    let (mut ws, channels) = connect(run.addr);
+    let subs = subscribe(&mut ws, &channels, &["/profile"]);
+    let swap = [
+        "attack",
+        "set",
+        "paper",
+        "--loop",
+        &run.loop_id,
+        "--at-step",
+        "45000",
+    ];
+    let swapped = support::wait_for(Duration::from_secs(20), || cpsloop(&swap).status.success());
+    assert!(swapped, "the swap was not accepted");
+    let got = read_until_closed(&mut ws, &subs);
+    run.finish();
+    let names: Vec<(&str, u64)> = got
+        .iter()
+        .map(|(_, _, m)| (m["name"].as_str().unwrap(), m["index"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(names, [("none", 0), ("paper", 1)]);
+    let swap = &got[1].2;
+    assert!(swap["text"].as_str().unwrap().contains("paper"), "{swap}");
+    let rows = trajectory(&out);
+    let step = swap["step"].as_u64().unwrap();
+    assert!(step >= 45000, "{swap}");
+    assert_eq!(rows[&step]["profile"], "1");
 }
 
 #[test]

@@ -23,6 +23,7 @@ pub struct LiveRun {
     child: Child,
     stdout: BufReader<ChildStdout>,
     pub addr: SocketAddr,
+    pub loop_id: String,
 }
 
 pub fn live_run(tag: &str, out: &std::path::Path, steps: &str, extra: &[&str]) -> LiveRun {
@@ -51,6 +52,7 @@ pub fn live_run(tag: &str, out: &std::path::Path, steps: &str, extra: &[&str]) -
         child,
         stdout,
         addr,
+        loop_id: id,
     }
 }
 
