@@ -19,6 +19,8 @@ use super::{channels, protocol};
 
 /// Frames queued from the tap to the hub before the tap drops frames.
 const FEED_QUEUE: usize = 1024;
+/// Connections served at once; more are closed at once (each costs a thread).
+const MAX_CLIENTS: usize = 32;
 /// How often the accept loop looks for a connection (and for the end of the run).
 const ACCEPT_POLL: Duration = Duration::from_millis(20);
 
@@ -64,7 +66,7 @@ pub struct Stats {
     pub dropped_messages: u64,
 }
 
-/// A running live view.
+/// A running live view. Drop (or [`finish`](Server::finish)) it after the tap it gave.
 pub struct Server {
     addr: SocketAddr,
     opts: Options,
@@ -184,6 +186,9 @@ fn accept_loop(listener: &TcpListener, registry: &Arc<Registry>, hello: &Arc<Hel
     let mut clients: Vec<JoinHandle<()>> = Vec::new();
     while !registry.closing() {
         match listener.accept() {
+            Ok((_, peer)) if clients.len() >= MAX_CLIENTS => {
+                tracing::warn!(%peer, "foxglove: {MAX_CLIENTS} clients already; closed");
+            }
             Ok((stream, _)) => {
                 let (r, h) = (Arc::clone(registry), Arc::clone(hello));
                 let spawned = std::thread::Builder::new()
