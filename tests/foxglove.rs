@@ -232,6 +232,32 @@ fn a_bad_address_or_rate_is_refused_naming_the_option() {
             assert!(err.contains(n), "{args:?}: no {n} in {err}");
         }
     }
+    // No ADDR: 127.0.0.1:8765, served or (taken by another program) refused naming it.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let id = support::loop_id("fox-default");
+    let o = cpsloop(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+        "--foxglove",
+    ]);
+    let (stdout, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    if o.status.success() {
+        assert!(
+            stdout.contains("foxglove: ws://127.0.0.1:8765 "),
+            "{stdout}"
+        );
+    } else {
+        assert!(err.contains("cannot listen on 127.0.0.1:8765"), "{err}");
+    }
     // Beyond loopback on purpose: served, with a warning.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");

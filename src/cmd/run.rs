@@ -30,7 +30,7 @@ pub struct FoxgloveArgs {
     /// on the network watch. Same topics and schemas as --record; docs/foxglove-layout.json
     /// opens both.
     #[arg(long, value_name = "ADDR", num_args = 0..=1,
-          default_missing_value = "127.0.0.1:8765", value_parser = parse_addr)]
+          default_missing_value = cpsloop::foxglove::DEFAULT_ADDR_TEXT, value_parser = parse_addr)]
     pub foxglove: Option<SocketAddr>,
     /// Show at most HZ steps per second live (and as many ETM events between them; a profile
     /// swap always shows). Display only: the outputs keep every step.

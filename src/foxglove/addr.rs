@@ -4,6 +4,8 @@ use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 
 /// Where the live view listens when no address is given.
 pub const DEFAULT_ADDR: SocketAddr = SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), 8765);
+/// [`DEFAULT_ADDR`] as a command line writes it.
+pub const DEFAULT_ADDR_TEXT: &str = "127.0.0.1:8765";
 
 /// An address that does not parse.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
@@ -38,7 +40,7 @@ mod tests {
     #[test]
     fn the_default_and_a_bare_port_are_loopback() {
         assert!(DEFAULT_ADDR.ip().is_loopback());
-        assert_eq!(DEFAULT_ADDR.port(), 8765);
+        assert_eq!(parse_addr(DEFAULT_ADDR_TEXT), Ok(DEFAULT_ADDR));
         let a = parse_addr("9000").unwrap();
         assert!(a.ip().is_loopback());
         assert_eq!(a.port(), 9000);

@@ -33,7 +33,7 @@ pub mod server;
 pub mod subscriptions;
 pub mod tap;
 
-pub use addr::{parse_addr, AddrError, DEFAULT_ADDR};
+pub use addr::{parse_addr, AddrError, DEFAULT_ADDR, DEFAULT_ADDR_TEXT};
 pub use fanout::Fanout;
 pub use hub::LiveInfo;
 pub use server::{FoxgloveError, Options, Server, Stats};
