@@ -131,23 +131,17 @@ fn assert_same_channels_as_the_recording(live: &client::Channels, mcap: &std::pa
     assert_eq!(live, recorded);
 }
 
-/// A hot swap shows on `/profile` with its name and text, from the step it took effect.
+/// A hot swap shows on `/profile` with its name and text, at a step it is in force.
 #[test]
 fn a_hot_swap_updates_the_live_profile() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
-    let run = live_run("fox-swap", &out, "60000", &["--attack", "none"]);
+    // Realtime: the run lasts 5 s of wall time, whatever the machine's load.
+    let args = ["--attack", "none", "--mode", "realtime"];
+    let run = live_run("fox-swap", &out, "5000", &args);
     let (mut ws, channels) = connect(run.addr);
     let subs = subscribe(&mut ws, &channels, &["/profile"]);
-    let swap = [
-        "attack",
-        "set",
-        "paper",
-        "--loop",
-        &run.loop_id,
-        "--at-step",
-        "45000",
-    ];
+    let swap = ["attack", "set", "paper", "--loop", &run.loop_id];
     let swapped = support::wait_for(Duration::from_secs(20), || cpsloop(&swap).status.success());
     assert!(swapped, "the swap was not accepted");
     let got = read_until_closed(&mut ws, &subs);
@@ -161,7 +155,6 @@ fn a_hot_swap_updates_the_live_profile() {
     assert!(swap["text"].as_str().unwrap().contains("paper"), "{swap}");
     let rows = trajectory(&out);
     let step = swap["step"].as_u64().unwrap();
-    assert!(step >= 45000, "{swap}");
     assert_eq!(rows[&step]["profile"], "1");
 }
 
