@@ -225,20 +225,23 @@ fn a_bad_address_or_rate_is_refused_naming_the_option() {
             assert!(err.contains(n), "{args:?}: no {n} in {err}");
         }
     }
-    // No ADDR: 127.0.0.1:8765, served or (taken by another program) refused naming it.
+}
+
+/// A 100-step lockstep run with `foxglove` options.
+fn short_run(tag: &str, foxglove: &[&str]) -> std::process::Output {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
-    let id = support::loop_id("fox-default");
-    let o = cpsloop(&[
-        "run",
-        "--loop",
-        &id,
-        "--steps",
-        "100",
-        "--out",
-        out.to_str().unwrap(),
-        "--foxglove",
-    ]);
+    let id = support::loop_id(tag);
+    let mut args = vec!["run", "--loop", &id, "--steps", "100"];
+    args.extend(["--out", out.to_str().unwrap()]);
+    args.extend(foxglove);
+    cpsloop(&args)
+}
+
+#[test]
+fn the_default_address_is_loopback_and_another_is_warned_about() {
+    // No ADDR: 127.0.0.1:8765, served or (taken by another program) refused naming it.
+    let o = short_run("fox-default", &["--foxglove"]);
     let (stdout, err) = (
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr),
@@ -252,20 +255,7 @@ fn a_bad_address_or_rate_is_refused_naming_the_option() {
         assert!(err.contains("cannot listen on 127.0.0.1:8765"), "{err}");
     }
     // Beyond loopback on purpose: served, with a warning.
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("run");
-    let id = support::loop_id("fox-open");
-    let o = cpsloop(&[
-        "run",
-        "--loop",
-        &id,
-        "--steps",
-        "100",
-        "--out",
-        out.to_str().unwrap(),
-        "--foxglove",
-        "0.0.0.0:0",
-    ]);
+    let o = short_run("fox-open", &["--foxglove", "0.0.0.0:0"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         o.status.success() && err.contains("anyone on the network"),
