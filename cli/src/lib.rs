@@ -4,6 +4,8 @@
 //! [`RoleArgs`]), and the role binaries' `main`. The runtime crate knows no clap: embedding
 //! the loop builds the plain types directly.
 
+mod transport;
+
 use std::path::PathBuf;
 
 use clap::Args;
@@ -16,6 +18,7 @@ use cpsloop_runtime::load::{parse_set, ScenarioOpts};
 use cpsloop_runtime::placement::PinSpec;
 use cpsloop_runtime::proc::RoleArgs;
 use cpsloop_runtime::runtime::{Mode, RoleName, DEFAULT_TIMEOUT_S};
+pub use transport::TransportArgs;
 
 /// A clap value enum mirroring a library enum of the same variant names, and its conversion.
 #[macro_export]
@@ -141,6 +144,8 @@ pub struct RunCli {
     pub trajectory: TrajectoryArgs,
     #[command(flatten)]
     pub recording: RecordArgs,
+    #[command(flatten)]
+    pub transport: TransportArgs,
 }
 
 /// Whether `sim` and `run` record the loop (an MCAP file; `run` also writes `latency.csv`).
@@ -207,6 +212,7 @@ impl From<RunCli> for RunArgs {
             restart: a.restart,
             trajectory: a.trajectory.into(),
             pin: a.pin,
+            transport: a.transport.into(),
         }
     }
 }
@@ -238,6 +244,8 @@ pub struct RoleCli {
     /// --help`), none, or process=CPU pairs of which this role takes its own.
     #[arg(long, default_value = "auto", value_name = "auto|none|LIST")]
     pub pin: PinSpec,
+    #[command(flatten)]
+    pub transport: TransportArgs,
 }
 
 impl From<RoleCli> for RoleArgs {
@@ -251,6 +259,7 @@ impl From<RoleCli> for RoleArgs {
             timeout: a.timeout,
             swap_log: a.swap_log,
             pin: a.pin,
+            transport: a.transport.into(),
         }
     }
 }

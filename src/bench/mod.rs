@@ -20,6 +20,7 @@ pub mod real;
 pub mod report;
 pub mod table;
 pub mod uds;
+pub mod zenoh;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -71,7 +72,7 @@ pub struct BenchArgs {
 
 impl BenchArgs {
     /// How many measurements [`run`] starts (each announced once through its `progress`):
-    /// three per lockstep strategy, one per realtime strategy, the sim's throughput, memory.
+    /// four per lockstep strategy (with the loop over Zenoh, [`zenoh`]), one per realtime strategy, the sim's throughput, memory.
     pub fn measurements(&self) -> u64 {
         let realtime = if self.realtime_steps > 0 {
             self.realtime_strategies.len()
@@ -83,7 +84,7 @@ impl BenchArgs {
         } else {
             0
         };
-        (3 * self.strategies.len() + realtime + 1 + usize::from(self.memory_steps > 0) + sweep)
+        (4 * self.strategies.len() + realtime + 1 + usize::from(self.memory_steps > 0) + sweep)
             as u64
     }
 }
@@ -310,6 +311,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         }
         lockstep.push(lockstep_row(&ctx, w, progress));
     }
+    let zenoh = zenoh::rows(&args.pin, &ctx.out, ctx.pid, &args.strategies, &lockstep, progress);
     let mut realtime = Vec::new();
     for &w in &args.realtime_strategies {
         if ctx.shutdown.requested() || args.realtime_steps == 0 {
@@ -335,6 +337,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         throughput,
         memory,
         payload,
+        zenoh,
         pin: args.pin.to_string(),
         placement: ctx.placement.describe(),
         placement_events: ctx.placement_events.describe(),
@@ -344,7 +347,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     write_atomic(&ctx.out.join("bench.json"), format!("{json}\n").as_bytes())?;
     write_atomic(
         &ctx.out.join("bench.md"),
-        table::markdown(&report).as_bytes(),
+        (table::markdown(&report) + &zenoh::markdown(&report.zenoh, &report.lockstep)).as_bytes(),
     )?;
     let m = &report.machine;
     let subtitle = format!(
@@ -586,14 +589,14 @@ mod tests {
 
     #[test]
     fn the_default_bench_announces_every_measurement_it_counts() {
-        // 3 lockstep strategies × 3, 2 realtime, throughput, memory, 5 payload sizes × 2.
-        assert_eq!(BenchArgs::default().measurements(), 23);
+        // 3 lockstep strategies × 4, 2 realtime, throughput, memory, 5 payload sizes × 2.
+        assert_eq!(BenchArgs::default().measurements(), 26);
         let quick = BenchArgs {
             realtime_steps: 0,
             memory_steps: 0,
             payload_steps: 0,
             ..BenchArgs::default()
         };
-        assert_eq!(quick.measurements(), 10);
+        assert_eq!(quick.measurements(), 13);
     }
 }

@@ -23,6 +23,7 @@ use crate::output::ensure_dir;
 use crate::placement::{allowed_cpus, pin_process, PinnedThread, Placement, Process};
 use crate::proc::Mode;
 use crate::runtime::recorder::Recorder;
+use crate::runtime::transport::zenoh_opts::LocalHub;
 use crate::runtime::RoleName;
 
 /// A running loop. Fields drop in declaration order: the roles are stopped and reaped first,
@@ -47,12 +48,18 @@ pub(super) struct Launch {
     pub _lock: LoopLock,
     /// The launcher's thread pinned for the run (its CPUs back when the run ends).
     pub _pinned: Option<PinnedThread>,
+    /// Each role's transport options (the Zenoh endpoints differ per role).
+    pub transport: Box<dyn Fn(RoleName) -> Vec<String>>,
 }
 
 impl Launch {
     /// The command line of `role` (to restart it).
     pub fn args_of(&self, role: RoleName) -> Vec<String> {
-        args_of(&self.role_args, &self.placement, self.wait, role)
+        [
+            args_of(&self.role_args, &self.placement, self.wait, role),
+            (self.transport)(role),
+        ]
+        .concat()
     }
 }
 
@@ -117,8 +124,12 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
     tracing::debug!("start-up: starting the roles");
     let mut role_args = role_args(args, &loop_id, &role_scenario, &abs(&swap_log)?);
     role_args.extend(["--pin".into(), placement.describe()]);
+    let hub = LocalHub::pick(&args.transport).context("picking a loopback port for zenoh")?;
+    let opts = args.transport.clone();
+    let transport: Box<dyn Fn(RoleName) -> Vec<String>> =
+        Box::new(move |role| hub.role_args(&opts, role.name()));
     let children = spawn_roles(&loop_id, &token, &exe, &|role| {
-        args_of(&role_args, &placement, wait, role)
+        [args_of(&role_args, &placement, wait, role), transport(role)].concat()
     })?;
     Ok(Launch {
         children,
@@ -136,6 +147,7 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
         _token_files: token_files,
         _lock: lock,
         _pinned: pinned,
+        transport,
     })
 }
 

@@ -47,6 +47,8 @@ pub struct RunArgs {
     pub trajectory: TrajectoryOpts,
     /// Where the roles and the launcher run (see [`crate::placement`]).
     pub pin: PinSpec,
+    /// The transport of the data channels (telemetry stays on iceoryx2).
+    pub transport: crate::runtime::transport::zenoh_opts::TransportOpts,
 }
 
 impl Default for RunArgs {
@@ -62,6 +64,7 @@ impl Default for RunArgs {
             restart: Vec::new(),
             trajectory: TrajectoryOpts::default(),
             pin: PinSpec::Auto,
+            transport: Default::default(),
         }
     }
 }

@@ -11,10 +11,12 @@ use super::RoleArgs;
 use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
-use crate::ipc::{create_node, Rx, Tx};
+use crate::ipc::{create_node, Tx};
 use crate::runtime::role::AttackerRole;
 use crate::runtime::runner::{drive, AttackerPorts, AttackerRunner};
 use crate::runtime::transport::batch::BatchTx;
+use crate::runtime::transport::zenoh_opts::DATA_CHANNELS;
+use crate::runtime::transport::zenoh_ports::DataPorts;
 use crate::runtime::RoleName;
 use crate::swap::log::SwapLog;
 use crate::swap::server::SwapServer;
@@ -44,11 +46,12 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     let swaps = SwapServer::new(&node, &args.loop_id, token, log)?;
     let ev = args.wait.uses_events();
     let id = &args.loop_id;
+    let data = DataPorts::new(&node, id, "attacker", ev, &args.transport, &DATA_CHANNELS)?;
     let ports = AttackerPorts {
-        sensor_true: Rx::<SensorFrame>::new(&node, id, Channel::SensorTrue, ev)?,
-        sensor_attacked: Tx::<SensorFrame>::new(&node, id, Channel::SensorAttacked, ev)?,
-        command: Rx::<CommandFrame>::new(&node, id, Channel::Command, ev)?,
-        actuator: Tx::<ActuatorFrame>::new(&node, id, Channel::Actuator, ev)?,
+        sensor_true: data.rx::<SensorFrame>(Channel::SensorTrue)?,
+        sensor_attacked: data.tx::<SensorFrame>(Channel::SensorAttacked)?,
+        command: data.rx::<CommandFrame>(Channel::Command)?,
+        actuator: data.tx::<ActuatorFrame>(Channel::Actuator)?,
         telemetry: Tx::<AttackerTelemetryBatch>::telemetry(
             &node,
             id,
@@ -63,11 +66,12 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         &args.loop_id,
         token,
         || {
-            ports.sensor_true.publishers() == 1
-                && ports.sensor_attacked.subscribers() >= 1
-                && ports.command.publishers() == 1
-                && ports.actuator.subscribers() >= 1
-                && (!args.record || ports.telemetry.subscribers() >= 1)
+            data.duplicate()
+                || (ports.sensor_true.publishers() == 1
+                    && ports.sensor_attacked.subscribers() >= 1
+                    && ports.command.publishers() == 1
+                    && ports.actuator.subscribers() >= 1
+                    && (!args.record || ports.telemetry.subscribers() >= 1))
         },
         || {
             [
@@ -80,6 +84,7 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
             .concat()
         },
     )?;
+    data.check()?;
     let _config = compare_if_by_hand(&node, args, RoleName::Attacker, &loaded, token, &shutdown)?;
     ports.sensor_true.update_connections()?;
     ports.sensor_attacked.update_connections()?;

@@ -12,9 +12,10 @@ use super::RoleArgs;
 use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
-use crate::ipc::{create_node, Rx, Tx};
+use crate::ipc::{create_node, Tx};
 use crate::runtime::runner::{drive, ControllerRunner};
 use crate::runtime::transport::batch::BatchTx;
+use crate::runtime::transport::zenoh_ports::DataPorts;
 use crate::runtime::RoleName;
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
@@ -22,8 +23,10 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     let s = &loaded.scenario;
     let node = create_node(&args.loop_id, "controller", token)?;
     let ev = args.wait.uses_events();
-    let rx = Rx::<SensorFrame>::new(&node, &args.loop_id, Channel::SensorAttacked, ev)?;
-    let tx = Tx::<CommandFrame>::new(&node, &args.loop_id, Channel::Command, ev)?;
+    let channels = [Channel::SensorAttacked, Channel::Command];
+    let data = DataPorts::new(&node, &args.loop_id, "controller", ev, &args.transport, &channels)?;
+    let rx = data.rx::<SensorFrame>(Channel::SensorAttacked)?;
+    let tx = data.tx::<CommandFrame>(Channel::Command)?;
     let tel = Tx::<ControllerTelemetryBatch>::telemetry(
         &node,
         &args.loop_id,
@@ -37,12 +40,14 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         &args.loop_id,
         token,
         || {
-            rx.publishers() == 1
-                && tx.subscribers() >= 1
-                && (!args.record || tel.subscribers() >= 1)
+            data.duplicate()
+                || (rx.publishers() == 1
+                    && tx.subscribers() >= 1
+                    && (!args.record || tel.subscribers() >= 1))
         },
         || [rx.ports(), tx.ports(), tel.ports()].concat(),
     )?;
+    data.check()?;
     let _config = compare_if_by_hand(&node, args, RoleName::Controller, &loaded, token, &shutdown)?;
     rx.update_connections()?;
     tx.update_connections()?;

@@ -63,6 +63,8 @@ pub struct RoleArgs {
     pub swap_log: Option<std::path::PathBuf>,
     /// Where the role runs (`auto`: its CPU of the best placement for this machine).
     pub pin: PinSpec,
+    /// The transport of each data channel (iceoryx2 unless asked).
+    pub transport: crate::runtime::transport::zenoh_opts::TransportOpts,
 }
 
 impl RoleArgs {
@@ -78,6 +80,7 @@ impl RoleArgs {
             timeout: DEFAULT_TIMEOUT_S,
             swap_log: None,
             pin: PinSpec::Auto,
+            transport: Default::default(),
         }
     }
 }

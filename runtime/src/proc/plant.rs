@@ -10,9 +10,10 @@ use super::RoleArgs;
 use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
-use crate::ipc::{create_node, Rx, Tx};
+use crate::ipc::{create_node, Tx};
 use crate::runtime::runner::{drive, PlantRunner};
 use crate::runtime::transport::batch::BatchTx;
+use crate::runtime::transport::zenoh_ports::DataPorts;
 use crate::runtime::RoleName;
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
@@ -20,8 +21,10 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     let s = &loaded.scenario;
     let node = create_node(&args.loop_id, "plant", token)?;
     let ev = args.wait.uses_events();
-    let tx = Tx::<SensorFrame>::new(&node, &args.loop_id, Channel::SensorTrue, ev)?;
-    let rx = Rx::<ActuatorFrame>::new(&node, &args.loop_id, Channel::Actuator, ev)?;
+    let channels = [Channel::SensorTrue, Channel::Actuator];
+    let data = DataPorts::new(&node, &args.loop_id, "plant", ev, &args.transport, &channels)?;
+    let tx = data.tx::<SensorFrame>(Channel::SensorTrue)?;
+    let rx = data.rx::<ActuatorFrame>(Channel::Actuator)?;
     let tel = Tx::<PlantTelemetryBatch>::telemetry(
         &node,
         &args.loop_id,
@@ -35,12 +38,14 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         &args.loop_id,
         token,
         || {
-            tx.subscribers() >= 1
-                && rx.publishers() == 1
-                && (!args.record || tel.subscribers() >= 1)
+            data.duplicate()
+                || (tx.subscribers() >= 1
+                    && rx.publishers() == 1
+                    && (!args.record || tel.subscribers() >= 1))
         },
         || [tx.ports(), rx.ports(), tel.ports()].concat(),
     )?;
+    data.check()?;
     let _config = compare_if_by_hand(&node, args, RoleName::Plant, &loaded, token, &shutdown)?;
     tx.update_connections()?;
     rx.update_connections()?;

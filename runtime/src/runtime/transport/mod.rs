@@ -1,12 +1,20 @@
 //! What the runner needs of a transport: send a frame on a channel, take the next frame of a
 //! channel if one is queued, and (for the `event` wait strategy) block until one may be.
 //! Implementations: [`memory`] (one process, what `sim` uses), iceoryx2 ([`iceoryx2`], the role
-//! processes) and Unix datagram sockets ([`uds`], the bench's baseline).
+//! processes), Unix datagram sockets ([`uds`], the bench's baseline) and Zenoh ([`zenoh`],
+//! roles on several hosts; [`zenoh_ports`] puts each data channel on the transport asked for).
 
 pub mod batch;
 pub mod iceoryx2;
 pub mod memory;
 pub mod uds;
+pub mod wire;
+pub mod zenoh;
+pub mod zenoh_opts;
+pub mod zenoh_peers;
+pub mod zenoh_ports;
+#[cfg(test)]
+mod zenoh_tests;
 
 use std::time::Duration;
 

@@ -1,0 +1,57 @@
+//! The transport options of `cpsloop run` and of every role (README "Beyond one machine").
+
+use std::path::PathBuf;
+
+use clap::Args;
+use cpsloop_common::naming::Channel;
+use cpsloop_runtime::runtime::transport::zenoh_opts::{
+    parse_data_channel, parse_endpoint, TransportKind, TransportOpts,
+};
+
+crate::mirror_enum!(TransportArg => TransportKind { Iceoryx2, Zenoh });
+
+/// Which transport carries the data channels, and the Zenoh session's options.
+#[derive(Debug, Clone, Args)]
+pub struct TransportArgs {
+    /// Transport of the data channels (telemetry to the launcher stays on iceoryx2).
+    #[arg(long, value_enum, default_value = "iceoryx2")]
+    pub transport: TransportArg,
+    /// With --transport iceoryx2: these data channels go over Zenoh instead (comma list of
+    /// sensor/true, sensor/attacked, command, actuator).
+    #[arg(long, value_name = "CHANNELS", value_delimiter = ',', value_parser = channel)]
+    pub zenoh_channels: Vec<Channel>,
+    /// A Zenoh endpoint to connect to (repeatable), e.g. tcp/192.0.2.10:7447.
+    #[arg(long, value_name = "ENDPOINT", value_parser = connect)]
+    pub zenoh_connect: Vec<String>,
+    /// A Zenoh endpoint to listen on (repeatable; `run`: the attacker's), e.g. tcp/0.0.0.0:7447.
+    #[arg(long, value_name = "ENDPOINT", value_parser = listen)]
+    pub zenoh_listen: Vec<String>,
+    /// Zenoh's own JSON5 configuration (mode, scouting, access control, TLS); the endpoint
+    /// options above replace its connect/listen endpoints.
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+}
+
+fn channel(s: &str) -> Result<Channel, String> {
+    parse_data_channel(s).map_err(|e| e.to_string())
+}
+
+fn connect(s: &str) -> Result<String, String> {
+    parse_endpoint("--zenoh-connect", s).map_err(|e| e.to_string())
+}
+
+fn listen(s: &str) -> Result<String, String> {
+    parse_endpoint("--zenoh-listen", s).map_err(|e| e.to_string())
+}
+
+impl From<TransportArgs> for TransportOpts {
+    fn from(a: TransportArgs) -> Self {
+        Self {
+            kind: a.transport.into(),
+            zenoh_channels: a.zenoh_channels,
+            connect: a.zenoh_connect,
+            listen: a.zenoh_listen,
+            config: a.zenoh_config,
+        }
+    }
+}

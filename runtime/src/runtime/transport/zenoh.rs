@@ -1,0 +1,256 @@
+//! The Zenoh transport: one session per role process, one publisher or subscriber per data
+//! channel on the key expression `cpsloop/<loop id>/<channel>` (the iceoryx2 service names),
+//! frames in the fixed little-endian layout of [`super::wire`]. Publishers are reliable
+//! (Zenoh's default) and block under congestion, as lockstep needs; subscribers queue into a
+//! FIFO that [`FrameRx::try_recv`] polls and [`FrameRx::block`] waits on. Liveliness tokens
+//! ([`super::zenoh_peers`]) show the peers and refuse a second publisher on a channel.
+
+use std::cell::RefCell;
+use std::marker::PhantomData;
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{anyhow, bail, Context, Result};
+use cpsloop_common::naming::{loop_prefix, service_name, Channel};
+use zenoh::handlers::{FifoChannel, FifoChannelHandler};
+use zenoh::liveliness::LivelinessToken;
+use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::qos::CongestionControl;
+use zenoh::sample::{Sample, SampleKind};
+use zenoh::{Session, Wait};
+
+use super::wire::WireFrame;
+use super::zenoh_opts::TransportOpts;
+use super::zenoh_peers::{alive_key, publisher_key, Change, Peers};
+use super::{FrameRx, FrameTx};
+
+/// Frames a subscriber queues before Zenoh's reception blocks (back-pressure).
+const FIFO_FRAMES: usize = 256;
+
+/// Errors of opening a session or declaring on it.
+#[derive(Debug, thiserror::Error)]
+pub enum ZenohError {
+    #[error(transparent)]
+    Options(#[from] super::zenoh_opts::TransportOptError),
+    #[error("opening the zenoh session: {0}")]
+    Open(String),
+    #[error("declaring {what} on {key}: {why}")]
+    Declare {
+        what: &'static str,
+        key: String,
+        why: String,
+    },
+}
+
+fn declare_err<'a>(what: &'static str, key: &'a str) -> impl FnOnce(zenoh::Error) -> ZenohError + 'a {
+    move |e| ZenohError::Declare {
+        what,
+        key: key.to_string(),
+        why: e.to_string(),
+    }
+}
+
+/// One role's Zenoh session in loop `loop_id`, with its liveliness token and the loop's
+/// live tokens.
+pub struct ZenohLoop {
+    session: Session,
+    loop_id: String,
+    peers: Arc<Peers>,
+    _alive: LivelinessToken,
+    _watch: Subscriber<()>,
+}
+
+impl ZenohLoop {
+    /// Opens the session `opts` describe and declares `role`'s liveliness token.
+    pub fn open(opts: &TransportOpts, loop_id: &str, role: &str) -> Result<Self, ZenohError> {
+        let config = opts.zenoh_config()?;
+        let session = zenoh::open(config)
+            .wait()
+            .map_err(|e| ZenohError::Open(e.to_string()))?;
+        let zid = session.zid().to_string();
+        let peers = Arc::new(Peers::new(loop_id));
+        let all = format!("{}**", loop_prefix(Some(loop_id)));
+        let seen = peers.clone();
+        let watch = session
+            .liveliness()
+            .declare_subscriber(&all)
+            .history(true)
+            .callback(move |s: Sample| {
+                let change = match s.kind() {
+                    SampleKind::Put => Change::Put,
+                    SampleKind::Delete => Change::Delete,
+                };
+                seen.update(s.key_expr().as_str(), change);
+            })
+            .wait()
+            .map_err(declare_err("a liveliness subscriber", &all))?;
+        let key = alive_key(loop_id, role, &zid);
+        let alive = session
+            .liveliness()
+            .declare_token(&key)
+            .wait()
+            .map_err(declare_err("a liveliness token", &key))?;
+        tracing::info!(loop_id, role, zid, "zenoh session open");
+        Ok(Self {
+            session,
+            loop_id: loop_id.to_string(),
+            peers,
+            _alive: alive,
+            _watch: watch,
+        })
+    }
+
+    /// What the session sees of the loop.
+    pub fn peers(&self) -> &Peers {
+        &self.peers
+    }
+
+    /// Fails when a channel has two publishers (a second controller, say), naming them.
+    pub fn check_unique_publishers(&self) -> Result<()> {
+        match self.peers.refusal() {
+            Some(why) => bail!("{why}"),
+            None => Ok(()),
+        }
+    }
+
+    /// The publisher of `channel`, with its liveliness token.
+    pub fn publisher<T: WireFrame>(&self, channel: Channel) -> Result<ZenohTx<T>, ZenohError> {
+        let key = service_name(&self.loop_id, channel);
+        let publisher = self
+            .session
+            .declare_publisher(key.clone())
+            .congestion_control(CongestionControl::Block)
+            .express(true)
+            .wait()
+            .map_err(declare_err("a publisher", &key))?;
+        let tk = publisher_key(&self.loop_id, channel, &self.session.zid().to_string());
+        let token = self
+            .session
+            .liveliness()
+            .declare_token(&tk)
+            .wait()
+            .map_err(declare_err("a liveliness token", &tk))?;
+        Ok(ZenohTx {
+            publisher,
+            _token: token,
+            _session: self.session.clone(),
+            key,
+            _frame: PhantomData,
+        })
+    }
+
+    /// The subscriber of `channel`.
+    pub fn subscriber<T: WireFrame>(&self, channel: Channel) -> Result<ZenohRx<T>, ZenohError> {
+        let key = service_name(&self.loop_id, channel);
+        let sub = self
+            .session
+            .declare_subscriber(key.clone())
+            .with(FifoChannel::new(FIFO_FRAMES))
+            .wait()
+            .map_err(declare_err("a subscriber", &key))?;
+        Ok(ZenohRx {
+            sub,
+            _session: self.session.clone(),
+            peers: self.peers.clone(),
+            channel,
+            key,
+            pending: RefCell::new(None),
+        })
+    }
+}
+
+/// Sending side of a channel over Zenoh.
+pub struct ZenohTx<T> {
+    publisher: Publisher<'static>,
+    _token: LivelinessToken,
+    _session: Session,
+    key: String,
+    _frame: PhantomData<fn(T)>,
+}
+
+impl<T> ZenohTx<T> {
+    /// 1 when a subscriber matches the channel, else 0 (Zenoh does not count them).
+    pub fn subscribers(&self) -> usize {
+        self.publisher
+            .matching_status()
+            .wait()
+            .map_or(0, |m| usize::from(m.matching()))
+    }
+}
+
+impl<T: WireFrame> FrameTx<T> for ZenohTx<T> {
+    fn send(&self, frame: &T) -> Result<()> {
+        let mut bytes = Vec::with_capacity(T::LEN);
+        frame.encode(&mut bytes);
+        self.publisher
+            .put(bytes)
+            .wait()
+            .map_err(|e| anyhow!("publishing on {}: {e}", self.key))
+    }
+}
+
+/// Receiving side of a channel over Zenoh; a frame taken to answer
+/// [`FrameRx::has_pending`] or [`FrameRx::block`] is kept for the next try_recv.
+pub struct ZenohRx<T> {
+    sub: Subscriber<FifoChannelHandler<Sample>>,
+    _session: Session,
+    peers: Arc<Peers>,
+    channel: Channel,
+    key: String,
+    pending: RefCell<Option<T>>,
+}
+
+impl<T: WireFrame> ZenohRx<T> {
+    /// Live publishers on the channel (by their liveliness tokens).
+    pub fn publishers(&self) -> usize {
+        self.peers.publishers(self.channel)
+    }
+
+    fn decode(&self, s: &Sample) -> Result<T> {
+        let bytes = s.payload().to_bytes();
+        T::decode(&bytes).with_context(|| format!("a frame on {}", self.key))
+    }
+
+    fn read(&self) -> Result<Option<T>> {
+        if let Some(why) = self.peers.refusal() {
+            bail!("{why}");
+        }
+        match self.sub.handler().try_recv() {
+            Ok(Some(s)) => self.decode(&s).map(Some),
+            Ok(None) => Ok(None),
+            Err(e) => Err(anyhow!("receiving on {}: {e}", self.key)),
+        }
+    }
+}
+
+impl<T: WireFrame> FrameRx<T> for ZenohRx<T> {
+    fn try_recv(&self) -> Result<Option<T>> {
+        match self.pending.borrow_mut().take() {
+            Some(f) => Ok(Some(f)),
+            None => self.read(),
+        }
+    }
+
+    fn has_pending(&self) -> Result<bool> {
+        if self.pending.borrow().is_none() {
+            let f = self.read()?;
+            *self.pending.borrow_mut() = f;
+        }
+        Ok(self.pending.borrow().is_some())
+    }
+
+    fn block(&self, slice: Duration) -> Result<bool> {
+        if self.pending.borrow().is_some() {
+            return Ok(true);
+        }
+        match self.sub.handler().recv_timeout(slice) {
+            Ok(Some(s)) => {
+                let f = self.decode(&s)?;
+                *self.pending.borrow_mut() = Some(f);
+            }
+            Ok(None) => {}
+            Err(e) => return Err(anyhow!("waiting on {}: {e}", self.key)),
+        }
+        Ok(true)
+    }
+}

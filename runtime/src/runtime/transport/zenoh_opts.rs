@@ -1,0 +1,221 @@
+//! Which transport carries each data channel, and the Zenoh session's options
+//! (`--transport`, `--zenoh-channels`, `--zenoh-connect`, `--zenoh-listen`, `--zenoh-config`;
+//! README "Beyond one machine").
+
+use std::path::PathBuf;
+
+use cpsloop_common::naming::Channel;
+
+/// The transport of a loop's data channels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TransportKind {
+    /// iceoryx2 shared memory: all roles on one host.
+    #[default]
+    Iceoryx2,
+    /// Zenoh over TCP/UDP: roles on any hosts that reach each other.
+    Zenoh,
+}
+
+impl TransportKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Iceoryx2 => "iceoryx2",
+            Self::Zenoh => "zenoh",
+        }
+    }
+}
+
+/// A bad transport option.
+#[derive(Debug, thiserror::Error)]
+pub enum TransportOptError {
+    #[error("{option} {value:?}: {allowed}")]
+    Value {
+        option: &'static str,
+        value: String,
+        allowed: String,
+    },
+    #[error("--zenoh-config {path}: {why}")]
+    ConfigFile { path: String, why: String },
+    #[error("zenoh configuration key {key}: {why}")]
+    ConfigKey { key: &'static str, why: String },
+}
+
+/// The transport options of a run or of one role.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TransportOpts {
+    pub kind: TransportKind,
+    /// With [`TransportKind::Iceoryx2`]: the data channels that go over Zenoh instead (a
+    /// mixed deployment; the other channels stay on iceoryx2).
+    pub zenoh_channels: Vec<Channel>,
+    /// Endpoints the Zenoh session connects to (`tcp/HOST:PORT`).
+    pub connect: Vec<String>,
+    /// Endpoints the Zenoh session listens on.
+    pub listen: Vec<String>,
+    /// Zenoh's own JSON5 configuration file (mode, scouting, access control, TLS).
+    pub config: Option<PathBuf>,
+}
+
+/// The channels a role's data may travel on (telemetry stays on iceoryx2).
+pub const DATA_CHANNELS: [Channel; 4] = [
+    Channel::SensorTrue,
+    Channel::SensorAttacked,
+    Channel::Command,
+    Channel::Actuator,
+];
+
+/// Parses a data channel's name (`sensor/true`, `sensor/attacked`, `command`, `actuator`).
+pub fn parse_data_channel(name: &str) -> Result<Channel, TransportOptError> {
+    DATA_CHANNELS
+        .into_iter()
+        .find(|c| c.suffix() == name)
+        .ok_or_else(|| TransportOptError::Value {
+            option: "--zenoh-channels",
+            value: name.into(),
+            allowed: format!(
+                "one of {}",
+                DATA_CHANNELS.map(|c| c.suffix()).join(", ")
+            ),
+        })
+}
+
+/// Checks an endpoint's syntax (`tcp/127.0.0.1:7447`, `tcp/[::1]:7447`).
+pub fn parse_endpoint(option: &'static str, value: &str) -> Result<String, TransportOptError> {
+    value
+        .parse::<zenoh::config::EndPoint>()
+        .map(|_| value.to_string())
+        .map_err(|e| TransportOptError::Value {
+            option,
+            value: value.into(),
+            allowed: format!("a Zenoh endpoint such as tcp/127.0.0.1:7447 ({e})"),
+        })
+}
+
+impl TransportOpts {
+    /// True when `channel` travels over Zenoh.
+    pub fn on_zenoh(&self, channel: Channel) -> bool {
+        self.kind == TransportKind::Zenoh || self.zenoh_channels.contains(&channel)
+    }
+
+    /// True when any of `channels` travels over Zenoh (the role then opens a session).
+    pub fn any_on_zenoh(&self, channels: &[Channel]) -> bool {
+        channels.iter().any(|&c| self.on_zenoh(c))
+    }
+
+    /// The options as a role's command line (without endpoints, which are per role).
+    pub fn common_args(&self) -> Vec<String> {
+        let mut v = vec!["--transport".to_string(), self.kind.name().to_string()];
+        if !self.zenoh_channels.is_empty() {
+            let names: Vec<&str> = self.zenoh_channels.iter().map(|c| c.suffix()).collect();
+            v.extend(["--zenoh-channels".into(), names.join(",")]);
+        }
+        if let Some(p) = &self.config {
+            v.extend(["--zenoh-config".into(), p.display().to_string()]);
+        }
+        for e in &self.connect {
+            v.extend(["--zenoh-connect".into(), e.clone()]);
+        }
+        v
+    }
+
+    /// The Zenoh configuration: the file's (or Zenoh's defaults in peer mode without
+    /// multicast scouting and without listening), with the endpoints of the command line.
+    pub fn zenoh_config(&self) -> Result<zenoh::Config, TransportOptError> {
+        let mut c = match &self.config {
+            Some(p) => zenoh::Config::from_file(p).map_err(|e| TransportOptError::ConfigFile {
+                path: p.display().to_string(),
+                why: e.to_string(),
+            })?,
+            None => {
+                let mut c = zenoh::Config::default();
+                insert(&mut c, "scouting/multicast/enabled", "false")?;
+                insert(&mut c, "listen/endpoints", "[]")?;
+                c
+            }
+        };
+        if !self.listen.is_empty() {
+            insert(&mut c, "listen/endpoints", &json_list(&self.listen))?;
+        }
+        if !self.connect.is_empty() {
+            insert(&mut c, "connect/endpoints", &json_list(&self.connect))?;
+        }
+        Ok(c)
+    }
+}
+
+/// What a launcher passes its roles: on one host the attacker (the peer of both others)
+/// listens on `hub`, a loopback endpoint, and the plant and the controller connect to it.
+pub struct LocalHub(pub Option<String>);
+
+impl LocalHub {
+    /// A free loopback TCP port when any data channel is on Zenoh.
+    pub fn pick(opts: &TransportOpts) -> std::io::Result<Self> {
+        if !opts.any_on_zenoh(&DATA_CHANNELS) {
+            return Ok(Self(None));
+        }
+        let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+        Ok(Self(Some(format!("tcp/127.0.0.1:{port}"))))
+    }
+
+    /// The transport options of role `role` (`plant`, `attacker`, `controller`).
+    pub fn role_args(&self, opts: &TransportOpts, role: &str) -> Vec<String> {
+        let mut v = opts.common_args();
+        let Some(hub) = &self.0 else {
+            return v;
+        };
+        if role == "attacker" {
+            for e in std::iter::once(hub).chain(&opts.listen) {
+                v.extend(["--zenoh-listen".into(), e.clone()]);
+            }
+        } else {
+            v.extend(["--zenoh-connect".into(), hub.clone()]);
+        }
+        v
+    }
+}
+
+fn json_list(items: &[String]) -> String {
+    serde_json::to_string(items).unwrap_or_else(|_| "[]".into())
+}
+
+fn insert(c: &mut zenoh::Config, key: &'static str, json5: &str) -> Result<(), TransportOptError> {
+    c.insert_json5(key, json5)
+        .map_err(|e| TransportOptError::ConfigKey {
+            key,
+            why: e.to_string(),
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn channels_and_endpoints_are_checked_by_name() {
+        assert_eq!(parse_data_channel("command").ok(), Some(Channel::Command));
+        let e = parse_data_channel("telemetry/plant").unwrap_err().to_string();
+        assert!(e.contains("--zenoh-channels") && e.contains("sensor/attacked"), "{e}");
+        assert!(parse_endpoint("--zenoh-connect", "tcp/127.0.0.1:7447").is_ok());
+        let e = parse_endpoint("--zenoh-connect", "127.0.0.1").unwrap_err().to_string();
+        assert!(e.contains("--zenoh-connect") && e.contains("tcp/"), "{e}");
+    }
+
+    #[test]
+    fn a_mixed_deployment_puts_only_the_named_channels_on_zenoh() {
+        let o = TransportOpts {
+            zenoh_channels: vec![Channel::Command],
+            ..Default::default()
+        };
+        assert!(o.on_zenoh(Channel::Command) && !o.on_zenoh(Channel::Actuator));
+        assert_eq!(
+            o.common_args(),
+            ["--transport", "iceoryx2", "--zenoh-channels", "command"]
+        );
+        let all = TransportOpts {
+            kind: TransportKind::Zenoh,
+            listen: vec!["tcp/127.0.0.1:0".into()],
+            ..Default::default()
+        };
+        assert!(DATA_CHANNELS.iter().all(|&c| all.on_zenoh(c)));
+        assert!(all.zenoh_config().is_ok());
+    }
+}
