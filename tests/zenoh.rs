@@ -1,9 +1,11 @@
-//! The loop over Zenoh on loopback: lockstep equals `sim`, realtime reports misses and hops,
-//! a killed controller is reported, a second command publisher is refused.
+//! The loop over Zenoh on loopback: lockstep equals `sim` (also with only the attacker's
+//! controller-facing channels on Zenoh), realtime reports misses and hops, a killed
+//! controller is reported. (A second publisher on a channel is refused: the transport's own
+//! test, runtime/src/runtime/transport/zenoh_tests.rs; on one host iceoryx2 refuses a second
+//! controller before, at its telemetry service.)
 
 mod support;
 
-use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use support::*;
@@ -11,24 +13,15 @@ use support::*;
 fn run(tag: &str, extra: &[&str]) -> (tempfile::TempDir, std::process::Output) {
     let dir = tempfile::tempdir().unwrap();
     let id = loop_id(tag);
-    let mut args = vec![
-        "run",
-        "--transport",
-        "zenoh",
-        "--loop",
-        &id,
-        "--out",
-        dir.path().to_str().unwrap(),
-    ];
+    let mut args = vec!["run", "--loop", &id, "--out", dir.path().to_str().unwrap()];
     args.extend_from_slice(extra);
     let out = cpsloop(&args);
     (dir, out)
 }
 
-#[test]
-fn lockstep_over_zenoh_equals_sim() {
+fn lockstep_equals_sim(tag: &str, transport: &[&str]) {
     let extra = ["--steps", "3000"];
-    let (run_dir, out) = run("lockstep", &extra);
+    let (run_dir, out) = run(tag, &[transport, &extra].concat());
     assert!(
         out.status.success(),
         "run failed: {}",
@@ -38,7 +31,11 @@ fn lockstep_over_zenoh_equals_sim() {
     let mut sim = vec!["sim", "--out", sim_dir.path().to_str().unwrap()];
     sim.extend_from_slice(&extra);
     let out = cpsloop(&sim);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let (r, s) = (summary(run_dir.path()), summary(sim_dir.path()));
     assert!(r["trajectory_sha256"].is_string());
     assert_eq!(r["trajectory_sha256"], s["trajectory_sha256"]);
@@ -47,8 +44,32 @@ fn lockstep_over_zenoh_equals_sim() {
 }
 
 #[test]
+fn lockstep_over_zenoh_equals_sim() {
+    lockstep_equals_sim("lockstep", &["--transport", "zenoh"]);
+}
+
+#[test]
+fn a_mixed_loop_with_the_controller_side_on_zenoh_equals_sim() {
+    let mixed = [
+        "--transport",
+        "iceoryx2",
+        "--zenoh-channels",
+        "sensor/attacked,command",
+    ];
+    lockstep_equals_sim("mixed", &mixed);
+}
+
+#[test]
 fn realtime_over_zenoh_reports_deadline_misses_and_hops() {
-    let (dir, out) = run("realtime", &["--mode", "realtime", "--steps", "1500"]);
+    let rt = [
+        "--transport",
+        "zenoh",
+        "--mode",
+        "realtime",
+        "--steps",
+        "1500",
+    ];
+    let (dir, out) = run("realtime", &rt);
     assert!(
         out.status.success(),
         "run failed: {}",
@@ -96,53 +117,4 @@ fn sigkill_of_the_controller_over_zenoh_is_reported() {
     let s = summary(dir.path());
     assert_eq!(s["complete"], false);
     assert!(s["steps_run"].as_u64().unwrap() > 0);
-}
-
-/// A free loopback port for a by-hand loop.
-fn free_port() -> u16 {
-    let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-    l.local_addr().unwrap().port()
-}
-
-fn role(name: &str, id: &str, zenoh: &[&str]) -> std::process::Child {
-    let mut args = vec![
-        name,
-        "--loop",
-        id,
-        "--transport",
-        "zenoh",
-        "--steps",
-        "100000",
-        "--timeout",
-        "20",
-    ];
-    args.extend_from_slice(zenoh);
-    Command::new(exe())
-        .args(&args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
-#[test]
-fn a_second_command_publisher_is_refused() {
-    let id = loop_id("dup");
-    let hub = format!("tcp/127.0.0.1:{}", free_port());
-    let connect = ["--zenoh-connect", hub.as_str()];
-    let mut first = role("controller", &id, &connect);
-    let mut second = role("controller", &id, &connect);
-    let mut plant = role("plant", &id, &connect);
-    let attacker = role("attacker", &id, &["--zenoh-listen", hub.as_str()]);
-    let out = attacker.wait_with_output().unwrap();
-    for c in [&mut first, &mut second, &mut plant] {
-        let _ = c.kill();
-        let _ = c.wait();
-    }
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{stderr}");
-    assert!(
-        stderr.contains(&format!("two publishers on cpsloop/{id}/command")),
-        "{stderr}"
-    );
 }

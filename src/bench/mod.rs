@@ -311,7 +311,14 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         }
         lockstep.push(lockstep_row(&ctx, w, progress));
     }
-    let zenoh = zenoh::rows(&args.pin, &ctx.out, ctx.pid, &args.strategies, &lockstep, progress);
+    let zenoh = zenoh::rows(
+        &args.pin,
+        &ctx.out,
+        ctx.pid,
+        &args.strategies,
+        &lockstep,
+        progress,
+    );
     let mut realtime = Vec::new();
     for &w in &args.realtime_strategies {
         if ctx.shutdown.requested() || args.realtime_steps == 0 {

@@ -42,8 +42,17 @@ pub fn rows(
         .zip(strategies)
         .map(|(row, &wait)| {
             let name = wait.name();
-            progress(&format!("lockstep {name}: real loop over zenoh, {} steps", row.steps));
-            let l = measure(pin, wait, row.steps, &format!("bench-{pid}-zenoh-{name}"), out);
+            progress(&format!(
+                "lockstep {name}: real loop over zenoh, {} steps",
+                row.steps
+            ));
+            let l = measure(
+                pin,
+                wait,
+                row.steps,
+                &format!("bench-{pid}-zenoh-{name}"),
+                out,
+            );
             ZenohRow {
                 strategy: name.into(),
                 steps: row.steps,
@@ -96,7 +105,10 @@ fn measure(pin: &PinSpec, wait: WaitStrategy, steps: u64, loop_id: &str, out: &P
 }
 
 fn us(v: Option<u64>) -> String {
-    v.map_or_else(|| "failed".into(), |ns| format!("{:.1}", ns as f64 / 1000.0))
+    v.map_or_else(
+        || "failed".into(),
+        |ns| format!("{:.1}", ns as f64 / 1000.0),
+    )
 }
 
 fn x(r: Option<f64>) -> String {

@@ -185,10 +185,15 @@ pub fn compare_if_by_hand(
     if token.is_some() {
         return Ok(None);
     }
-    if args.transport.any_on_zenoh(&crate::runtime::transport::zenoh_opts::DATA_CHANNELS) {
+    if args
+        .transport
+        .any_on_zenoh(&crate::runtime::transport::zenoh_opts::DATA_CHANNELS)
+    {
         // The exchange is iceoryx2's, which peers on other hosts do not share (README
         // "Beyond one machine").
-        tracing::warn!("over zenoh the roles' scenarios are not compared: give every role the same options");
+        tracing::warn!(
+            "over zenoh the roles' scenarios are not compared: give every role the same options"
+        );
         return Ok(None);
     }
     let ours = loaded.resolved_toml()?;

@@ -24,7 +24,14 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     let node = create_node(&args.loop_id, "controller", token)?;
     let ev = args.wait.uses_events();
     let channels = [Channel::SensorAttacked, Channel::Command];
-    let data = DataPorts::new(&node, &args.loop_id, "controller", ev, &args.transport, &channels)?;
+    let data = DataPorts::new(
+        &node,
+        &args.loop_id,
+        "controller",
+        ev,
+        &args.transport,
+        &channels,
+    )?;
     let rx = data.rx::<SensorFrame>(Channel::SensorAttacked)?;
     let tx = data.tx::<CommandFrame>(Channel::Command)?;
     let tel = Tx::<ControllerTelemetryBatch>::telemetry(

@@ -22,7 +22,14 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     let node = create_node(&args.loop_id, "plant", token)?;
     let ev = args.wait.uses_events();
     let channels = [Channel::SensorTrue, Channel::Actuator];
-    let data = DataPorts::new(&node, &args.loop_id, "plant", ev, &args.transport, &channels)?;
+    let data = DataPorts::new(
+        &node,
+        &args.loop_id,
+        "plant",
+        ev,
+        &args.transport,
+        &channels,
+    )?;
     let tx = data.tx::<SensorFrame>(Channel::SensorTrue)?;
     let rx = data.rx::<ActuatorFrame>(Channel::Actuator)?;
     let tel = Tx::<PlantTelemetryBatch>::telemetry(

@@ -234,7 +234,11 @@ mod tests {
         f.x[MAX_ORDER - 1] = -3.0e-300;
         let bytes = round_trip(&f);
         assert_eq!(bytes.len(), 140);
-        assert_eq!(bytes[..8], [8, 7, 6, 5, 4, 3, 2, 1], "seq, least byte first");
+        assert_eq!(
+            bytes[..8],
+            [8, 7, 6, 5, 4, 3, 2, 1],
+            "seq, least byte first"
+        );
         assert_eq!(bytes[16..24], (-0.125f64).to_le_bytes());
     }
 

@@ -42,7 +42,10 @@ pub enum ZenohError {
     },
 }
 
-fn declare_err<'a>(what: &'static str, key: &'a str) -> impl FnOnce(zenoh::Error) -> ZenohError + 'a {
+fn declare_err<'a>(
+    what: &'static str,
+    key: &'a str,
+) -> impl FnOnce(zenoh::Error) -> ZenohError + 'a {
     move |e| ZenohError::Declare {
         what,
         key: key.to_string(),

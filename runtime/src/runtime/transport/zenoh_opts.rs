@@ -71,10 +71,7 @@ pub fn parse_data_channel(name: &str) -> Result<Channel, TransportOptError> {
         .ok_or_else(|| TransportOptError::Value {
             option: "--zenoh-channels",
             value: name.into(),
-            allowed: format!(
-                "one of {}",
-                DATA_CHANNELS.map(|c| c.suffix()).join(", ")
-            ),
+            allowed: format!("one of {}", DATA_CHANNELS.map(|c| c.suffix()).join(", ")),
         })
 }
 
@@ -152,7 +149,9 @@ impl LocalHub {
         if !opts.any_on_zenoh(&DATA_CHANNELS) {
             return Ok(Self(None));
         }
-        let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+        let port = std::net::TcpListener::bind("127.0.0.1:0")?
+            .local_addr()?
+            .port();
         Ok(Self(Some(format!("tcp/127.0.0.1:{port}"))))
     }
 
@@ -192,10 +191,17 @@ mod tests {
     #[test]
     fn channels_and_endpoints_are_checked_by_name() {
         assert_eq!(parse_data_channel("command").ok(), Some(Channel::Command));
-        let e = parse_data_channel("telemetry/plant").unwrap_err().to_string();
-        assert!(e.contains("--zenoh-channels") && e.contains("sensor/attacked"), "{e}");
+        let e = parse_data_channel("telemetry/plant")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("--zenoh-channels") && e.contains("sensor/attacked"),
+            "{e}"
+        );
         assert!(parse_endpoint("--zenoh-connect", "tcp/127.0.0.1:7447").is_ok());
-        let e = parse_endpoint("--zenoh-connect", "127.0.0.1").unwrap_err().to_string();
+        let e = parse_endpoint("--zenoh-connect", "127.0.0.1")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("--zenoh-connect") && e.contains("tcp/"), "{e}");
     }
 

@@ -58,7 +58,7 @@ impl Peers {
             apply(&self.alive, role, zid, change);
             match change {
                 Change::Put => tracing::info!(role, zid, "zenoh peer alive"),
-                Change::Delete => tracing::warn!(role, zid, "zenoh peer gone"),
+                Change::Delete => tracing::info!(role, zid, "zenoh peer gone"),
             }
         } else if let Some(channel) = kind_and_name.strip_prefix("pub/") {
             let n = apply(&self.publishers, channel, zid, change);

@@ -39,8 +39,12 @@ fn frames_cross_sessions_in_order_and_a_second_publisher_is_refused() {
     let id = format!("zt{}", std::process::id());
     let attacker = ZenohLoop::open(&opts(Some(&hub), None), &id, "attacker").expect("open");
     let controller = ZenohLoop::open(&opts(None, Some(&hub)), &id, "controller").expect("open");
-    let rx = attacker.subscriber::<CommandFrame>(Channel::Command).expect("sub");
-    let tx = controller.publisher::<CommandFrame>(Channel::Command).expect("pub");
+    let rx = attacker
+        .subscriber::<CommandFrame>(Channel::Command)
+        .expect("sub");
+    let tx = controller
+        .publisher::<CommandFrame>(Channel::Command)
+        .expect("pub");
     assert!(until(|| tx.subscribers() == 1 && rx.publishers() == 1));
     assert!(until(|| attacker.peers().alive("controller") == 1));
     for seq in 0..3 {
@@ -59,10 +63,18 @@ fn frames_cross_sessions_in_order_and_a_second_publisher_is_refused() {
     }
     assert_eq!(got, [(0, 0.0), (1, 0.5), (2, 1.0)]);
     let intruder = ZenohLoop::open(&opts(None, Some(&hub)), &id, "controller").expect("open");
-    let _second = intruder.publisher::<CommandFrame>(Channel::Command).expect("pub");
+    let _second = intruder
+        .publisher::<CommandFrame>(Channel::Command)
+        .expect("pub");
     assert!(until(|| attacker.check_unique_publishers().is_err()));
     let e = rx.try_recv().expect_err("frames refused").to_string();
-    assert!(e.contains(&format!("two publishers on cpsloop/{id}/command")), "{e}");
+    assert!(
+        e.contains(&format!("two publishers on cpsloop/{id}/command")),
+        "{e}"
+    );
     drop(controller);
-    assert!(until(|| attacker.peers().alive("controller") == 1), "one left");
+    assert!(
+        until(|| attacker.peers().alive("controller") == 1),
+        "one left"
+    );
 }
