@@ -124,7 +124,7 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
     tracing::debug!("start-up: starting the roles");
     let mut role_args = role_args(args, &loop_id, &role_scenario, &abs(&swap_log)?);
     role_args.extend(["--pin".into(), placement.describe()]);
-    let hub = LocalHub::pick(&args.transport).context("picking a loopback port for zenoh")?;
+    let hub = LocalHub::pick(&args.transport)?;
     let opts = args.transport.clone();
     let transport: Box<dyn Fn(RoleName) -> Vec<String>> =
         Box::new(move |role| hub.role_args(&opts, role.name()));

@@ -38,6 +38,8 @@ pub enum TransportOptError {
     ConfigFile { path: String, why: String },
     #[error("zenoh configuration key {key}: {why}")]
     ConfigKey { key: &'static str, why: String },
+    #[error("picking a free loopback port for zenoh: {0}")]
+    Port(#[from] std::io::Error),
 }
 
 /// The transport options of a run or of one role.
@@ -98,6 +100,29 @@ impl TransportOpts {
         channels.iter().any(|&c| self.on_zenoh(c))
     }
 
+    /// Fails when Zenoh options are given but no data channel travels over Zenoh.
+    pub fn validate(&self) -> Result<(), TransportOptError> {
+        if self.any_on_zenoh(&DATA_CHANNELS) {
+            return Ok(());
+        }
+        let given = [
+            ("--zenoh-connect", self.connect.first().cloned()),
+            ("--zenoh-listen", self.listen.first().cloned()),
+            (
+                "--zenoh-config",
+                self.config.as_ref().map(|p| p.display().to_string()),
+            ),
+        ];
+        match given.into_iter().find_map(|(o, v)| v.map(|v| (o, v))) {
+            Some((option, value)) => Err(TransportOptError::Value {
+                option,
+                value,
+                allowed: "only with --transport zenoh or --zenoh-channels".into(),
+            }),
+            None => Ok(()),
+        }
+    }
+
     /// The options as a role's command line (without endpoints, which are per role).
     pub fn common_args(&self) -> Vec<String> {
         let mut v = vec!["--transport".to_string(), self.kind.name().to_string()];
@@ -145,7 +170,8 @@ pub struct LocalHub(pub Option<String>);
 
 impl LocalHub {
     /// A free loopback TCP port when any data channel is on Zenoh.
-    pub fn pick(opts: &TransportOpts) -> std::io::Result<Self> {
+    pub fn pick(opts: &TransportOpts) -> Result<Self, TransportOptError> {
+        opts.validate()?;
         if !opts.any_on_zenoh(&DATA_CHANNELS) {
             return Ok(Self(None));
         }
@@ -223,5 +249,14 @@ mod tests {
         };
         assert!(DATA_CHANNELS.iter().all(|&c| all.on_zenoh(c)));
         assert!(all.zenoh_config().is_ok());
+        let stray = TransportOpts {
+            connect: vec!["tcp/127.0.0.1:7447".into()],
+            ..Default::default()
+        };
+        let e = stray.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("--zenoh-connect") && e.contains("--transport zenoh"),
+            "{e}"
+        );
     }
 }

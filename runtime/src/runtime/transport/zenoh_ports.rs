@@ -20,13 +20,16 @@ use crate::ipc::{Ipc, Rx, Tx};
 pub trait DataFrame: Debug + ZeroCopySend + Copy + WireFrame + 'static {}
 impl<T: Debug + ZeroCopySend + Copy + WireFrame + 'static> DataFrame for T {}
 
-/// Sending side of a data channel.
+/// Sending side of a data channel. (One per channel for the role's life: its size does not
+/// matter, and boxing the iceoryx2 port would put an indirection on every send.)
+#[allow(clippy::large_enum_variant)]
 pub enum DataTx<T: DataFrame> {
     Iceoryx2(Tx<T>),
     Zenoh(ZenohTx<T>),
 }
 
-/// Receiving side of a data channel.
+/// Receiving side of a data channel (unboxed, as [`DataTx`]).
+#[allow(clippy::large_enum_variant)]
 pub enum DataRx<T: DataFrame> {
     Iceoryx2(Rx<T>),
     Zenoh(ZenohRx<T>),
@@ -127,6 +130,7 @@ impl<'a> DataPorts<'a> {
         opts: &'a TransportOpts,
         channels: &[Channel],
     ) -> Result<Self> {
+        opts.validate()?;
         let zenoh = if opts.any_on_zenoh(channels) {
             Some(ZenohLoop::open(opts, loop_id, role)?)
         } else {
