@@ -3,7 +3,8 @@
 //! namespace of its own behind a veth pair with 1 % loss and 5 ms delay (netem), in realtime
 //! with the paper attack. The roles are started by hand (the launcher starts its roles in its
 //! own namespace), so the plant's own report is what is checked. Skipped, with the reason
-//! printed, where namespaces cannot be made (not root, no `ip`, no netem).
+//! printed, where namespaces cannot be made (not root, no `ip`); without netem (a kernel
+//! without sch_netem) the link is clean, which the test prints.
 
 mod support;
 
@@ -59,7 +60,11 @@ impl Netns {
             .output()
             .map_err(|e| format!("tc: {e}"))?;
         if !tc.status.success() {
-            return Err(format!("tc netem: {}", String::from_utf8_lossy(&tc.stderr)));
+            // Namespaces without netem (a kernel without sch_netem) still test the deployment.
+            println!(
+                "netem unavailable ({}): the veth has no loss or delay",
+                String::from_utf8_lossy(&tc.stderr).trim()
+            );
         }
         Ok(me)
     }
