@@ -20,7 +20,7 @@ use zenoh::sample::{Sample, SampleKind};
 use zenoh::{Session, Wait};
 
 use super::wire::WireFrame;
-use super::zenoh_opts::TransportOpts;
+use super::zenoh_opts::{zenoh_why, TransportOpts};
 use super::zenoh_peers::{alive_key, publisher_key, Change, Peers};
 use super::{FrameRx, FrameTx};
 
@@ -49,7 +49,7 @@ fn declare_err<'a>(
     move |e| ZenohError::Declare {
         what,
         key: key.to_string(),
-        why: e.to_string(),
+        why: zenoh_why(&e),
     }
 }
 
@@ -69,7 +69,7 @@ impl ZenohLoop {
         let config = opts.zenoh_config()?;
         let session = zenoh::open(config)
             .wait()
-            .map_err(|e| ZenohError::Open(e.to_string()))?;
+            .map_err(|e| ZenohError::Open(zenoh_why(&e)))?;
         let zid = session.zid().to_string();
         let peers = Arc::new(Peers::new(loop_id));
         let all = format!("{}**", loop_prefix(Some(loop_id)));

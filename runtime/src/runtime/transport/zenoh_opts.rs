@@ -85,7 +85,10 @@ pub fn parse_endpoint(option: &'static str, value: &str) -> Result<String, Trans
         .map_err(|e| TransportOptError::Value {
             option,
             value: value.into(),
-            allowed: format!("a Zenoh endpoint such as tcp/127.0.0.1:7447 ({e})"),
+            allowed: format!(
+                "a Zenoh endpoint such as tcp/127.0.0.1:7447 ({})",
+                zenoh_why(&e)
+            ),
         })
 }
 
@@ -145,7 +148,7 @@ impl TransportOpts {
         let mut c = match &self.config {
             Some(p) => zenoh::Config::from_file(p).map_err(|e| TransportOptError::ConfigFile {
                 path: p.display().to_string(),
-                why: e.to_string(),
+                why: zenoh_why(&e),
             })?,
             None => {
                 let mut c = zenoh::Config::default();
@@ -198,6 +201,15 @@ impl LocalHub {
     }
 }
 
+/// A Zenoh error's text without the source location Zenoh appends (` at /…/lib.rs:12.`).
+pub fn zenoh_why(e: &dyn std::fmt::Display) -> String {
+    let text = e.to_string();
+    match text.rfind(" at /") {
+        Some(i) => text[..i].to_string(),
+        None => text,
+    }
+}
+
 fn json_list(items: &[String]) -> String {
     serde_json::to_string(items).unwrap_or_else(|_| "[]".into())
 }
@@ -206,7 +218,7 @@ fn insert(c: &mut zenoh::Config, key: &'static str, json5: &str) -> Result<(), T
     c.insert_json5(key, json5)
         .map_err(|e| TransportOptError::ConfigKey {
             key,
-            why: e.to_string(),
+            why: zenoh_why(&e),
         })
 }
 
@@ -229,6 +241,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("--zenoh-connect") && e.contains("tcp/"), "{e}");
+        assert!(!e.contains(".rs:"), "no source location of Zenoh's: {e}");
     }
 
     #[test]
