@@ -4,6 +4,8 @@
 //! [`RoleArgs`]), and the role binaries' `main`. The runtime crate knows no clap: embedding
 //! the loop builds the plain types directly.
 
+mod transport;
+
 use std::path::PathBuf;
 
 use clap::Args;
@@ -18,6 +20,7 @@ use cpsloop_runtime::placement::PinSpec;
 use cpsloop_runtime::priority::DEFAULT_RECORDER_NICE;
 use cpsloop_runtime::proc::RoleArgs;
 use cpsloop_runtime::runtime::{Mode, RoleName, DEFAULT_TIMEOUT_S};
+pub use transport::TransportArgs;
 
 /// A clap value enum mirroring a library enum of the same variant names, and its conversion.
 #[macro_export]
@@ -150,6 +153,8 @@ pub struct RunCli {
     pub trajectory: TrajectoryArgs,
     #[command(flatten)]
     pub recording: RecordArgs,
+    #[command(flatten)]
+    pub transport: TransportArgs,
 }
 
 /// Whether `sim` and `run` record the loop (an MCAP file; `run` also writes `latency.csv`).
@@ -218,6 +223,7 @@ impl From<RunCli> for RunArgs {
             pin: a.pin,
             telemetry_batch: a.telemetry.telemetry_batch,
             recorder_nice: a.recorder_nice,
+            transport: a.transport.into(),
         }
     }
 }
@@ -251,6 +257,8 @@ pub struct RoleCli {
     pub pin: PinSpec,
     #[command(flatten)]
     pub telemetry: TelemetryBatchArg,
+    #[command(flatten)]
+    pub transport: TransportArgs,
 }
 
 /// How many telemetry frames a role sends at once (`run` and the roles).
@@ -284,6 +292,7 @@ impl From<RoleCli> for RoleArgs {
             swap_log: a.swap_log,
             pin: a.pin,
             telemetry_batch: a.telemetry.telemetry_batch,
+            transport: a.transport.into(),
         }
     }
 }

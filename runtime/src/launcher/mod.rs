@@ -52,6 +52,8 @@ pub struct RunArgs {
     pub telemetry_batch: Option<usize>,
     /// Nice value of the launcher's writer threads (see [`crate::priority`]).
     pub recorder_nice: i32,
+    /// The transport of the data channels (telemetry stays on iceoryx2).
+    pub transport: crate::runtime::transport::zenoh_opts::TransportOpts,
 }
 
 impl Default for RunArgs {
@@ -69,6 +71,7 @@ impl Default for RunArgs {
             pin: PinSpec::Auto,
             telemetry_batch: None,
             recorder_nice: crate::priority::DEFAULT_RECORDER_NICE,
+            transport: Default::default(),
         }
     }
 }

@@ -65,6 +65,8 @@ pub struct RoleArgs {
     pub pin: PinSpec,
     /// Telemetry frames per send (None: [`RoleArgs::telemetry_batch`]'s default).
     pub telemetry_batch: Option<usize>,
+    /// The transport of each data channel (iceoryx2 unless asked).
+    pub transport: crate::runtime::transport::zenoh_opts::TransportOpts,
 }
 
 impl RoleArgs {
@@ -81,6 +83,7 @@ impl RoleArgs {
             swap_log: None,
             pin: PinSpec::Auto,
             telemetry_batch: None,
+            transport: Default::default(),
         }
     }
 }
