@@ -75,11 +75,13 @@ pub mod cli;
 pub mod ensemble;
 pub mod parallel;
 pub mod progress;
-pub mod record;
 pub mod report;
 pub mod resilience;
 pub mod search;
 pub mod sweep;
+
+// Recordings (MCAP) live in their own crate, which the role binaries link too.
+pub use cpsloop_record as record;
 
 // The loop itself lives in the runtime crate; its modules keep their paths here.
 pub use cpsloop_runtime::{

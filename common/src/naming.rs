@@ -43,7 +43,7 @@ impl Channel {
             Self::SensorAttacked => &["controller"],
             Self::Actuator => &["plant"],
             Self::TelemetryPlant | Self::TelemetryAttacker | Self::TelemetryController => {
-                &["launcher"]
+                &["launcher", RECORDER_ROLE]
             }
         }
     }
@@ -59,6 +59,22 @@ impl Channel {
             Self::TelemetryController => "telemetry/controller",
         }
     }
+}
+
+/// Node role of `cpsloop record --loop` and of a role's `--record` thread: a subscriber of
+/// the telemetry channels only (on a data channel it would count as the peer a role waits
+/// for).
+pub const RECORDER_ROLE: &str = "recorder";
+
+/// Node role of the launcher (`cpsloop run`).
+pub const LAUNCHER_ROLE: &str = "launcher";
+
+/// True when `name` is the node name of some loop's launcher.
+pub fn is_launcher_node(name: &str) -> bool {
+    name.strip_prefix(ROOT)
+        .and_then(|r| r.strip_prefix('/'))
+        .and_then(|r| r.split_once('/'))
+        .is_some_and(|(_, rest)| rest.split('@').next() == Some(LAUNCHER_ROLE))
 }
 
 /// First component of every name of every loop.
@@ -159,5 +175,16 @@ mod tests {
         for c in Channel::ALL {
             assert!(!c.subscriber_roles().contains(&c.publisher_role()));
         }
+        assert!(is_launcher_node("cpsloop/v/launcher@ab12"));
+        assert!(is_launcher_node("cpsloop/v/launcher"));
+        assert!(!is_launcher_node("cpsloop/v/recorder@ab12"));
+        assert!(!is_launcher_node("rogue/launcher"));
+        // A recorder may read telemetry, never a data channel (it would stand in for a peer).
+        assert!(Channel::TelemetryPlant
+            .subscriber_roles()
+            .contains(&RECORDER_ROLE));
+        assert!(!Channel::Actuator
+            .subscriber_roles()
+            .contains(&RECORDER_ROLE));
     }
 }

@@ -40,6 +40,9 @@ pub enum Command {
     Attacker(cpsloop::cli::RoleCli),
     /// Run the controller role alone (what `run` spawns).
     Controller(cpsloop::cli::RoleCli),
+    /// Record a running loop into an MCAP file, as an extra subscriber of its telemetry
+    /// (like `ros2 bag record`); missed steps are counted and reported.
+    Record(record::RecordLoopArgs),
     /// Draw the paper's figures (PNG and SVG) from a run's outputs or a recording.
     Report(report::ReportArgs),
     /// Feed a recording's inputs of one role into a fresh instance of it and compare every
@@ -113,6 +116,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
             run::role(cpsloop::runtime::RoleName::Controller, &a.into())
         }
         Some(Command::Sim(a)) => sim::run(a),
+        Some(Command::Record(a)) => record::record_loop(a),
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),

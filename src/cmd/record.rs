@@ -1,6 +1,9 @@
-//! Starting and finishing the recording of `sim --record` and `run --record`.
+//! Starting and finishing the recording of `sim --record` and `run --record`, and
+//! `cpsloop record --loop ID` (a recorder attached to a running loop).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
 
 use anyhow::{Context, Result};
 use cpsloop::launcher::RunArgs;
@@ -67,4 +70,75 @@ pub fn finish(r: Recording, dir: &Path) -> Result<()> {
         println!("  per-step latency: {}", p.display());
     }
     Ok(())
+}
+
+/// Options of `cpsloop record`.
+#[derive(Debug, clap::Args)]
+pub struct RecordLoopArgs {
+    /// The loop to record (its roles may have been started by `run` or by hand).
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: String,
+    /// The MCAP file to write (the same topics as `run --record`).
+    #[arg(long, value_name = "FILE.mcap", value_parser = cpsloop::cli::parse_mcap_path)]
+    pub out: PathBuf,
+    /// Stop after this many seconds (default: at the loop's end or on Ctrl-C).
+    #[arg(long, value_name = "S", value_parser = parse_duration)]
+    pub duration: Option<f64>,
+    /// The loop's mode (as its roles were given it).
+    #[arg(long, value_enum, default_value = "lockstep")]
+    pub mode: cpsloop::cli::ModeArg,
+    /// The loop's token file (default /tmp/iceoryx2/cpsloop-<ID>.token; read only when the
+    /// loop's roles were started by a launcher).
+    #[arg(long, value_name = "FILE")]
+    pub token_file: Option<PathBuf>,
+    /// Longest wait for the loop's processes to appear, in seconds.
+    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    pub timeout: f64,
+    /// The scenario recorded when the loop's plant publishes none (a launcher's loop, or one
+    /// joined after step 0).
+    #[command(flatten)]
+    pub scenario: cpsloop::cli::ScenarioArgs,
+}
+
+/// `--duration S`: a positive, finite number of seconds.
+fn parse_duration(arg: &str) -> Result<f64, String> {
+    match arg.parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 => Ok(s),
+        _ => Err(format!("`{arg}`: a positive number of seconds (e.g. 2.5)")),
+    }
+}
+
+/// `cpsloop record --loop ID --out FILE.mcap`: attaches, records, reports what it missed.
+pub fn record_loop(a: RecordLoopArgs) -> Result<ExitCode> {
+    use cpsloop::record::live::{self, StopWhen, TokenSource};
+    let shutdown = cpsloop::ipc::shutdown::Shutdown::install()?;
+    let token_file = a
+        .token_file
+        .clone()
+        .unwrap_or_else(|| cpsloop::ipc::token::token_path(&a.loop_id));
+    let timeout = Duration::from_secs_f64(a.timeout.clamp(0.001, 86_400.0));
+    let att = live::attach(
+        &a.loop_id,
+        TokenSource::File(token_file),
+        timeout,
+        &shutdown,
+    )?;
+    let loaded = live::scenario::loop_loaded(&att, &a.scenario.opts())?;
+    let when = StopWhen {
+        shutdown,
+        duration: a.duration.map(Duration::from_secs_f64),
+        role_ended: None,
+    };
+    let r = live::record(&att, &loaded, a.mode.into(), a.out.clone(), &when)
+        .with_context(|| format!("recording loop {} into {}", a.loop_id, a.out.display()))?;
+    print!("{}", r.seen.human());
+    if let Some((path, bytes)) = &r.written.mcap {
+        println!(
+            "  wrote {} messages into {} ({:.1} MB)",
+            r.written.messages,
+            path.display(),
+            *bytes as f64 / 1e6
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -5,7 +5,9 @@
 
 pub mod futex_event;
 
+use std::collections::HashSet;
 use std::fmt::Debug;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
@@ -158,14 +160,26 @@ pub enum Delivery {
     },
 }
 
+/// Subscriber ports a [`Delivery::Wait`] publisher waits for: the launcher's. Any other
+/// subscriber (a recorder, see README.md "Recording a running loop") is dropped to when its queue is full, so a
+/// slow or stopped recorder never holds up the loop.
+type Waited = Arc<Mutex<HashSet<u128>>>;
+
 /// The publisher's answer to a full subscriber queue under [`Delivery::Wait`]. iceoryx2 calls
 /// it only while the queue is full, so a role whose launcher keeps up never runs it.
 fn wait_for_room(
     timeout: Duration,
     shutdown: Shutdown,
+    waited: Waited,
 ) -> impl Fn(&BackpressureInfo) -> BackpressureAction + Send + 'static {
     move |info| {
-        if shutdown.requested() || info.elapsed_time > timeout {
+        let launcher = waited
+            .lock()
+            .map(|w| w.contains(&info.receiver_port_id))
+            .unwrap_or(false);
+        if !launcher {
+            BackpressureAction::DiscardData
+        } else if shutdown.requested() || info.elapsed_time > timeout {
             BackpressureAction::DiscardDataAndFail
         } else {
             BackpressureAction::Retry
@@ -181,6 +195,7 @@ pub struct Tx<T: Debug + ZeroCopySend + Copy + 'static> {
     notifier: Option<Notifier<FutexIpc>>,
     _event: Option<Events>,
     delivery: Delivery,
+    waited: Waited,
 }
 
 impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
@@ -208,6 +223,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
         delivery: Delivery,
     ) -> Result<Self> {
         let service = open_pubsub::<T>(node, loop_id, channel)?;
+        let waited = Waited::default();
         let builder = service.publisher_builder();
         let builder = match (&delivery, is_telemetry(channel)) {
             (_, false) => builder.backpressure_strategy(BackpressureStrategy::RetryUntilDelivered),
@@ -216,7 +232,11 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
             }
             (Delivery::Wait { timeout, shutdown }, true) => builder
                 .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
-                .set_backpressure_handler(wait_for_room(*timeout, shutdown.clone())),
+                .set_backpressure_handler(wait_for_room(
+                    *timeout,
+                    shutdown.clone(),
+                    waited.clone(),
+                )),
         };
         let publisher = builder.create().with_context(|| {
             format!(
@@ -242,6 +262,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
             notifier,
             _event: event,
             delivery,
+            waited,
         })
     }
 
@@ -294,11 +315,37 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
         ports_of(&self.service, self.channel)
     }
 
+    /// Connects to new subscribers; a [`Delivery::Wait`] publisher also learns which of them
+    /// are the launcher's (the only ones it waits for).
     pub fn update_connections(&self) -> Result<()> {
         self.publisher
             .update_connections()
-            .with_context(|| format!("update_connections on {:?}", self.channel))
+            .with_context(|| format!("update_connections on {:?}", self.channel))?;
+        if matches!(self.delivery, Delivery::Wait { .. }) {
+            let launcher = launcher_subscribers(&self.service)?;
+            if let Ok(mut w) = self.waited.lock() {
+                *w = launcher;
+            }
+        }
+        Ok(())
     }
+}
+
+/// The subscriber ports of `service` whose node is a loop's launcher.
+fn launcher_subscribers<T: Debug + ZeroCopySend + Copy + 'static>(
+    service: &PubSubFactory<Ipc, T, ()>,
+) -> Result<HashSet<u128>> {
+    let nodes = super::roll_call::nodes()?;
+    let mut out = HashSet::new();
+    service.dynamic_config().list_subscribers(|s| {
+        if let Some(super::roll_call::NodeSeen::Alive(name)) = nodes.get(&s.node_id.value()) {
+            if cpsloop_common::naming::is_launcher_node(name) {
+                out.insert(s.subscriber_id.value());
+            }
+        }
+        CallbackProgression::Continue
+    });
+    Ok(out)
 }
 
 /// Subscriber side of a channel.

@@ -24,14 +24,15 @@ use crate::ipc::shutdown::Shutdown;
 use crate::ipc::Ipc;
 use crate::runtime::RoleName;
 
-type Factory = PortFactory<Ipc, ConfigFrame, ()>;
+pub type Factory = PortFactory<Ipc, ConfigFrame, ()>;
 
 /// Service name of `role`'s configuration in loop `loop_id`.
 pub fn config_service_name(loop_id: &str, role: RoleName) -> String {
     format!("{}config/{}", loop_prefix(Some(loop_id)), role.name())
 }
 
-fn open(node: &Node<Ipc>, loop_id: &str, role: RoleName) -> Result<Factory> {
+/// Opens (or creates) the configuration service of `role` with its exact settings.
+pub fn open(node: &Node<Ipc>, loop_id: &str, role: RoleName) -> Result<Factory> {
     let name = config_service_name(loop_id, role);
     let sname = ServiceName::new(&name).with_context(|| format!("service name {name:?}"))?;
     let service = node

@@ -27,7 +27,7 @@ pub struct McapOut {
 impl McapOut {
     /// Creates the temporary of `path` and the channels of every topic.
     pub fn create(path: &Path) -> Result<Self> {
-        let tmp = crate::output::temporary_for(path);
+        let tmp = cpsloop_runtime::output::temporary_for(path);
         let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         let opts = WriteOptions::new()
             .profile("")
@@ -125,7 +125,7 @@ impl McapOut {
         file.sync_all()
             .with_context(|| format!("syncing {}", self.tmp.display()))?;
         let size = file.metadata().map(|m| m.len()).unwrap_or(0);
-        crate::output::rename_into_place(&self.tmp, &self.path)?;
+        cpsloop_runtime::output::rename_into_place(&self.tmp, &self.path)?;
         Ok(size)
     }
 }

@@ -20,7 +20,7 @@ pub struct LatencyCsv {
 
 impl LatencyCsv {
     pub fn create(path: &Path) -> Result<Self> {
-        let tmp = crate::output::temporary_for(path);
+        let tmp = cpsloop_runtime::output::temporary_for(path);
         let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         let mut out = BufWriter::with_capacity(1 << 20, file);
         out.write_all(b"step,hop,ns\n")
@@ -52,7 +52,7 @@ impl LatencyCsv {
                 .map_err(|e| e.into_error())
                 .with_context(|| format!("flushing {}", self.tmp.display()))?;
             file.sync_all()?;
-            crate::output::rename_into_place(&self.tmp, &self.path)?;
+            cpsloop_runtime::output::rename_into_place(&self.tmp, &self.path)?;
         }
         Ok(())
     }

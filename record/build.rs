@@ -1,4 +1,4 @@
-//! Puts the git commit the `cpsloop` binary is built from into `CPSLOOP_GIT_COMMIT`
+//! Puts the git commit the recording library is built from into `CPSLOOP_GIT_COMMIT`
 //! ("unknown" without git or outside a checkout), for the metadata of its recordings.
 
 use std::process::Command;

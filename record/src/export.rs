@@ -7,8 +7,8 @@ use anyhow::{Context, Result};
 
 use super::read::Recording;
 use super::topics;
-use crate::load::{Loaded, ScenarioOpts};
-use crate::output::{write_atomic, TrajectoryWriter};
+use cpsloop_runtime::load::{Loaded, ScenarioOpts};
+use cpsloop_runtime::output::{write_atomic, TrajectoryWriter};
 
 /// Writes the recorded scenario files into `dir`.
 pub fn scenario_files(rec: &Recording, dir: &Path) -> Result<()> {
@@ -20,7 +20,7 @@ pub fn scenario_files(rec: &Recording, dir: &Path) -> Result<()> {
     );
     for (name, text) in &rec.scenario {
         // Only the two file names a run folder has: a name from the file never picks a path.
-        if name == "scenario.toml" || name == crate::scenario_file::ATTACK_FILE {
+        if name == "scenario.toml" || name == cpsloop_runtime::scenario_file::ATTACK_FILE {
             write_atomic(&dir.join(name), text.as_bytes())?;
         }
     }

@@ -14,7 +14,7 @@ use cpsloop_runtime::runtime::Mode;
 use super::messages::{CommandMsg, SensorMsg};
 use super::num::{array, Num};
 use super::read::{controller_record, Recording};
-use crate::load::Loaded;
+use cpsloop_runtime::load::Loaded;
 
 /// What a replay found.
 #[derive(Debug, Clone, PartialEq)]

@@ -16,7 +16,7 @@ use cpsloop_runtime::runtime::Mode;
 use super::messages::CommandMsg;
 use super::read::Recording;
 use super::replay::{first_difference, sensor_frame, Verdict};
-use crate::load::Loaded;
+use cpsloop_runtime::load::Loaded;
 
 /// The recorded hot swaps (profiles beyond the launch profile and the timeline), put in at
 /// the step they took effect.

@@ -25,11 +25,14 @@ const QUEUED_BATCHES: usize = 4;
 
 type Parts = (PlantTelemetry, AttackerTelemetry, ControllerTelemetry);
 
+/// A metadata record: its name and its fields.
+pub type Meta = (&'static str, std::collections::BTreeMap<String, String>);
+
 enum Msg {
     Steps(Vec<Parts>),
     Last(PlantTelemetry),
-    /// The run ended: its `summary.json` text, then finish the files.
-    Finish(Option<String>),
+    /// The run ended: its `summary.json` text and further metadata, then finish the files.
+    Finish(Option<String>, Vec<Meta>),
 }
 
 /// What to write.
@@ -124,9 +127,14 @@ impl Recording {
 
     /// Writes the summary, finishes the files (renamed into place) and says what was written.
     /// Call after the recorder (and so its tap) was dropped, which sends its last steps.
-    pub fn finish(mut self, summary_json: Option<String>) -> Result<Written> {
+    pub fn finish(self, summary_json: Option<String>) -> Result<Written> {
+        self.finish_with(summary_json, Vec::new())
+    }
+
+    /// [`Self::finish`] with further metadata records (a recorder's `cpsloop.recorder`).
+    pub fn finish_with(mut self, summary_json: Option<String>, meta: Vec<Meta>) -> Result<Written> {
         if let Some(tx) = self.tx.take() {
-            let _ = tx.send(Msg::Finish(summary_json));
+            let _ = tx.send(Msg::Finish(summary_json, meta));
         }
         self.join()
     }
@@ -195,7 +203,7 @@ impl Writing {
                         m.write(topics::TELEMETRY_PLANT, t, t, &plant_msg(&p))?;
                     }
                 }
-                Msg::Finish(summary) => return self.finish(summary),
+                Msg::Finish(summary, meta) => return self.finish(summary, meta),
             }
         }
         bail!("the recording was abandoned before the run ended")
@@ -256,7 +264,7 @@ impl Writing {
         Ok(())
     }
 
-    fn finish(mut self, summary: Option<String>) -> Result<Written> {
+    fn finish(mut self, summary: Option<String>, meta: Vec<Meta>) -> Result<Written> {
         let mut written = Written {
             mcap: None,
             messages: 0,
@@ -271,6 +279,9 @@ impl Writing {
                 let mut meta = std::collections::BTreeMap::new();
                 meta.insert("summary.json".to_string(), s);
                 m.metadata(topics::META_SUMMARY, meta)?;
+            }
+            for (name, fields) in meta {
+                m.metadata(name, fields)?;
             }
             written.messages = m.messages;
             let path = m.path().to_path_buf();

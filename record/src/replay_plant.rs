@@ -15,7 +15,7 @@ use cpsloop_runtime::runtime::Mode;
 use super::messages::PlantMsg;
 use super::read::Recording;
 use super::replay::{first_difference, Verdict};
-use crate::load::Loaded;
+use cpsloop_runtime::load::Loaded;
 
 fn differs(step: u64, what: String) -> Verdict {
     Verdict::Differs { step, what }

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use crate::load::Loaded;
+use cpsloop_runtime::load::Loaded;
 
 /// Where the profile texts of one run come from.
 pub struct ProfileTexts {
@@ -27,7 +27,7 @@ impl ProfileTexts {
         }
         // The attacker logs a swap when it accepts it, before it takes effect: by the time a
         // row carries the new index the log has it.
-        let log = crate::swap::log::read(self.swap_log.as_ref()?).ok()?;
+        let log = cpsloop_runtime::swap::log::read(self.swap_log.as_ref()?).ok()?;
         log.into_iter().find(|s| s.index == index).map(|s| s.text)
     }
 }

@@ -4,11 +4,13 @@
 //! carries of each frame), the three telemetry channels, the profiles in force with their
 //! text, each step's latency; the resolved scenario, the build and the summary as metadata.
 //! Messages are JSON with a JSON Schema each. The writing runs on a thread of the recording
-//! process (the launcher, or `sim`), never in a role.
+//! process (the launcher, `sim`, `cpsloop record --loop`), or on a low-priority thread of a
+//! role started with `--record FILE.mcap` ([`live`]), never on a role's step path.
 
 pub mod export;
 pub mod info;
 pub mod latency_csv;
+pub mod live;
 pub mod mcap_out;
 pub mod messages;
 pub mod num;

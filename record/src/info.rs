@@ -7,7 +7,7 @@ use anyhow::Result;
 
 use super::messages::WallOffset;
 use super::profiles::ProfileTexts;
-use crate::load::Loaded;
+use cpsloop_runtime::load::Loaded;
 
 /// The git commit the binary was built from ("unknown" outside a git checkout).
 pub const GIT_COMMIT: &str = env!("CPSLOOP_GIT_COMMIT");
@@ -74,18 +74,18 @@ impl RunInfo {
 /// `scenario.toml` (and `attack.toml` for a profile that is not built in) as `sim` and `run`
 /// write them beside their outputs.
 fn scenario_files(loaded: &Loaded) -> Result<BTreeMap<String, String>> {
-    let (scenario, attack) = crate::scenario_file::scenario_texts(loaded)?;
+    let (scenario, attack) = cpsloop_runtime::scenario_file::scenario_texts(loaded)?;
     let mut files = BTreeMap::new();
     files.insert("scenario.toml".to_string(), scenario);
     if let Some(a) = attack {
-        files.insert(crate::scenario_file::ATTACK_FILE.to_string(), a);
+        files.insert(cpsloop_runtime::scenario_file::ATTACK_FILE.to_string(), a);
     }
     Ok(files)
 }
 
 /// CLOCK_REALTIME − CLOCK_MONOTONIC now.
 pub fn wall_offset() -> WallOffset {
-    let mono = crate::ipc::clock::now_ns();
+    let mono = cpsloop_runtime::ipc::clock::now_ns();
     let wall = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_nanos() as i128)

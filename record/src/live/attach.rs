@@ -1,0 +1,129 @@
+//! Attaching a recorder to a running loop (the process side of [`super`]): waiting until the
+//! loop has a node, choosing the run token ([`super::membership`]), creating the `recorder`
+//! node and its three telemetry subscribers, and reading the scenario the roles published.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use cpsloop_common::frames::{
+    AttackerTelemetryBatch, ControllerTelemetryBatch, PlantTelemetryBatch,
+};
+use cpsloop_common::naming::{Channel, RECORDER_ROLE};
+use cpsloop_runtime::ipc::roll_call::{nodes, NodeSeen};
+use cpsloop_runtime::ipc::shutdown::Shutdown;
+use cpsloop_runtime::ipc::token::{read_token_file, RunToken};
+use cpsloop_runtime::ipc::{create_node, Ipc, Rx};
+use cpsloop_runtime::proc::config_check;
+use cpsloop_runtime::runtime::RoleName;
+use iceoryx2::prelude::Node;
+
+use super::membership::{join_token, JoinError};
+
+/// Where the recorder's run token comes from.
+pub enum TokenSource {
+    /// The loop's token file (`record --loop`): used when the loop's nodes carry a token.
+    File(PathBuf),
+    /// The token of the role process the recorder runs in (None: started by hand).
+    Given(Option<RunToken>),
+}
+
+/// A recorder's ports on a loop.
+pub struct Attached {
+    pub loop_id: String,
+    pub plant: Rx<PlantTelemetryBatch>,
+    pub attacker: Rx<AttackerTelemetryBatch>,
+    pub controller: Rx<ControllerTelemetryBatch>,
+    pub node: Node<Ipc>,
+}
+
+/// The names of the live nodes on this machine.
+fn alive_names() -> Result<Vec<String>> {
+    Ok(nodes()?
+        .into_values()
+        .filter_map(|n| match n {
+            NodeSeen::Alive(name) => Some(name),
+            _ => None,
+        })
+        .collect())
+}
+
+/// Waits (at most `timeout`) until loop `loop_id` has a node, then the token to join it with.
+fn wait_for_loop(
+    loop_id: &str,
+    path: &std::path::Path,
+    timeout: Duration,
+    shutdown: &Shutdown,
+) -> Result<Option<RunToken>> {
+    let started = Instant::now();
+    let mut said = false;
+    loop {
+        let file = read_token_file(path).map_err(|e| format!("{e:#}"));
+        match join_token(loop_id, &alive_names()?, file) {
+            Ok(token) => return Ok(token),
+            Err(JoinError::NoLoop(_)) if !said => {
+                tracing::info!(loop_id, "waiting for the loop's processes");
+                said = true;
+            }
+            Err(JoinError::NoLoop(_)) => {}
+            Err(e) => return Err(e.into()),
+        }
+        if shutdown.requested() {
+            bail!("termination requested while waiting for loop `{loop_id}`");
+        }
+        if started.elapsed() > timeout {
+            bail!("no process of loop `{loop_id}` appeared within {timeout:?}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// Attaches to loop `loop_id` as a `recorder` node (waiting at most `timeout` for the loop).
+pub fn attach(
+    loop_id: &str,
+    source: TokenSource,
+    timeout: Duration,
+    shutdown: &Shutdown,
+) -> Result<Attached> {
+    cpsloop_common::naming::validate_loop_id(loop_id)?;
+    let token = match source {
+        TokenSource::File(path) => wait_for_loop(loop_id, &path, timeout, shutdown)?,
+        TokenSource::Given(t) => t,
+    };
+    let node = create_node(loop_id, RECORDER_ROLE, token.as_ref())?;
+    Ok(Attached {
+        loop_id: loop_id.into(),
+        plant: Rx::new(&node, loop_id, Channel::TelemetryPlant, false)?,
+        attacker: Rx::new(&node, loop_id, Channel::TelemetryAttacker, false)?,
+        controller: Rx::new(&node, loop_id, Channel::TelemetryController, false)?,
+        node,
+    })
+}
+
+impl Attached {
+    /// The resolved scenario the plant published (roles started by hand do, before step 0),
+    /// if it arrives within `wait`; None for a launcher's loop or one already running.
+    pub fn loop_scenario(&self, wait: Duration) -> Result<Option<String>> {
+        let service = config_check::open(&self.node, &self.loop_id, RoleName::Plant)?;
+        let sub = service
+            .subscriber_builder()
+            .create()
+            .context("subscriber on the plant's configuration")?;
+        let started = Instant::now();
+        while started.elapsed() < wait {
+            if let Some(s) = sub
+                .receive()
+                .context("receiving the plant's configuration")?
+            {
+                return Ok(Some(s.text().to_string()));
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        Ok(None)
+    }
+
+    /// How many telemetry publishers are connected (3 while the loop's roles run).
+    pub fn publishers(&self) -> usize {
+        self.plant.publishers() + self.attacker.publishers() + self.controller.publishers()
+    }
+}
