@@ -25,7 +25,13 @@ pub fn cpsloop(args: &[&str]) -> Output {
 /// A `cpsloop` process killed when the test thread that started it ends: a failed test
 /// leaves no loop running (its roles follow their launcher).
 pub fn spawn(args: &[&str]) -> Child {
+    spawn_env(args, &[])
+}
+
+/// [`spawn`] with extra environment variables.
+pub fn spawn_env(args: &[&str], env: &[(&str, &str)]) -> Child {
     let mut cmd = Command::new(exe());
+    cmd.envs(env.iter().copied());
     // SAFETY: the closure runs in the forked child before exec; it makes one
     // async-signal-safe system call (prctl) and allocates nothing.
     unsafe {

@@ -1,0 +1,222 @@
+//! `cpsloop record --loop ID`: a recorder attached to a loop whose three roles were started
+//! by hand (README.md, "Recording a running loop"). Its recording reproduces the trajectory
+//! `sim` computes for the same scenario, a late recorder counts exactly the steps it missed,
+//! and the roll call still refuses a recorder without the loop's run token.
+
+mod support;
+
+use std::path::Path;
+use std::process::{Child, Output};
+use std::time::Duration;
+
+use cpsloop::record::Recording;
+use cpsloop_common::telemetry::write_csv_row;
+use support::*;
+
+fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "stdout: {}\nstderr: {}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The three roles of loop `id` started by hand, the plant last (as README.md says).
+fn roles_by_hand(id: &str, steps: &str, env: &[(&str, &str)]) -> Vec<Child> {
+    ["controller", "attacker", "plant"]
+        .iter()
+        .map(|r| spawn_env(&[r, "--loop", id, "--steps", steps, "--timeout", "20"], env))
+        .collect()
+}
+
+fn wait_all(children: Vec<Child>) -> Vec<Output> {
+    children
+        .into_iter()
+        .map(|c| c.wait_with_output().expect("a role ends"))
+        .collect()
+}
+
+/// `sim`'s trajectory.csv of the default scenario with `steps` steps, without its header.
+fn sim_rows(steps: &str, dir: &Path) -> Vec<String> {
+    ok(&cpsloop(&[
+        "sim",
+        "--steps",
+        steps,
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    csv.lines().skip(1).map(str::to_string).collect()
+}
+
+/// The recording's rows as trajectory.csv lines (equal text is equal bits).
+fn recorded_rows(mcap: &Path) -> (Recording, Vec<(u64, String)>) {
+    let rec = Recording::read(mcap, false).expect("the recording reads");
+    let n = rec.order().expect("the order is recorded");
+    let rows = rec
+        .rows()
+        .expect("the telemetry joins into rows")
+        .iter()
+        .map(|row| {
+            let mut s = String::new();
+            write_csv_row(&mut s, n, row);
+            (row.plant.step, s.trim_end().to_string())
+        })
+        .collect();
+    (rec, rows)
+}
+
+fn summary_of(rec: &Recording) -> serde_json::Value {
+    serde_json::from_str(rec.summary.as_deref().expect("a summary")).expect("summary JSON")
+}
+
+#[test]
+fn a_recorder_of_a_loop_started_by_hand_reproduces_its_trajectory_and_replays() {
+    let id = loop_id("rec-hand");
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("hand.mcap");
+    // The recorder first: it waits for the loop's processes and joins before step 0.
+    let recorder = spawn(&["record", "--loop", &id, "--out", mcap.to_str().unwrap()]);
+    std::thread::sleep(Duration::from_millis(200));
+    for o in wait_all(roles_by_hand(&id, "3000", &[])) {
+        ok(&o);
+    }
+    let out = ok(&recorder.wait_with_output().unwrap());
+    assert!(out.contains("recorded 3000 steps"), "{out}");
+    assert!(out.contains("missed 0 steps"), "{out}");
+    let (rec, rows) = recorded_rows(&mcap);
+    let sim = sim_rows("3000", &dir.path().join("sim"));
+    assert_eq!(rows.len(), sim.len());
+    for ((step, row), line) in rows.iter().zip(&sim) {
+        assert_eq!(row, line, "step {step}");
+    }
+    let summary = summary_of(&rec);
+    assert_eq!(summary["complete"], true, "{summary}");
+    assert_eq!(summary["missing_steps"], 0);
+    // Lockstep recordings of a loop started by hand replay bit for bit.
+    for role in ["controller", "plant", "attacker"] {
+        let o = cpsloop(&["replay", mcap.to_str().unwrap(), "--role", role]);
+        assert!(ok(&o).contains("identical over 3000 steps"), "{role}");
+    }
+}
+
+#[test]
+fn a_late_recorder_counts_exactly_the_steps_it_missed() {
+    let id = loop_id("rec-late");
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("late.mcap");
+    let steps = "150000";
+    let roles = roles_by_hand(&id, steps, &[]);
+    assert!(
+        wait_for(Duration::from_secs(20), || {
+            cpsloop::ipc::cleanup::alive_nodes(&id).is_ok_and(|n| n.len() >= 3)
+        }),
+        "the roles started"
+    );
+    // The roles connect within milliseconds; a second later the loop is well past step 0.
+    std::thread::sleep(Duration::from_secs(1));
+    let recorder = spawn(&["record", "--loop", &id, "--out", mcap.to_str().unwrap()]);
+    for o in wait_all(roles) {
+        ok(&o);
+    }
+    let out = ok(&recorder.wait_with_output().unwrap());
+    let (rec, rows) = recorded_rows(&mcap);
+    let first = rows.first().expect("steps were recorded").0;
+    assert!(first > 0, "the recorder joined late: {out}");
+    assert!(
+        out.contains(&format!(
+            "missed {first} steps: {first} before the recorder joined, 0 in gaps, 0 after"
+        )),
+        "{out}"
+    );
+    let summary = summary_of(&rec);
+    assert_eq!(summary["complete"], false);
+    assert_eq!(summary["missing_steps"], first);
+    assert_eq!(
+        summary["missing_ranges"][0],
+        serde_json::json!([0, first - 1])
+    );
+    // Every step from the first recorded one on, each equal to the sim's.
+    let sim = sim_rows(steps, &dir.path().join("sim"));
+    assert_eq!(rows.len() as u64 + first, sim.len() as u64);
+    for (k, (step, row)) in rows.iter().enumerate() {
+        assert_eq!(*step, first + k as u64);
+        assert_eq!(row, &sim[*step as usize], "step {step}");
+    }
+}
+
+fn write_token(path: &Path, token: &str) {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::write(path, format!("{token}\n")).unwrap();
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o600)).unwrap();
+}
+
+/// Roles that carry run token `token` (as a launcher starts them), and a recorder given
+/// `token_file`, started while the plant waits for its peers.
+fn tokened_loop(id: &str, token: &str, token_file: &Path, mcap: &Path) -> (Vec<Output>, Output) {
+    let env = [("CPSLOOP_RUN_TOKEN", token)];
+    let args = |r: &'static str| vec![r, "--loop", id, "--steps", "2000", "--timeout", "5"];
+    let plant = spawn_env(&args("plant"), &env);
+    let recorder = spawn(&[
+        "record",
+        "--loop",
+        id,
+        "--out",
+        mcap.to_str().unwrap(),
+        "--token-file",
+        token_file.to_str().unwrap(),
+        "--steps",
+        "2000",
+    ]);
+    // The recorder joins while the plant waits for the attacker.
+    std::thread::sleep(Duration::from_millis(800));
+    let others = ["attacker", "controller"].map(|r| spawn_env(&args(r), &env));
+    let mut roles = vec![plant];
+    roles.extend(others);
+    (wait_all(roles), recorder.wait_with_output().unwrap())
+}
+
+#[test]
+fn a_recorder_without_the_run_token_is_refused_and_one_with_it_records() {
+    let dir = tempfile::tempdir().unwrap();
+    let (right, wrong) = ("ab".repeat(16), "cd".repeat(16));
+    let (right_file, wrong_file) = (
+        dir.path().join("right.token"),
+        dir.path().join("wrong.token"),
+    );
+    write_token(&right_file, &right);
+    write_token(&wrong_file, &wrong);
+
+    let id = loop_id("rec-squat");
+    let (roles, _) = tokened_loop(&id, &right, &wrong_file, &dir.path().join("no.mcap"));
+    let plant = String::from_utf8_lossy(&roles[0].stderr).into_owned();
+    assert!(!roles[0].status.success(), "{plant}");
+    assert!(
+        plant.contains("refusing to start")
+            && plant.contains(&format!("cpsloop/{id}/recorder@{wrong}"))
+            && plant.contains("another run token"),
+        "{plant}"
+    );
+
+    let id = loop_id("rec-token");
+    let mcap = dir.path().join("token.mcap");
+    let (roles, recorder) = tokened_loop(&id, &right, &right_file, &mcap);
+    roles.iter().for_each(|o| {
+        ok(o);
+    });
+    let out = ok(&recorder);
+    assert!(
+        out.contains("recorded 2000 steps") && out.contains("missed 0 steps"),
+        "{out}"
+    );
+    let (_, rows) = recorded_rows(&mcap);
+    assert_eq!(rows, {
+        let sim = sim_rows("2000", &dir.path().join("sim"));
+        sim.into_iter()
+            .enumerate()
+            .map(|(k, l)| (k as u64, l))
+            .collect::<Vec<_>>()
+    });
+}
