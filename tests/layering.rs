@@ -1,8 +1,8 @@
 //! The workspace's layers, checked on the source, the manifests and the built role binaries:
 //! inside the runtime crate, the runtime module (roles, runner, transports, recorder) depends
 //! on nothing above it, so nothing can form a cycle through it; only the command-line crate and
-//! modules know clap; and the role processes link neither the reports, the progress bars nor
-//! the recordings (the `mcap` crate).
+//! modules know clap; and the role processes link neither the reports nor the progress bars
+//! (they may link the recording library, for `--record FILE.mcap`).
 
 use std::path::{Path, PathBuf};
 
@@ -119,17 +119,11 @@ fn the_role_binaries_link_no_report_or_progress_code() {
     // The `cpsloop` command links both, so the check can see them when they are there.
     let main = std::fs::read(env!("CARGO_BIN_EXE_cpsloop")).expect("reading cpsloop");
     assert!(contains(&main, b"plotters") && contains(&main, b"indicatif"));
-    assert!(contains(&main, b"cpsloop::record") && contains(&main, b"mcap::write"));
+    assert!(contains(&main, b"cpsloop_record") && contains(&main, b"mcap::write"));
     for bin in bins {
         let bytes = std::fs::read(bin).expect("reading a role binary");
         assert!(contains(&bytes, b"iceoryx2"), "{bin}");
-        for crate_name in [
-            &b"plotters"[..],
-            b"indicatif",
-            b"cpsloop::report",
-            b"cpsloop::record",
-            b"mcap::write",
-        ] {
+        for crate_name in [&b"plotters"[..], b"indicatif", b"cpsloop::report"] {
             assert!(
                 !contains(&bytes, crate_name),
                 "{bin} links {}",

@@ -4,6 +4,8 @@
 //! [`RoleArgs`]), and the role binaries' `main`. The runtime crate knows no clap: embedding
 //! the loop builds the plain types directly.
 
+mod role_record;
+
 use std::path::PathBuf;
 
 use clap::Args;
@@ -223,9 +225,12 @@ pub struct RoleCli {
     pub mode: ModeArg,
     #[arg(long, value_enum, default_value = "hybrid")]
     pub wait: WaitArg,
-    /// Publish telemetry and wait for its subscriber (the launcher) before step 0.
-    #[arg(long)]
-    pub record: bool,
+    /// `--record FILE.mcap`: record the role's loop into FILE on a low-priority thread of
+    /// this process (the same topics as `run --record`; missed steps are counted). A bare
+    /// `--record` (what `run` passes): wait for the launcher's telemetry subscriber before
+    /// step 0.
+    #[arg(long, value_name = "FILE.mcap", num_args = 0..=1, value_parser = parse_mcap_path)]
+    pub record: Option<Option<PathBuf>>,
     /// Longest wait for any one frame or connection, in seconds (the connection waits before
     /// step 0 take at least 5 s).
     #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
@@ -247,7 +252,7 @@ impl From<RoleCli> for RoleArgs {
             loop_id: a.loop_id,
             mode: a.mode.into(),
             wait: a.wait.into(),
-            record: a.record,
+            record: matches!(a.record, Some(None)),
             timeout: a.timeout,
             swap_log: a.swap_log,
             pin: a.pin,
@@ -278,7 +283,14 @@ pub fn role_binary_main(role: RoleName) -> std::process::ExitCode {
     }
     let cli = RoleBinary::parse();
     init_logging();
-    match cpsloop_runtime::proc::run_role(role, &cli.args.into()) {
+    role_main(role, cli.args)
+}
+
+/// One role process (`cpsloop-<role>` and `cpsloop <role>`): runs it, with its own recorder
+/// under `--record FILE.mcap`; the exit code says how it ended.
+pub fn role_main(role: RoleName, cli: RoleCli) -> std::process::ExitCode {
+    let record = cli.record.clone().flatten();
+    match role_record::run_role_recording(role, &cli.into(), record) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");

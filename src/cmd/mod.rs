@@ -18,6 +18,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
+use cpsloop::runtime::RoleName;
 
 /// Event-triggered adaptive finite-time control of a switched cyber-physical system under
 /// deception attacks (the paper's scheme), as an in-process simulation or three processes.
@@ -110,11 +111,9 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         None => run::run(&cpsloop::launcher::RunArgs::default()),
         Some(Command::Run(a)) => run::run_cli(a),
-        Some(Command::Plant(a)) => run::role(cpsloop::runtime::RoleName::Plant, &a.into()),
-        Some(Command::Attacker(a)) => run::role(cpsloop::runtime::RoleName::Attacker, &a.into()),
-        Some(Command::Controller(a)) => {
-            run::role(cpsloop::runtime::RoleName::Controller, &a.into())
-        }
+        Some(Command::Plant(a)) => role(RoleName::Plant, a),
+        Some(Command::Attacker(a)) => role(RoleName::Attacker, a),
+        Some(Command::Controller(a)) => role(RoleName::Controller, a),
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Record(a)) => record::record_loop(a),
         Some(Command::Report(a)) => report::run(a),
@@ -128,5 +127,13 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::BenchChild(a)) => bench::child(a),
         Some(Command::Clean(a)) => clean::run(a),
         Some(Command::Attack { action }) => attack::run(action),
+    }
+}
+
+/// `cpsloop <role>`: as the role binaries (with its own recorder under `--record FILE.mcap`).
+fn role(role: RoleName, a: cpsloop::cli::RoleCli) -> Result<ExitCode> {
+    match a.record {
+        Some(Some(_)) => Ok(cpsloop::cli::role_main(role, a)),
+        _ => run::role(role, &a.into()),
     }
 }

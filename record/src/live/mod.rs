@@ -11,6 +11,7 @@ pub mod membership;
 pub mod scenario;
 pub mod session;
 pub mod summary;
+pub mod thread;
 
 use std::collections::BTreeMap;
 

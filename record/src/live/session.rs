@@ -173,6 +173,7 @@ fn run_until_stopped(
     let started = Instant::now();
     let mut had_publishers = false;
     let mut ended_at: Option<Instant> = None;
+    let mut role_ended_at: Option<Instant> = None;
     loop {
         let any = drain(att, rec, ch)?;
         if let Some(ran) = ch.ran {
@@ -198,8 +199,10 @@ fn run_until_stopped(
             .as_ref()
             .is_some_and(|e| e.load(Ordering::Acquire))
         {
-            // The role's own telemetry is all in: one more drain took nothing.
-            return Ok(Stop::RoleEnded);
+            // The peers' last telemetry may still be on its way: wait for it a little.
+            if role_ended_at.get_or_insert_with(Instant::now).elapsed() > TAIL {
+                return Ok(Stop::RoleEnded);
+            }
         }
         let publishers = att.publishers();
         had_publishers |= publishers > 0;
