@@ -91,13 +91,43 @@ pub fn attach(
         TokenSource::Given(t) => t,
     };
     let node = create_node(loop_id, RECORDER_ROLE, token.as_ref())?;
-    Ok(Attached {
-        loop_id: loop_id.into(),
-        plant: Rx::new(&node, loop_id, Channel::TelemetryPlant, false)?,
-        attacker: Rx::new(&node, loop_id, Channel::TelemetryAttacker, false)?,
-        controller: Rx::new(&node, loop_id, Channel::TelemetryController, false)?,
-        node,
-    })
+    let started = Instant::now();
+    loop {
+        match subscribe(&node, loop_id) {
+            Ok((plant, attacker, controller)) => {
+                return Ok(Attached {
+                    loop_id: loop_id.into(),
+                    plant,
+                    attacker,
+                    controller,
+                    node,
+                })
+            }
+            // The loop's processes may be creating the services right now.
+            Err(e) if started.elapsed() < timeout.max(RETRY_OPEN) && !shutdown.requested() => {
+                tracing::debug!("retrying the telemetry subscribers: {e:#}");
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// Least time a recorder retries opening services that another process is creating.
+const RETRY_OPEN: Duration = Duration::from_secs(2);
+
+type Subscribers = (
+    Rx<PlantTelemetryBatch>,
+    Rx<AttackerTelemetryBatch>,
+    Rx<ControllerTelemetryBatch>,
+);
+
+fn subscribe(node: &Node<Ipc>, loop_id: &str) -> Result<Subscribers> {
+    Ok((
+        Rx::new(node, loop_id, Channel::TelemetryPlant, false)?,
+        Rx::new(node, loop_id, Channel::TelemetryAttacker, false)?,
+        Rx::new(node, loop_id, Channel::TelemetryController, false)?,
+    ))
 }
 
 impl Attached {

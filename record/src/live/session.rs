@@ -192,6 +192,8 @@ fn run_until_stopped(
             return Ok(Stop::Duration);
         }
         if any {
+            // Frames came, so the loop's publishers were there (perhaps gone by now).
+            had_publishers = true;
             continue;
         }
         if when
