@@ -19,6 +19,7 @@ pub mod read;
 pub mod replay;
 pub mod replay_attacker;
 pub mod replay_plant;
+pub mod republish;
 pub mod schema;
 pub mod sink;
 pub mod topics;

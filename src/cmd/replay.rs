@@ -1,9 +1,10 @@
-//! `cpsloop replay FILE.mcap --role controller`.
+//! `cpsloop replay FILE.mcap --role controller`, and without `--role` a republish of the
+//! recording on a loop's telemetry services.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 use cpsloop::record::replay::{self, Verdict};
 use cpsloop::record::{export, Recording};
@@ -14,9 +15,21 @@ pub struct ReplayArgs {
     /// The recording (from `run --record` or `sim --record`).
     #[arg(value_name = "FILE.mcap")]
     pub file: PathBuf,
-    /// The role fed with its recorded inputs and compared output by output.
+    /// The role fed with its recorded inputs and compared output by output. Without it the
+    /// recording's telemetry is published again on loop `--loop` (for `cpsloop record
+    /// --loop ID` or iceoryx2's tools), once a subscriber is on each telemetry channel.
     #[arg(long, value_parser = ["controller", "attacker", "plant"])]
-    pub role: String,
+    pub role: Option<String>,
+    /// Without --role: the loop id to publish on.
+    #[arg(long = "loop", value_name = "ID", required_unless_present = "role")]
+    pub loop_id: Option<String>,
+    /// Without --role: 1 = the recorded timing (step k at k·dt), 2 = twice as fast, 0 = as
+    /// fast as the subscribers take it.
+    #[arg(long, default_value_t = 1.0, value_name = "X")]
+    pub speed: f64,
+    /// Without --role: longest wait for the subscribers, and for room in their queues (s).
+    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    pub timeout: f64,
     /// Change a key of the recorded scenario for the replayed role (e.g. a controller
     /// parameter, to see where its outputs part from the recording); repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = cpsloop::load::parse_set)]
@@ -34,24 +47,47 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode> {
             args.file.display()
         );
     }
+    let Some(role) = args.role.clone() else {
+        return republish(&rec, &args);
+    };
     let dir = scratch_dir()?;
     let loaded = export::load_scenario(&rec, &dir, args.set);
     let _ = std::fs::remove_dir_all(&dir);
     let loaded = loaded?;
-    let verdict = match args.role.as_str() {
+    let verdict = match role.as_str() {
         "attacker" => cpsloop::record::replay_attacker::attacker(&rec, &loaded)?,
         "plant" => cpsloop::record::replay_plant::plant(&rec, &loaded)?,
         _ => replay::controller(&rec, &loaded)?,
     };
     println!(
         "replay --role {} of {}: {verdict}",
-        args.role,
+        role,
         args.file.display()
     );
     Ok(match verdict {
         Verdict::Identical { .. } => ExitCode::SUCCESS,
         Verdict::Differs { .. } => ExitCode::FAILURE,
     })
+}
+
+/// Publishes the recording's telemetry on loop `--loop`.
+fn republish(rec: &Recording, args: &ReplayArgs) -> Result<ExitCode> {
+    use cpsloop::record::republish::{republish, Republish};
+    let loop_id = args.loop_id.clone().unwrap_or_default();
+    let shutdown = cpsloop::ipc::shutdown::Shutdown::install()?;
+    let r = Republish {
+        loop_id,
+        speed: args.speed,
+        timeout: std::time::Duration::from_secs_f64(args.timeout.clamp(0.001, 86_400.0)),
+    };
+    let steps = republish(rec, &r, &shutdown)
+        .with_context(|| format!("replaying {} on loop {}", args.file.display(), r.loop_id))?;
+    println!(
+        "replayed {steps} steps of {} on loop {}",
+        args.file.display(),
+        r.loop_id
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 /// A fresh folder of this process for the files a recording holds.

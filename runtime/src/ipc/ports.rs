@@ -158,6 +158,12 @@ pub enum Delivery {
         timeout: Duration,
         shutdown: Shutdown,
     },
+    /// As [`Delivery::Wait`], for every subscriber: a replay of a recording
+    /// (`replay FILE.mcap` without `--role`), which no loop waits on.
+    WaitForAll {
+        timeout: Duration,
+        shutdown: Shutdown,
+    },
 }
 
 /// Subscriber ports a [`Delivery::Wait`] publisher waits for: the launcher's. Any other
@@ -170,13 +176,14 @@ type Waited = Arc<Mutex<HashSet<u128>>>;
 fn wait_for_room(
     timeout: Duration,
     shutdown: Shutdown,
-    waited: Waited,
+    waited: Option<Waited>,
 ) -> impl Fn(&BackpressureInfo) -> BackpressureAction + Send + 'static {
     move |info| {
-        let launcher = waited
-            .lock()
-            .map(|w| w.contains(&info.receiver_port_id))
-            .unwrap_or(false);
+        let launcher = waited.as_ref().is_none_or(|w| {
+            w.lock()
+                .map(|w| w.contains(&info.receiver_port_id))
+                .unwrap_or(false)
+        });
         if !launcher {
             BackpressureAction::DiscardData
         } else if shutdown.requested() || info.elapsed_time > timeout {
@@ -235,8 +242,11 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
                 .set_backpressure_handler(wait_for_room(
                     *timeout,
                     shutdown.clone(),
-                    waited.clone(),
+                    Some(waited.clone()),
                 )),
+            (Delivery::WaitForAll { timeout, shutdown }, true) => builder
+                .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+                .set_backpressure_handler(wait_for_room(*timeout, shutdown.clone(), None)),
         };
         let publisher = builder.create().with_context(|| {
             format!(

@@ -1,0 +1,68 @@
+//! `replay FILE.mcap` without `--role` republishes a recording on a loop's telemetry services;
+//! `cpsloop record --loop ID` records it again, frame for frame (README.md, "Recording a
+//! running loop").
+
+mod support;
+
+use std::process::Output;
+
+use cpsloop::record::Recording;
+use support::*;
+
+fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "stdout: {}\nstderr: {}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn a_republished_recording_is_recorded_again_frame_for_frame() {
+    let id = loop_id("rec-replay");
+    let dir = tempfile::tempdir().unwrap();
+    let orig = dir.path().join("orig.mcap");
+    let again = dir.path().join("again.mcap");
+    ok(&cpsloop(&[
+        "sim",
+        "--steps",
+        "3000",
+        "--out",
+        dir.path().join("sim").to_str().unwrap(),
+        "--record",
+        orig.to_str().unwrap(),
+    ]));
+    // The recorder waits for the loop's first process: here the replay.
+    let recorder = spawn(&["record", "--loop", &id, "--out", again.to_str().unwrap()]);
+    let replay = ok(&cpsloop(&[
+        "replay",
+        orig.to_str().unwrap(),
+        "--loop",
+        &id,
+        "--speed",
+        "0",
+    ]));
+    assert!(replay.contains("replayed 3000 steps"), "{replay}");
+    let out = ok(&recorder.wait_with_output().unwrap());
+    assert!(
+        out.contains("recorded 3000 steps") && out.contains("missed 0 steps"),
+        "{out}"
+    );
+    let (a, b) = (
+        Recording::read(&orig, false).unwrap(),
+        Recording::read(&again, false).unwrap(),
+    );
+    assert_eq!(a.rows().unwrap(), b.rows().unwrap());
+    assert_eq!(a.sensor_true, b.sensor_true);
+    assert_eq!(a.sensor_attacked, b.sensor_attacked);
+    assert_eq!(a.command, b.command);
+    assert_eq!(a.actuator, b.actuator);
+    assert_eq!(a.plant, b.plant);
+    assert_eq!(a.attacker, b.attacker);
+    assert_eq!(a.controller, b.controller);
+    assert_eq!(a.latency, b.latency);
+    // The scenario came with the replay (the plant's configuration), not the recorder's options.
+    assert_eq!(b.run.get("steps").map(String::as_str), Some("3000"));
+}
