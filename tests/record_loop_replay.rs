@@ -59,7 +59,21 @@ fn a_republished_recording_is_recorded_again_frame_for_frame() {
     assert_eq!(a.sensor_attacked, b.sensor_attacked);
     assert_eq!(a.command, b.command);
     assert_eq!(a.actuator, b.actuator);
-    assert_eq!(a.plant, b.plant);
+    // Step frames in order; the plant's final frame (its counters) once, wherever the
+    // writer put it among the last steps.
+    assert_eq!(
+        a.plant_steps().collect::<Vec<_>>(),
+        b.plant_steps().collect::<Vec<_>>()
+    );
+    let last = |r: &Recording| {
+        r.plant
+            .iter()
+            .filter(|p| p.flags & 1 != 0)
+            .cloned()
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(last(&a), last(&b));
+    assert_eq!(last(&a).len(), 1);
     assert_eq!(a.attacker, b.attacker);
     assert_eq!(a.controller, b.controller);
     assert_eq!(a.latency, b.latency);

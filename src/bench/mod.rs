@@ -17,6 +17,7 @@ pub mod memory;
 pub mod payload;
 pub mod poll;
 pub mod real;
+pub mod recording;
 pub mod report;
 pub mod table;
 pub mod uds;
@@ -321,6 +322,10 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     let throughput = throughput(args, &lockstep)?;
     let memory = memory_row(&ctx, progress);
     let payload = payload_rows(&ctx, progress);
+    let recording = (!ctx.shutdown.requested()).then(|| {
+        let id = format!("bench-{}-rec", ctx.pid);
+        recording::measure(&args.pin, args.steps, &id, &ctx.out)
+    });
     let report = BenchReport {
         machine: machine(load_before),
         frame_bytes: FrameSizes {
@@ -335,6 +340,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         throughput,
         memory,
         payload,
+        recording,
         pin: args.pin.to_string(),
         placement: ctx.placement.describe(),
         placement_events: ctx.placement_events.describe(),
@@ -344,7 +350,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     write_atomic(&ctx.out.join("bench.json"), format!("{json}\n").as_bytes())?;
     write_atomic(
         &ctx.out.join("bench.md"),
-        table::markdown(&report).as_bytes(),
+        (table::markdown(&report) + &recording::markdown(report.recording.as_ref())).as_bytes(),
     )?;
     let m = &report.machine;
     let subtitle = format!(

@@ -152,6 +152,9 @@ pub struct BenchReport {
     /// The payload sweep (empty when skipped; absent from reports older than the sweep).
     #[serde(default)]
     pub payload: Vec<PayloadRow>,
+    /// The loop without and with an MCAP recording (absent from older reports).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recording: Option<super::recording::RecordingCost>,
     /// `--pin` as given and the CPU of each process, for the real loops and the floors alike
     /// (empty in reports older than pinning).
     #[serde(default)]
@@ -251,6 +254,7 @@ pub mod fixture {
             throughput: None,
             memory: None,
             payload,
+            recording: None,
             pin: "auto".into(),
             placement: "plant=0,attacker=1,controller=0,launcher=0".into(),
             placement_events: "plant=0,attacker=0,controller=0,launcher=1".into(),

@@ -152,6 +152,15 @@ impl Attached {
         Ok(None)
     }
 
+    /// Whether a process of the loop other than a recorder is alive (a role killed without
+    /// deregistering its ports leaves them in the services' configuration).
+    pub fn loop_alive(&self) -> Result<bool> {
+        Ok(alive_names()?.iter().any(|n| {
+            cpsloop_common::naming::node_role(&self.loop_id, n)
+                .is_some_and(|(role, _)| role != RECORDER_ROLE)
+        }))
+    }
+
     /// How many telemetry publishers are connected (3 while the loop's roles run).
     pub fn publishers(&self) -> usize {
         self.plant.publishers() + self.attacker.publishers() + self.controller.publishers()

@@ -32,6 +32,8 @@ use crate::Outputs;
 
 /// Pause between two drains that found nothing.
 const IDLE: Duration = Duration::from_micros(200);
+/// How often an idle recorder checks that the loop's processes are still alive.
+const ALIVE_CHECK: Duration = Duration::from_millis(200);
 /// After the plant's final frame, how long to wait for the other roles' last steps.
 const TAIL: Duration = Duration::from_secs(1);
 
@@ -84,6 +86,7 @@ struct Channels {
     controller: ChannelSeen,
     /// Steps the loop ran (from the plant's final frame).
     ran: Option<u64>,
+    final_frame: Option<PlantTelemetry>,
 }
 
 /// Moves every queued frame into `rec`, counting steps; true when any arrived.
@@ -92,10 +95,12 @@ fn drain(att: &Attached, rec: &mut Recorder<NoRows>, ch: &mut Channels) -> Resul
     while let Some(b) = att.plant.try_recv()? {
         for t in b.items() {
             if t.flags & TELEMETRY_LAST != 0 {
+                // Held back until the other roles' last steps are joined (it ends the file).
                 ch.ran = Some(t.record.step);
-            } else {
-                ch.plant.observe(t.record.step);
+                ch.final_frame = Some(*t);
+                continue;
             }
+            ch.plant.observe(t.record.step);
             rec.push_plant(*t);
         }
         any = true;
@@ -149,6 +154,9 @@ pub fn record(
     }));
     let mut ch = Channels::default();
     let stop = run_until_stopped(att, &mut rec, &mut ch, when)?;
+    if let Some(last) = ch.final_frame.take() {
+        rec.push_plant(last);
+    }
     let seen = LoopSeen {
         loop_id: att.loop_id.clone(),
         stop,
@@ -174,6 +182,7 @@ fn run_until_stopped(
     let mut had_publishers = false;
     let mut ended_at: Option<Instant> = None;
     let mut role_ended_at: Option<Instant> = None;
+    let mut last_alive_check = Instant::now();
     loop {
         let any = drain(att, rec, ch)?;
         if let Some(ran) = ch.ran {
@@ -208,7 +217,13 @@ fn run_until_stopped(
         }
         let publishers = att.publishers();
         had_publishers |= publishers > 0;
-        if had_publishers && publishers == 0 && !drain(att, rec, ch)? {
+        let gone = if last_alive_check.elapsed() >= ALIVE_CHECK {
+            last_alive_check = Instant::now();
+            !att.loop_alive()?
+        } else {
+            false
+        };
+        if had_publishers && (publishers == 0 || gone) && !drain(att, rec, ch)? {
             return Ok(Stop::LoopGone);
         }
         std::thread::sleep(IDLE);

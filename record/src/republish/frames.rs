@@ -23,9 +23,10 @@ pub enum FrameError {
 }
 
 fn finite(step: u64, field: &'static str, v: &[f64]) -> Result<(), FrameError> {
-    match v.iter().all(|x| x.is_finite()) {
-        true => Ok(()),
-        false => Err(FrameError::NotFinite { step, field }),
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(FrameError::NotFinite { step, field })
     }
 }
 

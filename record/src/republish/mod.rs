@@ -11,17 +11,20 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use cpsloop_common::frames::{
     AttackerTelemetryBatch, ConfigFrame, ControllerTelemetryBatch, PlantTelemetryBatch,
-    TELEMETRY_BATCH,
+    TELEMETRY_BATCH, TELEMETRY_LAST,
 };
 use cpsloop_common::naming::Channel;
 use cpsloop_runtime::ipc::ports::Delivery;
 use cpsloop_runtime::ipc::shutdown::Shutdown;
-use cpsloop_runtime::ipc::{create_node, Tx};
+use cpsloop_runtime::ipc::{create_node, Ipc, Tx};
 use cpsloop_runtime::proc::config_check;
 use cpsloop_runtime::proc::connect::wait_until;
 use cpsloop_runtime::runtime::transport::batch::BatchTx;
 use cpsloop_runtime::runtime::transport::FrameTx;
 use cpsloop_runtime::runtime::RoleName;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::Node;
 
 use crate::read::Recording;
 use frames::{attacker_frame, controller_frame, plant_frame};
@@ -38,8 +41,78 @@ pub struct Republish {
     pub timeout: Duration,
 }
 
-/// Publishes the steps of `rec` on loop `r.loop_id`; returns the number of steps published.
-pub fn republish(rec: &Recording, r: &Republish, shutdown: &Shutdown) -> Result<u64> {
+/// The replay's ports: the three telemetry publishers (batched) and the scenario's.
+struct Ports {
+    plant: BatchTx<PlantTelemetryBatch, Tx<PlantTelemetryBatch>>,
+    attacker: BatchTx<AttackerTelemetryBatch, Tx<AttackerTelemetryBatch>>,
+    controller: BatchTx<ControllerTelemetryBatch, Tx<ControllerTelemetryBatch>>,
+    scenario: Publisher<Ipc, ConfigFrame, ()>,
+    _config: config_check::Factory,
+    _node: Node<Ipc>,
+}
+
+impl Ports {
+    /// Opens the ports and publishes the recorded scenario.
+    fn open(rec: &Recording, r: &Republish, shutdown: &Shutdown) -> Result<Self> {
+        let node = create_node(&r.loop_id, REPLAY_ROLE, None)?;
+        let id = &r.loop_id;
+        let delivery = Delivery::WaitForAll {
+            timeout: r.timeout,
+            shutdown: shutdown.clone(),
+        };
+        let (plant, attacker, controller) = (
+            Tx::telemetry(&node, id, Channel::TelemetryPlant, delivery.clone())?,
+            Tx::telemetry(&node, id, Channel::TelemetryAttacker, delivery.clone())?,
+            Tx::telemetry(&node, id, Channel::TelemetryController, delivery.clone())?,
+        );
+        let config = config_check::open(&node, id, RoleName::Plant)?;
+        let scenario = config
+            .publisher_builder()
+            .create()
+            .context("publisher of the scenario")?;
+        if let Some(text) = rec.scenario.get("scenario.toml") {
+            let frame = ConfigFrame::new(text, config_check::digest(text))
+                .with_context(|| format!("the recorded scenario is {} bytes long", text.len()))?;
+            scenario
+                .send_copy(frame)
+                .context("publishing the recorded scenario")?;
+        }
+        Ok(Self {
+            plant: BatchTx::new(plant, TELEMETRY_BATCH),
+            attacker: BatchTx::new(attacker, TELEMETRY_BATCH),
+            controller: BatchTx::new(controller, TELEMETRY_BATCH),
+            scenario,
+            _config: config,
+            _node: node,
+        })
+    }
+
+    fn subscribed(&self) -> bool {
+        self.plant.inner().subscribers() >= 1
+            && self.attacker.inner().subscribers() >= 1
+            && self.controller.inner().subscribers() >= 1
+    }
+
+    /// Connects new subscribers (a scenario subscriber gets the history now).
+    fn update(&self) -> Result<()> {
+        self.plant.inner().update_connections()?;
+        self.attacker.inner().update_connections()?;
+        self.controller.inner().update_connections()?;
+        self.scenario
+            .update_connections()
+            .context("update_connections of the scenario")
+    }
+
+    fn flush(&self) -> Result<()> {
+        self.update()?;
+        self.plant.flush()?;
+        self.attacker.flush()?;
+        self.controller.flush()
+    }
+}
+
+/// Checks the options and that the telemetry joins into whole steps.
+fn check(rec: &Recording, r: &Republish) -> Result<()> {
     cpsloop_common::naming::validate_loop_id(&r.loop_id)?;
     if !(r.speed.is_finite() && r.speed >= 0.0) {
         bail!(
@@ -47,81 +120,31 @@ pub fn republish(rec: &Recording, r: &Republish, shutdown: &Shutdown) -> Result<
             r.speed
         );
     }
-    let steps: Vec<_> = rec.plant_steps().collect();
-    let last = rec
-        .plant
-        .iter()
-        .find(|p| p.flags & cpsloop_common::frames::TELEMETRY_LAST != 0);
-    if steps.len() != rec.attacker.len() || steps.len() != rec.controller.len() {
+    let steps = rec.plant_steps().count();
+    if steps != rec.attacker.len() || steps != rec.controller.len() {
         bail!(
             "{}: the telemetry does not join into whole steps",
             rec.path.display()
         );
     }
-    let node = create_node(&r.loop_id, REPLAY_ROLE, None)?;
-    let id = &r.loop_id;
-    let delivery = Delivery::WaitForAll {
-        timeout: r.timeout,
-        shutdown: shutdown.clone(),
-    };
-    let plant =
-        Tx::<PlantTelemetryBatch>::telemetry(&node, id, Channel::TelemetryPlant, delivery.clone())?;
-    let attacker = Tx::<AttackerTelemetryBatch>::telemetry(
-        &node,
-        id,
-        Channel::TelemetryAttacker,
-        delivery.clone(),
-    )?;
-    let controller = Tx::<ControllerTelemetryBatch>::telemetry(
-        &node,
-        id,
-        Channel::TelemetryController,
-        delivery,
-    )?;
-    let config = config_check::open(&node, id, RoleName::Plant)?;
-    let config_tx = config
-        .publisher_builder()
-        .create()
-        .context("publisher of the scenario")?;
-    if let Some(text) = rec.scenario.get("scenario.toml") {
-        let frame = ConfigFrame::new(text, config_check::digest(text))
-            .with_context(|| format!("the recorded scenario is {} bytes long", text.len()))?;
-        config_tx
-            .send_copy(frame)
-            .context("publishing the recorded scenario")?;
-    }
+    Ok(())
+}
+
+/// Publishes the steps of `rec` on loop `r.loop_id`; returns the number of steps published.
+pub fn republish(rec: &Recording, r: &Republish, shutdown: &Shutdown) -> Result<u64> {
+    check(rec, r)?;
+    let ports = Ports::open(rec, r, shutdown)?;
     wait_until(
         "a subscriber on each telemetry channel",
         r.timeout,
         shutdown,
-        || plant.subscribers() >= 1 && attacker.subscribers() >= 1 && controller.subscribers() >= 1,
+        || ports.subscribed(),
     )?;
-    for tx in [
-        plant.update_connections(),
-        attacker.update_connections(),
-        controller.update_connections(),
-    ] {
-        tx?;
-    }
-    // A subscriber of the scenario gets it (the history) at the publisher's next update.
-    let offer_scenario = || {
-        iceoryx2::port::update_connections::UpdateConnections::update_connections(&config_tx)
-            .context("update_connections of the scenario")
-    };
-    offer_scenario()?;
-    let (p_tx, a_tx, c_tx) = (
-        BatchTx::new(plant, TELEMETRY_BATCH),
-        BatchTx::new(attacker, TELEMETRY_BATCH),
-        BatchTx::new(controller, TELEMETRY_BATCH),
-    );
-    let flush = || -> Result<()> {
-        offer_scenario()?;
-        p_tx.flush()?;
-        a_tx.flush()?;
-        c_tx.flush()
-    };
+    ports.update()?;
     let started = Instant::now();
-    for ((p, a), c) in steps.iter().zip(&rec.attacker).zip(&rec.controller) {
+    let steps = rec.plant_steps().zip(&rec.attacker).zip(&rec.controller);
+    let mut published = 0;
+    for ((p, a), c) in steps {
         if p.step != a.step || p.step != c.step {
             bail!(
                 "{}: telemetry out of step at step {}",
@@ -132,29 +155,36 @@ pub fn republish(rec: &Recording, r: &Republish, shutdown: &Shutdown) -> Result<
         if r.speed > 0.0 {
             let due = started + Duration::from_secs_f64((p.t.0 / r.speed).clamp(0.0, 1e9));
             if due > Instant::now() {
-                flush()?;
-                std::thread::sleep(due - Instant::now());
+                ports.flush()?;
+                std::thread::sleep(due.saturating_duration_since(Instant::now()));
             }
         }
         if shutdown.requested() {
             bail!("termination requested at step {}", p.step);
         }
-        p_tx.send(&plant_frame(p)?)?;
-        a_tx.send(&attacker_frame(a)?)?;
-        c_tx.send(&controller_frame(c)?)?;
+        ports.plant.send(&plant_frame(p)?)?;
+        ports.attacker.send(&attacker_frame(a)?)?;
+        ports.controller.send(&controller_frame(c)?)?;
+        published += 1;
     }
+    let last = rec.plant.iter().find(|p| p.flags & TELEMETRY_LAST != 0);
     if let Some(l) = last {
-        p_tx.send(&plant_frame(l)?)?;
+        ports.plant.send(&plant_frame(l)?)?;
     }
-    flush()?;
-    // Samples stay readable while this publisher lives: let the subscribers take them (a
-    // recorder leaves at the final frame), at most `LINGER`.
+    ports.flush()?;
+    linger(&ports, shutdown)?;
+    Ok(published)
+}
+
+/// Samples stay readable while their publisher lives: lets the subscribers take them (a
+/// recorder leaves at the final frame), at most [`LINGER`].
+fn linger(ports: &Ports, shutdown: &Shutdown) -> Result<()> {
     let until = Instant::now() + LINGER;
-    while p_tx.inner().subscribers() > 0 && Instant::now() < until && !shutdown.requested() {
-        offer_scenario()?;
+    while ports.plant.inner().subscribers() > 0 && Instant::now() < until && !shutdown.requested() {
+        ports.update()?;
         std::thread::sleep(Duration::from_millis(5));
     }
-    Ok(steps.len() as u64)
+    Ok(())
 }
 
 /// Longest a replay waits, after its last step, for its subscribers to take the frames.
