@@ -13,16 +13,6 @@ use cpsloop::record::Recording;
 use cpsloop_common::telemetry::write_csv_row;
 use support::*;
 
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "stdout: {}\nstderr: {}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
 /// The three roles of loop `id` started by hand, the plant last (as README.md says).
 fn roles_by_hand(id: &str, steps: &str, env: &[(&str, &str)]) -> Vec<Child> {
     ["controller", "attacker", "plant"]

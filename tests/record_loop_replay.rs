@@ -4,20 +4,8 @@
 
 mod support;
 
-use std::process::Output;
-
 use cpsloop::record::Recording;
 use support::*;
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "stdout: {}\nstderr: {}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 #[test]
 fn a_republished_recording_is_recorded_again_frame_for_frame() {

@@ -5,21 +5,10 @@
 
 mod support;
 
-use std::process::Output;
 use std::time::Duration;
 
 use cpsloop::record::Recording;
 use support::*;
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "stdout: {}\nstderr: {}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 /// The number after `label` in `text` ("missed 12 steps" → 12 for "missed ").
 fn number_after(text: &str, label: &str) -> u64 {

@@ -49,6 +49,17 @@ pub fn spawn_env(args: &[&str], env: &[(&str, &str)]) -> Child {
         .expect("cpsloop starts")
 }
 
+/// The stdout of a process that must have succeeded (its output is in the panic otherwise).
+pub fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "stdout: {}\nstderr: {}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 pub fn read(path: &Path) -> Vec<u8> {
     std::fs::read(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()))
 }

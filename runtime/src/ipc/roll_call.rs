@@ -1,7 +1,9 @@
 //! Before step 0 a role checks who else is on its services: every publisher and subscriber
 //! must belong to a live node of this loop, in the role the loop expects on that side of that
 //! channel, and carry this run's token (see [`super::token`]). Anything else is a squatter,
-//! and the role refuses to start, so a squatter never makes the plant take a step.
+//! and the role refuses to start, so a squatter never makes the plant take a step. A recorder
+//! (`cpsloop record --loop`, node role `recorder`) is a member on the telemetry channels only,
+//! with this run's token like the roles (README.md, "Recording a running loop").
 //!
 //! A publisher that joins later is refused by iceoryx2 itself (every channel has exactly one,
 //! and ours is there before the check); a subscriber that joins later can read the loop's
@@ -195,5 +197,37 @@ mod tests {
         assert!(e.to_string().contains("cannot see"), "{e}");
         // Started by hand (no token): names without a token are the loop's.
         assert_eq!(check_ports("v", None, &[publisher(2)], &nodes), Ok(()));
+    }
+
+    #[test]
+    fn a_recorder_may_read_telemetry_with_the_runs_token_only() {
+        let t = token();
+        let nodes = seen(&[
+            (1, &format!("cpsloop/v/recorder@{}", t.as_str())),
+            (2, &format!("cpsloop/v/recorder@{}", "cd".repeat(16))),
+            (3, "cpsloop/v/recorder"),
+        ]);
+        let subscriber = |channel, node| Port {
+            channel,
+            kind: PortKind::Subscriber,
+            node,
+        };
+        let tel = Channel::TelemetryPlant;
+        assert_eq!(
+            check_ports("v", Some(&t), &[subscriber(tel, 1)], &nodes),
+            Ok(())
+        );
+        for squatter in [2, 3] {
+            let e = check_ports("v", Some(&t), &[subscriber(tel, squatter)], &nodes).unwrap_err();
+            assert!(e.to_string().contains("another run token"), "{e}");
+        }
+        // Never on a data channel, where it would stand in for the peer a role waits for.
+        let e = check_ports("v", Some(&t), &[subscriber(Channel::Actuator, 1)], &nodes);
+        assert!(e.unwrap_err().to_string().contains("in another role"));
+        // By hand: a recorder without a token, as the roles.
+        assert_eq!(
+            check_ports("v", None, &[subscriber(tel, 3)], &nodes),
+            Ok(())
+        );
     }
 }
