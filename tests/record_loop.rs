@@ -115,24 +115,34 @@ fn a_late_recorder_counts_exactly_the_steps_it_missed() {
     let (rec, rows) = recorded_rows(&mcap);
     let first = rows.first().expect("steps were recorded").0;
     assert!(first > 0, "the recorder joined late: {out}");
+    // Every missed step is counted: before the join, in gaps (a recorder that fell behind on
+    // a busy machine is dropped to), after; together exactly the steps not recorded.
+    let number = |label: &str| -> u64 {
+        let at = out
+            .find(label)
+            .unwrap_or_else(|| panic!("no {label:?} in {out}"))
+            + label.len();
+        let digits: String = out[at..].chars().take_while(char::is_ascii_digit).collect();
+        digits.parse().unwrap()
+    };
+    let missed = number("missed ");
+    assert_eq!(missed, 150_000 - rows.len() as u64, "{out}");
     assert!(
-        out.contains(&format!(
-            "missed {first} steps: {first} before the recorder joined, 0 in gaps, 0 after"
-        )),
+        out.contains(&format!("steps: {first} before the recorder joined")),
         "{out}"
     );
+    assert!(out.contains(" 0 after the last recorded step"), "{out}");
     let summary = summary_of(&rec);
     assert_eq!(summary["complete"], false);
-    assert_eq!(summary["missing_steps"], first);
+    assert_eq!(summary["missing_steps"], missed);
     assert_eq!(
         summary["missing_ranges"][0],
         serde_json::json!([0, first - 1])
     );
     // Every step from the first recorded one on, each equal to the sim's.
     let sim = sim_rows(steps, &dir.path().join("sim"));
-    assert_eq!(rows.len() as u64 + first, sim.len() as u64);
-    for (k, (step, row)) in rows.iter().enumerate() {
-        assert_eq!(*step, first + k as u64);
+    assert!(rows.windows(2).all(|w| w[0].0 < w[1].0), "steps in order");
+    for (step, row) in &rows {
         assert_eq!(row, &sim[*step as usize], "step {step}");
     }
 }

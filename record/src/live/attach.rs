@@ -31,6 +31,8 @@ pub enum TokenSource {
 /// A recorder's ports on a loop.
 pub struct Attached {
     pub loop_id: String,
+    /// The scenario the loop's plant published (read by `record --loop` before subscribing).
+    pub scenario: Option<String>,
     pub plant: Rx<PlantTelemetryBatch>,
     pub attacker: Rx<AttackerTelemetryBatch>,
     pub controller: Rx<ControllerTelemetryBatch>,
@@ -86,17 +88,24 @@ pub fn attach(
     shutdown: &Shutdown,
 ) -> Result<Attached> {
     cpsloop_common::naming::validate_loop_id(loop_id)?;
-    let token = match source {
-        TokenSource::File(path) => wait_for_loop(loop_id, &path, timeout, shutdown)?,
-        TokenSource::Given(t) => t,
+    let (token, read_scenario) = match source {
+        TokenSource::File(path) => (wait_for_loop(loop_id, &path, timeout, shutdown)?, true),
+        TokenSource::Given(t) => (t, false),
     };
     let node = create_node(loop_id, RECORDER_ROLE, token.as_ref())?;
+    // Before subscribing: a recorder waiting for it must not let its queues overflow.
+    let scenario = if read_scenario {
+        published_scenario(&node, loop_id, SCENARIO_WAIT)?
+    } else {
+        None
+    };
     let started = Instant::now();
     loop {
         match subscribe(&node, loop_id) {
             Ok((plant, attacker, controller)) => {
                 return Ok(Attached {
                     loop_id: loop_id.into(),
+                    scenario,
                     plant,
                     attacker,
                     controller,
@@ -130,28 +139,31 @@ fn subscribe(node: &Node<Ipc>, loop_id: &str) -> Result<Subscribers> {
     ))
 }
 
-impl Attached {
-    /// The resolved scenario the plant published (roles started by hand do, before step 0),
-    /// if it arrives within `wait`; None for a launcher's loop or one already running.
-    pub fn loop_scenario(&self, wait: Duration) -> Result<Option<String>> {
-        let service = config_check::open(&self.node, &self.loop_id, RoleName::Plant)?;
-        let sub = service
-            .subscriber_builder()
-            .create()
-            .context("subscriber on the plant's configuration")?;
-        let started = Instant::now();
-        while started.elapsed() < wait {
-            if let Some(s) = sub
-                .receive()
-                .context("receiving the plant's configuration")?
-            {
-                return Ok(Some(s.text().to_string()));
-            }
-            std::thread::sleep(Duration::from_millis(2));
-        }
-        Ok(None)
-    }
+/// How long `record --loop` waits for the plant's published scenario.
+pub const SCENARIO_WAIT: Duration = Duration::from_millis(500);
 
+/// The resolved scenario the plant published (roles started by hand do, before step 0), if it
+/// arrives within `wait`; None for a launcher's loop or one already running.
+fn published_scenario(node: &Node<Ipc>, loop_id: &str, wait: Duration) -> Result<Option<String>> {
+    let service = config_check::open(node, loop_id, RoleName::Plant)?;
+    let sub = service
+        .subscriber_builder()
+        .create()
+        .context("subscriber on the plant's configuration")?;
+    let started = Instant::now();
+    while started.elapsed() < wait {
+        if let Some(s) = sub
+            .receive()
+            .context("receiving the plant's configuration")?
+        {
+            return Ok(Some(s.text().to_string()));
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    Ok(None)
+}
+
+impl Attached {
     /// Whether a process of the loop other than a recorder is alive (a role killed without
     /// deregistering its ports leaves them in the services' configuration).
     pub fn loop_alive(&self) -> Result<bool> {

@@ -2,19 +2,14 @@
 //! published before step 0 (roles started by hand do), else the recorder's own scenario
 //! options (a launcher's loop, or one the recorder joined after step 0).
 
-use std::time::Duration;
-
 use anyhow::{Context, Result};
 use cpsloop_runtime::load::{Loaded, ScenarioOpts};
 
 use super::attach::Attached;
 
-/// How long a recorder waits for the plant's published scenario.
-pub const SCENARIO_WAIT: Duration = Duration::from_millis(500);
-
 /// The loop's scenario (see the module's documentation); says which it took.
 pub fn loop_loaded(att: &Attached, fallback: &ScenarioOpts) -> Result<Loaded> {
-    let Some(text) = att.loop_scenario(SCENARIO_WAIT)? else {
+    let Some(text) = att.scenario.clone() else {
         tracing::warn!(
             loop_id = att.loop_id,
             "the loop's plant published no scenario (a launcher's roles do not, nor does a \

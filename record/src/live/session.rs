@@ -217,13 +217,15 @@ fn run_until_stopped(
         }
         let publishers = att.publishers();
         had_publishers |= publishers > 0;
-        let gone = if last_alive_check.elapsed() >= ALIVE_CHECK {
+        // A role's own recorder stops with its role; `record --loop` found the loop alive
+        // when it attached, so a loop without a live process has ended.
+        let gone = if when.role_ended.is_none() && last_alive_check.elapsed() >= ALIVE_CHECK {
             last_alive_check = Instant::now();
             !att.loop_alive()?
         } else {
             false
         };
-        if had_publishers && (publishers == 0 || gone) && !drain(att, rec, ch)? {
+        if ((had_publishers && publishers == 0) || gone) && !drain(att, rec, ch)? {
             return Ok(Stop::LoopGone);
         }
         std::thread::sleep(IDLE);

@@ -138,7 +138,11 @@ pub fn republish(rec: &Recording, r: &Republish, shutdown: &Shutdown) -> Result<
         "a subscriber on each telemetry channel",
         r.timeout,
         shutdown,
-        || ports.subscribed(),
+        || {
+            // A recorder reads the scenario before it subscribes to the telemetry.
+            let offered = ports.scenario.update_connections().is_ok();
+            offered && ports.subscribed()
+        },
     )?;
     ports.update()?;
     let started = Instant::now();
