@@ -8,17 +8,7 @@ use std::path::Path;
 
 use cpsloop::record::Recording;
 use cpsloop_common::telemetry::write_csv_row;
-use support::{cpsloop, loop_id};
-
-fn ok(o: &std::process::Output) -> String {
-    assert!(
-        o.status.success(),
-        "stdout: {}\nstderr: {}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use support::{cpsloop, loop_id, ok};
 
 /// The recording's rows, written as trajectory.csv writes them (shortest round-trip floats:
 /// equal text is equal bits), against the file, line by line.

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
+use cpsloop_common::frames::ConfigFrame;
 use cpsloop_common::frames::{
     AttackerTelemetryBatch, ControllerTelemetryBatch, PlantTelemetryBatch,
 };
@@ -16,6 +17,7 @@ use cpsloop_runtime::ipc::token::{read_token_file, RunToken};
 use cpsloop_runtime::ipc::{create_node, Ipc, Rx};
 use cpsloop_runtime::proc::config_check;
 use cpsloop_runtime::runtime::RoleName;
+use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::Node;
 
 use super::membership::{join_token, JoinError};
@@ -93,24 +95,34 @@ pub fn attach(
         TokenSource::Given(t) => (t, false),
     };
     let node = create_node(loop_id, RECORDER_ROLE, token.as_ref())?;
-    // Before subscribing: a recorder waiting for it must not let its queues overflow.
-    let scenario = if read_scenario {
-        published_scenario(&node, loop_id, SCENARIO_WAIT)?
+    // Subscribed first, so that the plant's configuration exchange before step 0 offers it.
+    // (Only `record --loop`: the service allows few subscribers, and a role knows its own.)
+    let config = if read_scenario {
+        Some(config_check::open(&node, loop_id, RoleName::Plant)?)
     } else {
         None
     };
+    let config_sub = config
+        .as_ref()
+        .map(|c| c.subscriber_builder().create())
+        .transpose()
+        .context("subscriber on the plant's configuration")?;
     let started = Instant::now();
     loop {
         match subscribe(&node, loop_id) {
             Ok((plant, attacker, controller)) => {
-                return Ok(Attached {
+                let mut att = Attached {
                     loop_id: loop_id.into(),
-                    scenario,
+                    scenario: None,
                     plant,
                     attacker,
                     controller,
                     node,
-                })
+                };
+                if let Some(sub) = &config_sub {
+                    att.scenario = published_scenario(sub, &att, SCENARIO_WAIT)?;
+                }
+                return Ok(att);
             }
             // The loop's processes may be creating the services right now.
             Err(e) if started.elapsed() < timeout.max(RETRY_OPEN) && !shutdown.requested() => {
@@ -143,24 +155,28 @@ fn subscribe(node: &Node<Ipc>, loop_id: &str) -> Result<Subscribers> {
 pub const SCENARIO_WAIT: Duration = Duration::from_millis(500);
 
 /// The resolved scenario the plant published (roles started by hand do, before step 0), if it
-/// arrives within `wait`; None for a launcher's loop or one already running.
-fn published_scenario(node: &Node<Ipc>, loop_id: &str, wait: Duration) -> Result<Option<String>> {
-    let service = config_check::open(node, loop_id, RoleName::Plant)?;
-    let sub = service
-        .subscriber_builder()
-        .create()
-        .context("subscriber on the plant's configuration")?;
+/// arrives within `wait` and before the loop's telemetry (which means the loop runs already,
+/// so that the recorder's queues do not overflow while it waits); None for a launcher's loop.
+fn published_scenario(
+    sub: &Subscriber<Ipc, ConfigFrame, ()>,
+    att: &Attached,
+    wait: Duration,
+) -> Result<Option<String>> {
     let started = Instant::now();
-    while started.elapsed() < wait {
+    loop {
+        // Telemetry flowing: the loop is past its exchange; what it offered has arrived.
+        let running = att.plant.has_pending()? || att.attacker.has_pending()?;
         if let Some(s) = sub
             .receive()
             .context("receiving the plant's configuration")?
         {
             return Ok(Some(s.text().to_string()));
         }
+        if running || started.elapsed() >= wait {
+            return Ok(None);
+        }
         std::thread::sleep(Duration::from_millis(2));
     }
-    Ok(None)
 }
 
 impl Attached {
