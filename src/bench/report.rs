@@ -155,6 +155,9 @@ pub struct BenchReport {
     /// The loop over Zenoh beside each lockstep row (absent from reports before it).
     #[serde(default)]
     pub zenoh: Vec<super::zenoh::ZenohRow>,
+    /// The loop without and with an MCAP recording (absent from older reports).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recording: Option<super::recording::RecordingCost>,
     /// `--pin` as given and the CPU of each process, for the real loops and the floors alike
     /// (empty in reports older than pinning).
     #[serde(default)]
@@ -255,6 +258,7 @@ pub mod fixture {
             memory: None,
             payload,
             zenoh: Vec::new(),
+            recording: None,
             pin: "auto".into(),
             placement: "plant=0,attacker=1,controller=0,launcher=0".into(),
             placement_events: "plant=0,attacker=0,controller=0,launcher=1".into(),

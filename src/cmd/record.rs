@@ -1,8 +1,12 @@
-//! Starting and finishing the recording of `sim --record` and `run --record`.
+//! Starting and finishing the recording of `sim --record` and `run --record`, and
+//! `cpsloop record --loop ID` (a recorder attached to a running loop).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
 
 use anyhow::{Context, Result};
+use cpsloop::foxglove::LiveInfo;
 use cpsloop::launcher::RunArgs;
 use cpsloop::load::Loaded;
 use cpsloop::record::info::{wall_offset, RunInfo};
@@ -25,6 +29,8 @@ pub fn start_sim(loaded: &Loaded, path: &Path) -> Result<(Recording, Box<dyn Tap
     let outputs = Outputs {
         mcap: Some(path.to_path_buf()),
         latency_csv: None,
+        // The sim runs in this one thread: nothing to give way to.
+        writer_nice: 0,
     };
     Recording::start(outputs, info).with_context(|| format!("--record {}", path.display()))
 }
@@ -47,6 +53,7 @@ pub fn start_run(
     let outputs = Outputs {
         mcap: Some(path.to_path_buf()),
         latency_csv: Some(dir.join(latency_csv::FILE)),
+        writer_nice: args.recorder_nice,
     };
     Recording::start(outputs, info).with_context(|| format!("--record {}", path.display()))
 }
@@ -67,4 +74,89 @@ pub fn finish(r: Recording, dir: &Path) -> Result<()> {
         println!("  per-step latency: {}", p.display());
     }
     Ok(())
+}
+
+/// Options of `cpsloop record`.
+#[derive(Debug, clap::Args)]
+pub struct RecordLoopArgs {
+    /// The loop to record (its roles may have been started by `run` or by hand).
+    #[arg(long = "loop", value_name = "ID")]
+    pub loop_id: String,
+    /// The MCAP file to write (the same topics as `run --record`).
+    #[arg(long, value_name = "FILE.mcap", value_parser = cpsloop::cli::parse_mcap_path)]
+    pub out: PathBuf,
+    /// Stop after this many seconds (default: at the loop's end or on Ctrl-C).
+    #[arg(long, value_name = "S", value_parser = parse_duration)]
+    pub duration: Option<f64>,
+    /// The loop's mode (as its roles were given it).
+    #[arg(long, value_enum, default_value = "lockstep")]
+    pub mode: cpsloop::cli::ModeArg,
+    /// The loop's token file (default /tmp/iceoryx2/cpsloop-<ID>.token; read only when the
+    /// loop's roles were started by a launcher).
+    #[arg(long, value_name = "FILE")]
+    pub token_file: Option<PathBuf>,
+    /// Longest wait for the loop's processes to appear, in seconds.
+    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    pub timeout: f64,
+    /// The scenario recorded when the loop's plant publishes none (a launcher's loop, or one
+    /// joined after step 0).
+    #[command(flatten)]
+    pub scenario: cpsloop::cli::ScenarioArgs,
+    #[command(flatten)]
+    pub live: super::run::FoxgloveArgs,
+}
+
+/// `--duration S`: a positive, finite number of seconds.
+fn parse_duration(arg: &str) -> Result<f64, String> {
+    match arg.parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 => Ok(s),
+        _ => Err(format!("`{arg}`: a positive number of seconds (e.g. 2.5)")),
+    }
+}
+
+/// `cpsloop record --loop ID --out FILE.mcap`: attaches, records, reports what it missed.
+pub fn record_loop(a: RecordLoopArgs) -> Result<ExitCode> {
+    use cpsloop::record::live::{self, StopWhen, TokenSource};
+    let shutdown = cpsloop::ipc::shutdown::Shutdown::install()?;
+    let token_file = a
+        .token_file
+        .clone()
+        .unwrap_or_else(|| cpsloop::ipc::token::token_path(&a.loop_id));
+    let timeout = Duration::from_secs_f64(a.timeout.clamp(0.001, 86_400.0));
+    let att = live::attach(
+        &a.loop_id,
+        TokenSource::File(token_file),
+        timeout,
+        &shutdown,
+    )?;
+    let loaded = live::scenario::loop_loaded(&att, &a.scenario.opts())?;
+    let when = StopWhen {
+        shutdown,
+        duration: a.duration.map(Duration::from_secs_f64),
+        role_ended: None,
+    };
+    let mode: cpsloop::runtime::Mode = a.mode.into();
+    let mut server = super::run::start_live(&a.live)?;
+    let live_tap = match server.as_mut() {
+        Some(s) => {
+            let info = LiveInfo::now(mode == cpsloop::runtime::Mode::Lockstep, &loaded, None);
+            Some(Box::new(s.tap(info).context("--foxglove")?) as Box<dyn Tap>)
+        }
+        None => None,
+    };
+    let r = live::record(&att, &loaded, mode, a.out.clone(), &when, live_tap)
+        .with_context(|| format!("recording loop {} into {}", a.loop_id, a.out.display()))?;
+    if let Some(server) = server {
+        super::run::finish_live(server);
+    }
+    print!("{}", r.seen.human());
+    if let Some((path, bytes)) = &r.written.mcap {
+        println!(
+            "  wrote {} messages into {} ({:.1} MB)",
+            r.written.messages,
+            path.display(),
+            *bytes as f64 / 1e6
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -88,6 +88,15 @@ pub fn start_live(f: &FoxgloveArgs) -> Result<Option<Server>> {
     Ok(Some(server))
 }
 
+/// Stops the live view (its tap was dropped) and says what it served and dropped.
+pub fn finish_live(server: Server) {
+    let s = server.finish();
+    println!(
+        "  foxglove: {} clients; {} frames and {} messages dropped for display",
+        s.clients, s.dropped_frames, s.dropped_messages
+    );
+}
+
 /// `run`, recording into `record` and serving `live` when given.
 fn run_recorded(
     args: &RunArgs,
@@ -130,11 +139,7 @@ fn run_recorded(
         super::record::finish(r, &dir)?;
     }
     if let Some(server) = live {
-        let s = server.finish();
-        println!(
-            "  foxglove: {} clients; {} frames and {} messages dropped for display",
-            s.clients, s.dropped_frames, s.dropped_messages
-        );
+        finish_live(server);
     }
     match outcome.failure {
         None => Ok(ExitCode::SUCCESS),

@@ -25,7 +25,13 @@ pub fn cpsloop(args: &[&str]) -> Output {
 /// A `cpsloop` process killed when the test thread that started it ends: a failed test
 /// leaves no loop running (its roles follow their launcher).
 pub fn spawn(args: &[&str]) -> Child {
+    spawn_env(args, &[])
+}
+
+/// [`spawn`] with extra environment variables.
+pub fn spawn_env(args: &[&str], env: &[(&str, &str)]) -> Child {
     let mut cmd = Command::new(exe());
+    cmd.envs(env.iter().copied());
     // SAFETY: the closure runs in the forked child before exec; it makes one
     // async-signal-safe system call (prctl) and allocates nothing.
     unsafe {
@@ -41,6 +47,17 @@ pub fn spawn(args: &[&str]) -> Child {
         .stderr(Stdio::piped())
         .spawn()
         .expect("cpsloop starts")
+}
+
+/// The stdout of a process that must have succeeded (its output is in the panic otherwise).
+pub fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "stdout: {}\nstderr: {}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 pub fn read(path: &Path) -> Vec<u8> {

@@ -1,0 +1,196 @@
+//! Attaching a recorder to a running loop (the process side of [`super`]): waiting until the
+//! loop has a node, choosing the run token ([`super::membership`]), creating the `recorder`
+//! node and its three telemetry subscribers, and reading the scenario the roles published.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use cpsloop_common::frames::ConfigFrame;
+use cpsloop_common::frames::{
+    AttackerTelemetryBatch, ControllerTelemetryBatch, PlantTelemetryBatch,
+};
+use cpsloop_common::naming::{Channel, RECORDER_ROLE};
+use cpsloop_runtime::ipc::roll_call::{nodes, NodeSeen};
+use cpsloop_runtime::ipc::shutdown::Shutdown;
+use cpsloop_runtime::ipc::token::{read_token_file, RunToken};
+use cpsloop_runtime::ipc::{create_node, Ipc, Rx};
+use cpsloop_runtime::proc::config_check;
+use cpsloop_runtime::runtime::RoleName;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::Node;
+
+use super::membership::{join_token, JoinError};
+
+/// Where the recorder's run token comes from.
+pub enum TokenSource {
+    /// The loop's token file (`record --loop`): used when the loop's nodes carry a token.
+    File(PathBuf),
+    /// The token of the role process the recorder runs in (None: started by hand).
+    Given(Option<RunToken>),
+}
+
+/// A recorder's ports on a loop.
+pub struct Attached {
+    pub loop_id: String,
+    /// The scenario the loop's plant published (read by `record --loop` before subscribing).
+    pub scenario: Option<String>,
+    pub plant: Rx<PlantTelemetryBatch>,
+    pub attacker: Rx<AttackerTelemetryBatch>,
+    pub controller: Rx<ControllerTelemetryBatch>,
+    pub node: Node<Ipc>,
+}
+
+/// The names of the live nodes on this machine.
+fn alive_names() -> Result<Vec<String>> {
+    Ok(nodes()?
+        .into_values()
+        .filter_map(|n| match n {
+            NodeSeen::Alive(name) => Some(name),
+            _ => None,
+        })
+        .collect())
+}
+
+/// Waits (at most `timeout`) until loop `loop_id` has a node, then the token to join it with.
+fn wait_for_loop(
+    loop_id: &str,
+    path: &std::path::Path,
+    timeout: Duration,
+    shutdown: &Shutdown,
+) -> Result<Option<RunToken>> {
+    let started = Instant::now();
+    let mut said = false;
+    loop {
+        let file = read_token_file(path).map_err(|e| format!("{e:#}"));
+        match join_token(loop_id, &alive_names()?, file) {
+            Ok(token) => return Ok(token),
+            Err(JoinError::NoLoop(_)) if !said => {
+                tracing::info!(loop_id, "waiting for the loop's processes");
+                said = true;
+            }
+            Err(JoinError::NoLoop(_)) => {}
+            Err(e) => return Err(e.into()),
+        }
+        if shutdown.requested() {
+            bail!("termination requested while waiting for loop `{loop_id}`");
+        }
+        if started.elapsed() > timeout {
+            bail!("no process of loop `{loop_id}` appeared within {timeout:?}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// Attaches to loop `loop_id` as a `recorder` node (waiting at most `timeout` for the loop).
+pub fn attach(
+    loop_id: &str,
+    source: TokenSource,
+    timeout: Duration,
+    shutdown: &Shutdown,
+) -> Result<Attached> {
+    cpsloop_common::naming::validate_loop_id(loop_id)?;
+    let (token, read_scenario) = match source {
+        TokenSource::File(path) => (wait_for_loop(loop_id, &path, timeout, shutdown)?, true),
+        TokenSource::Given(t) => (t, false),
+    };
+    let node = create_node(loop_id, RECORDER_ROLE, token.as_ref())?;
+    // Subscribed first, so that the plant's configuration exchange before step 0 offers it.
+    // (Only `record --loop`: the service allows few subscribers, and a role knows its own.)
+    let config = if read_scenario {
+        Some(config_check::open(&node, loop_id, RoleName::Plant)?)
+    } else {
+        None
+    };
+    let config_sub = config
+        .as_ref()
+        .map(|c| c.subscriber_builder().create())
+        .transpose()
+        .context("subscriber on the plant's configuration")?;
+    let started = Instant::now();
+    loop {
+        match subscribe(&node, loop_id) {
+            Ok((plant, attacker, controller)) => {
+                let mut att = Attached {
+                    loop_id: loop_id.into(),
+                    scenario: None,
+                    plant,
+                    attacker,
+                    controller,
+                    node,
+                };
+                if let Some(sub) = &config_sub {
+                    att.scenario = published_scenario(sub, &att, SCENARIO_WAIT)?;
+                }
+                return Ok(att);
+            }
+            // The loop's processes may be creating the services right now.
+            Err(e) if started.elapsed() < timeout.max(RETRY_OPEN) && !shutdown.requested() => {
+                tracing::debug!("retrying the telemetry subscribers: {e:#}");
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// Least time a recorder retries opening services that another process is creating.
+const RETRY_OPEN: Duration = Duration::from_secs(2);
+
+type Subscribers = (
+    Rx<PlantTelemetryBatch>,
+    Rx<AttackerTelemetryBatch>,
+    Rx<ControllerTelemetryBatch>,
+);
+
+fn subscribe(node: &Node<Ipc>, loop_id: &str) -> Result<Subscribers> {
+    Ok((
+        Rx::new(node, loop_id, Channel::TelemetryPlant, false)?,
+        Rx::new(node, loop_id, Channel::TelemetryAttacker, false)?,
+        Rx::new(node, loop_id, Channel::TelemetryController, false)?,
+    ))
+}
+
+/// How long `record --loop` waits for the plant's published scenario.
+pub const SCENARIO_WAIT: Duration = Duration::from_millis(500);
+
+/// The resolved scenario the plant published (roles started by hand do, before step 0), if it
+/// arrives within `wait` and before the loop's telemetry (which means the loop runs already,
+/// so that the recorder's queues do not overflow while it waits); None for a launcher's loop.
+fn published_scenario(
+    sub: &Subscriber<Ipc, ConfigFrame, ()>,
+    att: &Attached,
+    wait: Duration,
+) -> Result<Option<String>> {
+    let started = Instant::now();
+    loop {
+        // Telemetry flowing: the loop is past its exchange; what it offered has arrived.
+        let running = att.plant.has_pending()? || att.attacker.has_pending()?;
+        if let Some(s) = sub
+            .receive()
+            .context("receiving the plant's configuration")?
+        {
+            return Ok(Some(s.text().to_string()));
+        }
+        if running || started.elapsed() >= wait {
+            return Ok(None);
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+impl Attached {
+    /// Whether a process of the loop other than a recorder is alive (a role killed without
+    /// deregistering its ports leaves them in the services' configuration).
+    pub fn loop_alive(&self) -> Result<bool> {
+        Ok(alive_names()?.iter().any(|n| {
+            cpsloop_common::naming::node_role(&self.loop_id, n)
+                .is_some_and(|(role, _)| role != RECORDER_ROLE)
+        }))
+    }
+
+    /// How many telemetry publishers are connected (3 while the loop's roles run).
+    pub fn publishers(&self) -> usize {
+        self.plant.publishers() + self.attacker.publishers() + self.controller.publishers()
+    }
+}
