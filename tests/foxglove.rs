@@ -76,6 +76,64 @@ fn live_messages_match_the_trajectory_bit_for_bit() {
     }
 }
 
+/// `record --loop ID --foxglove`: the recorder of a running loop serves it live too, with the
+/// values the loop's own trajectory has.
+#[test]
+fn record_loop_serves_the_loop_it_records() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, mcap) = (dir.path().join("run"), dir.path().join("rec.mcap"));
+    let id = support::loop_id("fox-record");
+    let rec_id = id.clone();
+    let rec = client::live(
+        &[
+            "record",
+            "--loop",
+            &id,
+            "--out",
+            mcap.to_str().unwrap(),
+            "--steps",
+            "60000",
+            "--foxglove-rate",
+            "2000",
+        ],
+        rec_id,
+    );
+    let (mut ws, channels) = connect(rec.addr);
+    let subs = subscribe(&mut ws, &channels, &["/telemetry/plant"]);
+    // The recorder attaches once the client subscribed; the loop starts after it.
+    let run = cpsloop(&[
+        "run",
+        "--loop",
+        &id,
+        "--steps",
+        "60000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let got = read_until_closed(&mut ws, &subs);
+    let printed = rec.finish();
+    assert!(printed.contains("foxglove: 1 clients"), "{printed}");
+    let rows = trajectory(&out);
+    let steps: Vec<&Value> = got
+        .iter()
+        .map(|(_, _, m)| m)
+        .filter(|m| m["flags"].as_u64().unwrap_or(0) & 1 == 0)
+        .collect();
+    assert!(steps.len() > 10, "only {} live steps", steps.len());
+    for m in steps {
+        let row = &rows[&m["step"].as_u64().unwrap()];
+        assert!(
+            same_bits(&m["x"][0], &row["x1"]) && same_bits(&m["x"][1], &row["x2"]),
+            "{m}"
+        );
+    }
+}
+
 /// Realtime: commands arrive on ETM events only, each the controller's v of its step.
 #[test]
 fn a_realtime_run_serves_its_events_live() {

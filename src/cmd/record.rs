@@ -117,6 +117,8 @@ fn parse_duration(arg: &str) -> Result<f64, String> {
 /// `cpsloop record --loop ID --out FILE.mcap`: attaches, records, reports what it missed.
 pub fn record_loop(a: RecordLoopArgs) -> Result<ExitCode> {
     use cpsloop::record::live::{self, StopWhen, TokenSource};
+    // Served (and, with --foxglove-wait, waited for) before the loop is attached to.
+    let mut server = super::run::start_live(&a.live)?;
     let shutdown = cpsloop::ipc::shutdown::Shutdown::install()?;
     let token_file = a
         .token_file
@@ -136,7 +138,6 @@ pub fn record_loop(a: RecordLoopArgs) -> Result<ExitCode> {
         role_ended: None,
     };
     let mode: cpsloop::runtime::Mode = a.mode.into();
-    let mut server = super::run::start_live(&a.live)?;
     let live_tap = match server.as_mut() {
         Some(s) => {
             let info = LiveInfo::now(mode == cpsloop::runtime::Mode::Lockstep, &loaded, None);

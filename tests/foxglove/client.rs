@@ -30,8 +30,15 @@ pub fn live_run(tag: &str, out: &std::path::Path, steps: &str, extra: &[&str]) -
     let id = loop_id(tag);
     let mut args = vec!["run", "--loop", &id, "--steps", steps];
     args.extend(["--out", out.to_str().unwrap()]);
-    args.extend(["--foxglove", "0", "--foxglove-wait", "120"]);
     args.extend(extra);
+    live(&args, id.clone())
+}
+
+/// `cpsloop ARGS… --foxglove 0 --foxglove-wait 120` of loop `loop_id`, once it printed the
+/// address it serves.
+pub fn live(args: &[&str], loop_id: String) -> LiveRun {
+    let mut args = args.to_vec();
+    args.extend(["--foxglove", "0", "--foxglove-wait", "120"]);
     let mut child = spawn(&args);
     let mut stdout = BufReader::new(child.stdout.take().unwrap());
     let mut line = String::new();
@@ -52,7 +59,7 @@ pub fn live_run(tag: &str, out: &std::path::Path, steps: &str, extra: &[&str]) -
         child,
         stdout,
         addr,
-        loop_id: id,
+        loop_id,
     }
 }
 
