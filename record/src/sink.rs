@@ -177,8 +177,8 @@ struct Writing {
     profile: Option<u32>,
 }
 
-/// Loop time t (s) as MCAP log time (ns).
-fn log_ns(t: f64) -> u64 {
+/// Loop time t (s) as MCAP log time (ns); the live view stamps its messages the same way.
+pub fn log_ns(t: f64) -> u64 {
     if t.is_finite() && t > 0.0 {
         (t * 1e9).round() as u64
     } else {

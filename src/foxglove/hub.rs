@@ -48,14 +48,8 @@ impl LiveInfo {
     }
 }
 
-/// Loop time t (s) as a message timestamp (ns), as a recording's log time.
-pub fn stamp_ns(t: f64) -> u64 {
-    if t.is_finite() && t > 0.0 {
-        (t * 1e9).round() as u64
-    } else {
-        0
-    }
-}
+// Loop time t (s) as a message timestamp (ns): a recording's log time.
+use crate::record::sink::log_ns as stamp_ns;
 
 /// The hub's state.
 pub struct Hub {

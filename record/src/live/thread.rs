@@ -37,11 +37,6 @@ pub struct RecorderThread {
     handle: JoinHandle<Result<Recorded>>,
 }
 
-/// Lowers the calling thread's priority; a refusal is logged, not fatal.
-fn lower_priority() {
-    cpsloop_runtime::priority::lower_this_thread(RECORDER_NICE, "recorder");
-}
-
 /// Starts the recorder thread; returns once it is attached to the loop (so it sees step 0).
 pub fn spawn(r: RoleRecording) -> Result<RecorderThread> {
     let role_ended = Arc::new(AtomicBool::new(false));
@@ -50,7 +45,7 @@ pub fn spawn(r: RoleRecording) -> Result<RecorderThread> {
     let handle = std::thread::Builder::new()
         .name("recorder".into())
         .spawn(move || {
-            lower_priority();
+            cpsloop_runtime::priority::lower_this_thread(RECORDER_NICE, "recorder");
             let never = Shutdown::never();
             let attached = attach(
                 &r.loop_id,
