@@ -23,7 +23,7 @@ fn frames_have_stable_versioned_type_names() {
         (name::<CommandFrame>(), "cpsloop::CommandFrame.v1"),
         (name::<ActuatorFrame>(), "cpsloop::ActuatorFrame.v1"),
         (name::<PlantTelemetry>(), "cpsloop::PlantTelemetry.v1"),
-        (name::<AttackerTelemetry>(), "cpsloop::AttackerTelemetry.v1"),
+        (name::<AttackerTelemetry>(), "cpsloop::AttackerTelemetry.v2"),
         (
             name::<ControllerTelemetry>(),
             "cpsloop::ControllerTelemetry.v1",
@@ -34,7 +34,7 @@ fn frames_have_stable_versioned_type_names() {
         ),
         (
             name::<AttackerTelemetryBatch>(),
-            "cpsloop::AttackerTelemetryBatch.v1",
+            "cpsloop::AttackerTelemetryBatch.v2",
         ),
         (
             name::<ControllerTelemetryBatch>(),

@@ -110,6 +110,14 @@ fn a_lockstep_run_recording_reproduces_its_trajectory_and_replays_identically() 
     let a = &raw["/sensor/attacked"][10];
     assert!(a["send"]["mono_ns"].as_u64().unwrap() <= a["recv"]["mono_ns"].as_u64().unwrap());
     assert!(a["send"]["wall"]["sec"].as_u64().unwrap() > 1_600_000_000);
+    // Every frame of every loop channel carries both its stamps.
+    for topic in ["/sensor/true", "/sensor/attacked", "/command", "/actuator"] {
+        for m in &raw[topic] {
+            let (send, recv) = (m["send"]["mono_ns"].as_u64(), m["recv"]["mono_ns"].as_u64());
+            assert!(send.is_some() && send <= recv, "{topic}: {m}");
+        }
+    }
+    assert!(raw["/actuator"].iter().all(|m| m["dropped"] == false));
     assert_eq!(raw["/profile"].len(), 1);
     assert!(raw["/profile"][0]["text"]
         .as_str()
@@ -261,7 +269,7 @@ fn a_sim_recording_reproduces_its_trajectory() {
         .collect();
     assert_eq!(names, [(0, "none"), (1000, "paper")]);
     assert!(rec.profiles[1].text.as_deref().unwrap().contains("cos(t)"));
-    // A DoS profile's drops are not in the telemetry: the plant cannot be replayed.
+    // A DoS profile's drops are recorded frame by frame, so its plant and attacker replay.
     let dos = dir.path().join("dos.mcap");
     ok(&cpsloop(&[
         "sim",
@@ -274,9 +282,32 @@ fn a_sim_recording_reproduces_its_trajectory() {
         "--record",
         dos.to_str().unwrap(),
     ]));
-    let o = cpsloop(&["replay", dos.to_str().unwrap(), "--role", "plant"]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("does not carry which were dropped"), "{err}");
+    let with_drops = Recording::read(&dos, false).unwrap();
+    assert_eq!(with_drops.actuator.len(), 200);
+    let dropped = with_drops
+        .actuator
+        .iter()
+        .filter(|a| a.dropped == Some(true))
+        .count();
+    let kept = with_drops
+        .actuator
+        .iter()
+        .filter(|a| a.dropped == Some(false))
+        .count();
+    // Probability 0.5 over 200 frames (seeded): some of each, and every frame says which.
+    assert!(
+        dropped > 50 && kept > 50 && dropped + kept == 200,
+        "{dropped} {kept}"
+    );
+    for role in ["plant", "attacker"] {
+        let o = cpsloop(&["replay", dos.to_str().unwrap(), "--role", role]);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success() && stdout.contains("identical over 200 steps"),
+            "replay --role {role}: {stdout}{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
     assert!(rec.sensor_attacked.iter().all(|m| m.send.is_none()));
     assert!(!dir.path().join("sim/latency.csv").exists());
 }
@@ -414,6 +445,38 @@ fn a_realtime_recording_replays_the_controller_identically() {
     // Realtime sends commands on ETM events only.
     assert!(rec.command.iter().all(|c| c.event));
     assert!(rec.command.len() < rec.controller.len());
+    // Every actuator frame is recorded: each step's held command at the sample, then the ETM
+    // event if one came in the period; the plant applied at most one of them.
+    let steps = rec.controller.len();
+    let mut per_step = std::collections::BTreeMap::<u64, Vec<_>>::new();
+    for a in &rec.actuator {
+        per_step.entry(a.step).or_default().push(a);
+    }
+    assert_eq!(per_step.len(), steps);
+    let events = rec.actuator.iter().filter(|a| a.event).count();
+    assert!(events > 0, "no ETM event forwarded");
+    assert_eq!(rec.actuator.len(), steps + events);
+    for (step, frames) in &per_step {
+        assert!(
+            !frames[0].event,
+            "step {step}: the held command comes first"
+        );
+        assert!(frames.len() <= 2 && frames.iter().skip(1).all(|f| f.event));
+        assert!(frames
+            .iter()
+            .all(|f| f.dropped == Some(false) && f.send.is_some()));
+        assert!(frames.iter().filter(|f| f.recv.is_some()).count() <= 1);
+    }
+    assert!(rec.sensor_true.iter().all(|m| m.recv.is_some()));
+    // A command is stamped on arrival when its event was forwarded in its own period (on a
+    // busy machine an event can come after the next sample, unstamped: not asserted here).
+    let answered: Vec<_> = rec
+        .command
+        .iter()
+        .filter_map(|c| c.send.zip(c.recv))
+        .collect();
+    assert!(answered.len() <= events, "{} of {events}", answered.len());
+    assert!(answered.iter().all(|(s, r)| s.mono_ns <= r.mono_ns));
     let stdout = ok(&cpsloop(&[
         "replay",
         file.to_str().unwrap(),

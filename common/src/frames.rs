@@ -95,9 +95,10 @@ pub const TELEMETRY_DIVERGED: u32 = 2;
 #[cfg_attr(
     feature = "ipc",
     derive(ZeroCopySend),
-    type_name("cpsloop::AttackerTelemetry.v1")
+    type_name("cpsloop::AttackerTelemetry.v2")
 )]
 pub struct AttackerTelemetry {
+    /// The step's record; its v and ϱ_u are those of the step's last actuator frame.
     pub record: crate::telemetry::AttackRecord,
     pub lost_frames: u64,
     /// Name of the profile in force (`record.profile` is its index), for `summary.swaps`.
@@ -105,6 +106,53 @@ pub struct AttackerTelemetry {
     /// The iceoryx2 node id of the client that sent the profile in force (high, low 64 bits;
     /// 0 for the launch profile and the scenario's timeline).
     pub sender: [u64; 2],
+    /// CLOCK_MONOTONIC ns the true-state frame of the step arrived (0 = not stamped).
+    pub sensor_recv: u64,
+    /// The actuator frames sent in the step, in order: the first `forward_count`.
+    pub forwards: [Forward; MAX_FORWARDS],
+    pub forward_count: u32,
+    pub _pad: u32,
+}
+
+/// Most actuator frames the attacker sends in one step: in realtime the held command at the
+/// sample, then the ETM event answering it; in lockstep one.
+pub const MAX_FORWARDS: usize = 2;
+
+/// One actuator frame as the attacker sent it, for the telemetry (and so the recording).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::Forward.v1")
+)]
+pub struct Forward {
+    pub seq: u64,
+    pub v: f64,
+    pub rho_u: f64,
+    /// CLOCK_MONOTONIC ns the command it carries arrived from the controller (0 for the held
+    /// command forwarded at a realtime sample).
+    pub command_recv: u64,
+    /// CLOCK_MONOTONIC ns it was sent (its `stamps.attacker_actuator`).
+    pub sent: u64,
+    /// The frame's flags: [`ACTUATOR_EVENT`], [`ACTUATOR_DROPPED`].
+    pub flags: u32,
+    pub _pad: u32,
+}
+
+impl AttackerTelemetry {
+    /// The actuator frames of the step.
+    pub fn forwards(&self) -> &[Forward] {
+        &self.forwards[..(self.forward_count as usize).min(MAX_FORWARDS)]
+    }
+
+    /// Records one more actuator frame of the step (a third replaces the second: the
+    /// attacker's runner never sends one).
+    pub fn push_forward(&mut self, f: Forward) {
+        let i = (self.forward_count as usize).min(MAX_FORWARDS - 1);
+        self.forwards[i] = f;
+        self.forward_count = (i + 1) as u32;
+    }
 }
 
 /// Longest profile name a frame carries, in bytes.
@@ -438,7 +486,7 @@ telemetry_batch!(
 telemetry_batch!(
     /// The attacker's telemetry frames of up to [`TELEMETRY_BATCH`] steps.
     AttackerTelemetryBatch of AttackerTelemetry,
-    "cpsloop::AttackerTelemetryBatch.v1"
+    "cpsloop::AttackerTelemetryBatch.v2"
 );
 telemetry_batch!(
     /// The controller's telemetry frames of up to [`TELEMETRY_BATCH`] steps.

@@ -51,9 +51,10 @@ impl RunInfo {
             clock.wall_minus_mono_ns.to_string(),
         );
         run.insert(
-            "not_in_telemetry".into(),
-            "actuator.dropped (DoS); realtime: the held-command forward of a step whose ETM \
-             event followed it; the arrival stamps of sensor/true and command"
+            "not_stamped".into(),
+            "the arrival stamp of an actuator frame the plant passed over (realtime: a held \
+             command an ETM event overtook) and of a realtime ETM event that came after the \
+             next sample"
                 .into(),
         );
         if let Some(id) = &loop_id {

@@ -24,6 +24,12 @@ pub struct McapOut {
     pub messages: u64,
 }
 
+/// The chunks' zstd level. On a 40000-step lockstep run (320002 messages, 87 MB of JSON) the
+/// default level 3 gives 21.1 MB, 6 gives 20.3 MB, 8 to 12 give 19.9 MB; about 8 MB of any of
+/// them is the per-message record headers and message indexes, which do not compress. Level 9
+/// costs the writer thread about three times the CPU time of level 3 (docs/PERFORMANCE.md).
+pub const ZSTD_LEVEL: u32 = 9;
+
 impl McapOut {
     /// Creates the temporary of `path` and the channels of every topic.
     pub fn create(path: &Path) -> Result<Self> {
@@ -33,7 +39,8 @@ impl McapOut {
             .profile("")
             .library(format!("cpsloop {}", super::info::VERSION))
             // The loop's two cores are the roles': compress on the writer thread only.
-            .compression_threads(0);
+            .compression_threads(0)
+            .compression_level(ZSTD_LEVEL);
         let mut writer = opts
             .create(BufWriter::with_capacity(1 << 20, file))
             .with_context(|| format!("starting the MCAP file {}", tmp.display()))?;

@@ -3,21 +3,26 @@
 //!
 //! What the telemetry carries of each loop frame, field by field:
 //! - sensor/true (plant → attacker): seq = step, t, mode, x from the plant's record; sent at
-//!   `plant_send`. Its arrival at the attacker is not stamped (null).
+//!   `plant_send`, received at the attacker's `sensor_recv`.
 //! - sensor/attacked (attacker → controller): as sensor/true with x = the attacker's x̌;
 //!   sent at `attacker_sensor`, received at `controller_recv`.
 //! - command (controller → attacker): v and event from the controller's record (lockstep: every
-//!   step; realtime: ETM events only); sent at `controller_send`; arrival not stamped (null).
-//! - actuator (attacker → plant): v and ϱ_u as forwarded from the attacker's record, the event
-//!   flag from the controller's; sent at `attacker_actuator`, received at `plant_recv`.
-//!   Not carried: whether a DoS component dropped the frame (`dropped` is null), and in
-//!   realtime the attacker's plain forward of the held command on a step whose ETM event
-//!   followed it (the telemetry keeps the last frame of the step).
+//!   step; realtime: ETM events only); sent at `controller_send`, received when the attacker
+//!   took it (null for a realtime event that came after the next sample: the attacker then
+//!   folds it into the held command).
+//! - actuator (attacker → plant): every frame the attacker sent in the step, from its
+//!   telemetry: in realtime the held command at the sample and then the ETM event, if one
+//!   came; v, ϱ_u, the event and DoS-dropped flags as sent, sent at its own stamp. Received
+//!   at `plant_recv` for the frame the plant applied; null for one the plant passed over.
 //!
-//! Stamps are those of the frame that answered the step (the plant's telemetry carries
-//! them); a stamp of 0 (not stamped, or `sim`, which has no transport) is null.
+//! A stamp of 0 (not stamped, or `sim`, which has no transport) is null. A recording
+//! republished from a file that predates the per-frame telemetry has one actuator message
+//! per step with `dropped` null.
 
-use cpsloop_common::frames::{AttackerTelemetry, ControllerTelemetry, PlantTelemetry};
+use cpsloop_common::frames::{
+    AttackerTelemetry, ControllerTelemetry, Forward, PlantTelemetry, ACTUATOR_DROPPED,
+    ACTUATOR_EVENT,
+};
 use serde::{Deserialize, Serialize};
 
 use super::num::{nums, Num};
@@ -92,12 +97,15 @@ pub struct CommandMsg {
 /// An actuator frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ActuatorMsg {
+    /// The step (sample period) in which the attacker sent it.
     pub step: u64,
+    /// The sample it answers.
     pub seq: u64,
     pub v: Num,
     pub rho_u: Num,
     pub event: bool,
-    /// Not carried by the telemetry: always null.
+    /// A DoS component dropped the command: the plant keeps its held v, ϱ_u still applies
+    /// (null in a recording made before the telemetry carried it).
     pub dropped: Option<bool>,
     pub send: Option<Stamp>,
     pub recv: Option<Stamp>,
@@ -231,7 +239,9 @@ pub struct StepMessages {
     pub sensor_attacked: SensorMsg,
     /// None in realtime on a step without an ETM event (no command was sent).
     pub command: Option<CommandMsg>,
-    pub actuator: ActuatorMsg,
+    /// The actuator frames of the step, in the order sent (one in lockstep; in realtime the
+    /// held command, then the ETM event if one came).
+    pub actuator: Vec<ActuatorMsg>,
     pub plant: PlantMsg,
     pub attacker: AttackerMsg,
     pub controller: ControllerMsg,
@@ -260,28 +270,24 @@ pub fn step_messages(
         send: clock.stamp(send),
         recv: clock.stamp(recv),
     };
+    let command_recv = a
+        .forwards()
+        .iter()
+        .find(|f| f.command_recv != 0 && f.seq == step)
+        .map_or(0, |f| f.command_recv);
     let command = (every_step_commands || c.record.event != 0).then(|| CommandMsg {
         step,
         seq: step,
         v: Num(c.record.v),
         event: c.record.event != 0,
         send: clock.stamp(s.controller_send),
-        recv: None,
+        recv: clock.stamp(command_recv),
     });
     StepMessages {
-        sensor_true: sensor(&r.x, s.plant_send, 0),
+        sensor_true: sensor(&r.x, s.plant_send, a.sensor_recv),
         sensor_attacked: sensor(&a.record.x_attacked, s.attacker_sensor, s.controller_recv),
         command,
-        actuator: ActuatorMsg {
-            step,
-            seq: step,
-            v: Num(a.record.v),
-            rho_u: Num(a.record.rho_u),
-            event: c.record.event != 0,
-            dropped: None,
-            send: clock.stamp(s.attacker_actuator),
-            recv: clock.stamp(p.plant_recv),
-        },
+        actuator: actuator_msgs(p, a, c, clock),
         plant: plant_msg(p),
         attacker: AttackerMsg {
             step: a.record.step,
@@ -296,6 +302,44 @@ pub fn step_messages(
         controller: controller_msg(c, n),
         latency: latency_msg(p),
     }
+}
+
+/// The actuator frames of a step from the attacker's telemetry; a frame is received at
+/// `plant_recv` when it is the one the plant applied (same send stamp).
+fn actuator_msgs(
+    p: &PlantTelemetry,
+    a: &AttackerTelemetry,
+    c: &ControllerTelemetry,
+    clock: &WallOffset,
+) -> Vec<ActuatorMsg> {
+    let step = p.record.step;
+    let applied = p.stamps.attacker_actuator;
+    let msg = |f: &Forward| ActuatorMsg {
+        step,
+        seq: f.seq,
+        v: Num(f.v),
+        rho_u: Num(f.rho_u),
+        event: f.flags & ACTUATOR_EVENT != 0,
+        dropped: Some(f.flags & ACTUATOR_DROPPED != 0),
+        send: clock.stamp(f.sent),
+        recv: (f.sent != 0 && f.sent == applied)
+            .then(|| clock.stamp(p.plant_recv))
+            .flatten(),
+    };
+    if a.forward_count > 0 {
+        return a.forwards().iter().map(msg).collect();
+    }
+    // Telemetry without its frames (republished from an older recording): the record's.
+    vec![ActuatorMsg {
+        step,
+        seq: step,
+        v: Num(a.record.v),
+        rho_u: Num(a.record.rho_u),
+        event: c.record.event != 0,
+        dropped: None,
+        send: clock.stamp(applied),
+        recv: clock.stamp(p.plant_recv),
+    }]
 }
 
 /// The plant's telemetry frame as a message.

@@ -5,7 +5,7 @@
 
 use anyhow::{bail, Result};
 use cpsloop_common::frames::{
-    ActuatorFrame, AttackerTelemetry, CommandFrame, SensorFrame, FLAG_STOP,
+    ActuatorFrame, AttackerTelemetry, CommandFrame, SensorFrame, ACTUATOR_DROPPED, FLAG_STOP,
 };
 use cpsloop_runtime::runtime::role::{AttackerRole, SwapAt};
 use cpsloop_runtime::runtime::runner::{AttackerPorts, AttackerRunner, Poll, Step, SwapRequests};
@@ -145,6 +145,11 @@ pub fn attacker(rec: &Recording, loaded: &Loaded) -> Result<Verdict> {
             &[a.v, a.rho_u],
             &[want.v, want.rho_u],
         ) {
+            return Ok(differs(step, &what));
+        }
+        let dropped = a.event & ACTUATOR_DROPPED != 0;
+        if want.dropped.is_some_and(|d| d != dropped) {
+            let what = format!("actuator frame dropped = {dropped} (recorded {})", !dropped);
             return Ok(differs(step, &what));
         }
         // The telemetry of step k goes out with the attacked frame of step k + 1.

@@ -1,11 +1,12 @@
 //! `replay --role plant`: the recorded actuator frames fed into a fresh plant through the
 //! plant's runner, and every true-state frame and plant record compared with the recording.
-//! Lockstep only, and not for recordings with a DoS component: the telemetry does not carry
-//! which actuator frames were dropped, so the plant's input is not known there.
+//! Lockstep only. A recording made before the telemetry carried which actuator frames a DoS
+//! component dropped (`dropped` null) is refused when its profiles may drop frames: the
+//! plant's input is not known there.
 
 use anyhow::{bail, Result};
 use cpsloop_common::frames::{
-    ActuatorFrame, PlantTelemetry, SensorFrame, ACTUATOR_EVENT, TELEMETRY_LAST,
+    ActuatorFrame, PlantTelemetry, SensorFrame, ACTUATOR_DROPPED, ACTUATOR_EVENT, TELEMETRY_LAST,
 };
 use cpsloop_runtime::runtime::runner::{PlantRunner, Poll, Step};
 use cpsloop_runtime::runtime::transport::memory::Queue;
@@ -48,9 +49,11 @@ pub fn plant(rec: &Recording, loaded: &Loaded) -> Result<Verdict> {
             rec.mode()
         );
     }
+    let unknown_drops = rec.actuator.iter().any(|a| a.dropped.is_none());
     if let Some(p) = rec
         .profiles
         .iter()
+        .filter(|_| unknown_drops)
         .find(|p| p.text.as_deref().is_none_or(|t| t.contains("\"dos\"")))
     {
         bail!(
@@ -104,7 +107,12 @@ pub fn plant(rec: &Recording, loaded: &Loaded) -> Result<Verdict> {
             step: a.step,
             v: a.v.0,
             rho_u: a.rho_u.0,
-            event: if a.event { ACTUATOR_EVENT } else { 0 },
+            event: if a.event { ACTUATOR_EVENT } else { 0 }
+                | if a.dropped == Some(true) {
+                    ACTUATOR_DROPPED
+                } else {
+                    0
+                },
             ..Default::default()
         })?;
     }

@@ -61,7 +61,7 @@ pub fn of(topic: &str) -> (&'static str, Value) {
                 json!({
                     "step": int(), "seq": int(), "v": num(), "rho_u": num(),
                     "event": {"type": "boolean"},
-                    "dropped": {"type": ["boolean", "null"], "description": "not carried by the telemetry: null"},
+                    "dropped": {"type": ["boolean", "null"], "description": "a DoS component dropped the command (null: a recording from before this was carried)"},
                     "send": stamp(), "recv": stamp()
                 }),
             ),

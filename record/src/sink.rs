@@ -263,7 +263,10 @@ impl Writing {
         if let Some(cmd) = &m.command {
             out.write(topics::COMMAND, t, at(s.controller_send), cmd)?;
         }
-        out.write(topics::ACTUATOR, t, at(s.attacker_actuator), &m.actuator)?;
+        for a in &m.actuator {
+            let sent = a.send.map_or(t, |s| clock.wall_ns(s.mono_ns).unwrap_or(t));
+            out.write(topics::ACTUATOR, t, sent, a)?;
+        }
         out.write(topics::TELEMETRY_PLANT, t, t, &m.plant)?;
         out.write(topics::TELEMETRY_ATTACKER, t, t, &m.attacker)?;
         out.write(topics::TELEMETRY_CONTROLLER, t, t, &m.controller)?;

@@ -109,7 +109,9 @@ impl Hub {
         }
         self.publish(topics::SENSOR_TRUE, t, &m.sensor_true);
         self.publish(topics::SENSOR_ATTACKED, t, &m.sensor_attacked);
-        self.publish(topics::ACTUATOR, t, &m.actuator);
+        for frame in &m.actuator {
+            self.publish(topics::ACTUATOR, t, frame);
+        }
         self.publish(topics::TELEMETRY_PLANT, t, &m.plant);
         self.publish(topics::TELEMETRY_ATTACKER, t, &m.attacker);
         self.publish(topics::TELEMETRY_CONTROLLER, t, &m.controller);

@@ -3,12 +3,13 @@
 //! (nothing non-finite is published to another process).
 
 use cpsloop_common::frames::{
-    AttackerTelemetry, ControllerTelemetry, HopStamps, NameBytes, PlantTelemetry,
+    AttackerTelemetry, ControllerTelemetry, Forward, HopStamps, NameBytes, PlantTelemetry,
+    ACTUATOR_DROPPED, ACTUATOR_EVENT,
 };
 use cpsloop_common::telemetry::AttackRecord;
 use cpsloop_common::MAX_ORDER;
 
-use crate::messages::{AttackerMsg, ControllerMsg, PlantMsg};
+use crate::messages::{ActuatorMsg, AttackerMsg, CommandMsg, ControllerMsg, PlantMsg, Stamp};
 use crate::read::{controller_record, plant_record};
 
 /// A recorded value that cannot be published.
@@ -54,8 +55,59 @@ pub fn plant_frame(p: &PlantMsg) -> Result<PlantTelemetry, FrameError> {
     })
 }
 
-/// The attacker's telemetry frame of a message.
-pub fn attacker_frame(a: &AttackerMsg) -> Result<AttackerTelemetry, FrameError> {
+/// What the attacker's telemetry of a step carries beyond its own message: the arrival of the
+/// true-state frame, the actuator frames it sent and the command they answered.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AttackerFrames<'a> {
+    pub sensor_recv: Option<Stamp>,
+    pub actuator: &'a [ActuatorMsg],
+    pub command: Option<&'a CommandMsg>,
+}
+
+fn mono(s: Option<Stamp>) -> u64 {
+    s.map_or(0, |s| s.mono_ns)
+}
+
+/// The frames of the step as the telemetry carries them (none when the recording has no
+/// per-frame `dropped`: it predates them). The command's arrival goes with the frame that
+/// forwarded it: an event, or in lockstep the step's one frame.
+fn forwards(step: u64, f: &AttackerFrames) -> Result<Vec<Forward>, FrameError> {
+    if f.actuator.iter().any(|m| m.dropped.is_none()) {
+        return Ok(Vec::new());
+    }
+    let lockstep_frame = f.actuator.len() == 1 && f.command.is_some_and(|c| !c.event);
+    f.actuator
+        .iter()
+        .map(|m| {
+            finite(step, "actuator v, rho_u", &[m.v.0, m.rho_u.0])?;
+            let answered = m.seq == step && (m.event || lockstep_frame);
+            Ok(Forward {
+                seq: m.seq,
+                v: m.v.0,
+                rho_u: m.rho_u.0,
+                command_recv: if answered {
+                    mono(f.command.and_then(|c| c.recv))
+                } else {
+                    0
+                },
+                sent: mono(m.send),
+                flags: if m.event { ACTUATOR_EVENT } else { 0 }
+                    | if m.dropped == Some(true) {
+                        ACTUATOR_DROPPED
+                    } else {
+                        0
+                    },
+                _pad: 0,
+            })
+        })
+        .collect()
+}
+
+/// The attacker's telemetry frame of a message and the step's frames.
+pub fn attacker_frame(
+    a: &AttackerMsg,
+    frames: &AttackerFrames,
+) -> Result<AttackerTelemetry, FrameError> {
     let mut x = [0.0; MAX_ORDER];
     for (d, s) in x.iter_mut().zip(&a.x_attacked) {
         *d = s.0;
@@ -72,7 +124,7 @@ pub fn attacker_frame(a: &AttackerMsg) -> Result<AttackerTelemetry, FrameError> 
             [(id >> 64) as u64, id as u64]
         }
     };
-    Ok(AttackerTelemetry {
+    let mut t = AttackerTelemetry {
         record: AttackRecord {
             step: a.step,
             x_attacked: x,
@@ -83,7 +135,13 @@ pub fn attacker_frame(a: &AttackerMsg) -> Result<AttackerTelemetry, FrameError> 
         lost_frames: a.lost_frames,
         profile_name: NameBytes::new(&a.profile_name),
         sender,
-    })
+        sensor_recv: mono(frames.sensor_recv),
+        ..Default::default()
+    };
+    for f in forwards(a.step, frames)? {
+        t.push_forward(f);
+    }
+    Ok(t)
 }
 
 /// The controller's telemetry frame of a message.
@@ -116,7 +174,15 @@ pub fn controller_frame(c: &ControllerMsg) -> Result<ControllerTelemetry, FrameE
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::messages::{step_messages, WallOffset};
+    use crate::messages::{step_messages, StepMessages, WallOffset};
+
+    fn frames_of(m: &StepMessages) -> AttackerFrames<'_> {
+        AttackerFrames {
+            sensor_recv: m.sensor_true.recv,
+            actuator: &m.actuator,
+            command: m.command.as_ref(),
+        }
+    }
 
     #[test]
     fn frames_survive_the_round_trip_through_messages_and_nan_is_refused() {
@@ -137,10 +203,51 @@ mod tests {
         let clock = WallOffset {
             wall_minus_mono_ns: 0,
         };
+        a.sensor_recv = 12;
+        a.push_forward(Forward {
+            seq: 7,
+            v: 0.25,
+            rho_u: -0.5,
+            command_recv: 50,
+            sent: 60,
+            flags: 0,
+            _pad: 0,
+        });
+        p.stamps.attacker_actuator = 60;
         let m = step_messages(&p, &a, &c, &clock, true);
         assert_eq!(plant_frame(&m.plant), Ok(p));
-        assert_eq!(attacker_frame(&m.attacker), Ok(a));
+        assert_eq!(attacker_frame(&m.attacker, &frames_of(&m)), Ok(a));
         assert_eq!(controller_frame(&m.controller), Ok(c));
+        // Realtime: the held command, then a dropped ETM event, which the plant applied.
+        a.forward_count = 0;
+        a.push_forward(Forward {
+            command_recv: 0,
+            ..a.forwards[0]
+        });
+        a.push_forward(Forward {
+            seq: 7,
+            v: 0.75,
+            rho_u: -0.5,
+            command_recv: 70,
+            sent: 80,
+            flags: ACTUATOR_EVENT | ACTUATOR_DROPPED,
+            _pad: 0,
+        });
+        c.record.event = 1;
+        p.stamps.attacker_actuator = 80;
+        let m = step_messages(&p, &a, &c, &clock, false);
+        let recv: Vec<_> = m
+            .actuator
+            .iter()
+            .map(|f| f.recv.map(|s| s.mono_ns))
+            .collect();
+        assert_eq!(recv, [None, Some(99)]);
+        assert_eq!(m.actuator[1].dropped, Some(true));
+        assert_eq!(
+            m.command.as_ref().and_then(|c| c.recv).map(|s| s.mono_ns),
+            Some(70)
+        );
+        assert_eq!(attacker_frame(&m.attacker, &frames_of(&m)), Ok(a));
         c.record.theta[1] = f64::NAN;
         let m = step_messages(&p, &a, &c, &clock, true);
         let e = controller_frame(&m.controller).unwrap_err();

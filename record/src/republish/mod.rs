@@ -27,7 +27,7 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::Node;
 
 use crate::read::Recording;
-use frames::{attacker_frame, controller_frame, plant_frame};
+use frames::{attacker_frame, controller_frame, plant_frame, AttackerFrames};
 
 /// Node role of a replay.
 pub const REPLAY_ROLE: &str = "replay";
@@ -148,6 +148,11 @@ pub fn republish(rec: &Recording, r: &Republish, shutdown: &Shutdown) -> Result<
     let started = Instant::now();
     let steps = rec.plant_steps().zip(&rec.attacker).zip(&rec.controller);
     let mut published = 0;
+    let (mut sensors, mut actuator, mut commands) = (
+        StepCursor::new(&rec.sensor_true, |m| m.step),
+        StepCursor::new(&rec.actuator, |m| m.step),
+        StepCursor::new(&rec.command, |m| m.step),
+    );
     for ((p, a), c) in steps {
         if p.step != a.step || p.step != c.step {
             bail!(
@@ -167,7 +172,12 @@ pub fn republish(rec: &Recording, r: &Republish, shutdown: &Shutdown) -> Result<
             bail!("termination requested at step {}", p.step);
         }
         ports.plant.send(&plant_frame(p)?)?;
-        ports.attacker.send(&attacker_frame(a)?)?;
+        let frames = AttackerFrames {
+            sensor_recv: sensors.take(p.step).first().and_then(|s| s.recv),
+            actuator: actuator.take(p.step),
+            command: commands.take(p.step).first(),
+        };
+        ports.attacker.send(&attacker_frame(a, &frames)?)?;
         ports.controller.send(&controller_frame(c)?)?;
         published += 1;
     }
@@ -189,6 +199,36 @@ fn linger(ports: &Ports, shutdown: &Shutdown) -> Result<()> {
         std::thread::sleep(Duration::from_millis(5));
     }
     Ok(())
+}
+
+/// The messages of one topic, taken step by step (they are recorded in step order).
+struct StepCursor<'a, T> {
+    items: &'a [T],
+    step_of: fn(&T) -> u64,
+}
+
+impl<'a, T> StepCursor<'a, T> {
+    fn new(items: &'a [T], step_of: fn(&T) -> u64) -> Self {
+        Self { items, step_of }
+    }
+
+    /// The messages of `step` (those of earlier steps are passed over).
+    fn take(&mut self, step: u64) -> &'a [T] {
+        let skip = self
+            .items
+            .iter()
+            .take_while(|m| (self.step_of)(m) < step)
+            .count();
+        self.items = &self.items[skip..];
+        let n = self
+            .items
+            .iter()
+            .take_while(|m| (self.step_of)(m) == step)
+            .count();
+        let (now, rest) = self.items.split_at(n);
+        self.items = rest;
+        now
+    }
 }
 
 /// Longest a replay waits, after its last step, for its subscribers to take the frames.

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Result};
 use cpsloop_common::frames::{
-    ActuatorFrame, AttackerTelemetry, CommandFrame, HopStamps, SensorFrame, FLAG_STOP,
+    ActuatorFrame, AttackerTelemetry, CommandFrame, Forward, HopStamps, SensorFrame, FLAG_STOP,
 };
 use cpsloop_common::MAX_ORDER;
 
@@ -113,7 +113,10 @@ where
         }
     }
 
-    /// The actuator frame of `out` on its way to the plant; its record is this step's.
+    /// The actuator frame of `out` on its way to the plant; its record is this step's, and
+    /// the telemetry keeps the frame (`command_recv`: when its command arrived, 0 for the held
+    /// one).
+    #[allow(clippy::too_many_arguments)]
     fn forward(
         &mut self,
         xa: [f64; MAX_ORDER],
@@ -122,11 +125,21 @@ where
         step: u64,
         event: bool,
         stamps: HopStamps,
+        command_recv: u64,
     ) -> Result<()> {
         let out = self.role.on_command(xa, v);
         let frame = out.frame(seq, step, event, stamps, (self.now)());
         self.ports.actuator.send(&frame)?;
         self.t.record = out.record;
+        self.t.push_forward(Forward {
+            seq,
+            v: frame.v,
+            rho_u: frame.rho_u,
+            command_recv,
+            sent: frame.stamps.attacker_actuator,
+            flags: frame.event,
+            _pad: 0,
+        });
         Ok(())
     }
 
@@ -138,6 +151,7 @@ where
                 peer: RoleName::Plant,
             }));
         };
+        let recv = (self.now)();
         if f.flags & FLAG_STOP != 0 {
             self.phase = Phase::Done;
             self.ports.sensor_attacked.send(&f)?;
@@ -163,6 +177,8 @@ where
         self.t.sender = [(sender >> 64) as u64, sender as u64];
         self.ports.sensor_attacked.send(&out)?;
         self.flush()?;
+        self.t.sensor_recv = recv;
+        self.t.forward_count = 0;
         match self.mode {
             Mode::Lockstep => {
                 self.phase = Phase::Command {
@@ -175,7 +191,7 @@ where
                 while let Some(c) = self.ports.command.try_recv()? {
                     self.held_v = c.v;
                 }
-                self.forward(out.x, self.held_v, f.seq, f.step, false, out.stamps)?;
+                self.forward(out.x, self.held_v, f.seq, f.step, false, out.stamps, 0)?;
                 self.phase = Phase::Event {
                     xa: out.x,
                     until: Instant::now() + Duration::from_secs_f64(self.dt * 0.8),
@@ -207,8 +223,9 @@ where
                         peer: RoleName::Controller,
                     }));
                 };
+                let recv = (self.now)();
                 check_seq(self.mode, "command", seq, c.seq)?;
-                self.forward(xa, c.v, c.seq, c.step, c.event != 0, c.stamps)?;
+                self.forward(xa, c.v, c.seq, c.step, c.event != 0, c.stamps, recv)?;
                 self.pending = Some(self.t);
                 self.phase = Phase::Sensor;
                 Ok(Poll::Progress)
@@ -216,8 +233,9 @@ where
             Phase::Event { xa, until } => {
                 // Forward an event answering this sample if it comes within the period.
                 if let Some(c) = self.ports.command.try_recv()? {
+                    let recv = (self.now)();
                     self.held_v = c.v;
-                    self.forward(xa, c.v, c.seq, c.step, true, c.stamps)?;
+                    self.forward(xa, c.v, c.seq, c.step, true, c.stamps, recv)?;
                 } else if Instant::now() < until && !self.ports.sensor_true.has_pending()? {
                     return Ok(Poll::Pending(Wait::Moment));
                 }
