@@ -26,7 +26,7 @@ fn frames_have_stable_versioned_type_names() {
         (name::<AttackerTelemetry>(), "cpsloop::AttackerTelemetry.v2"),
         (
             name::<ControllerTelemetry>(),
-            "cpsloop::ControllerTelemetry.v1",
+            "cpsloop::ControllerTelemetry.v2",
         ),
         (
             name::<PlantTelemetryBatch>(),
@@ -38,7 +38,7 @@ fn frames_have_stable_versioned_type_names() {
         ),
         (
             name::<ControllerTelemetryBatch>(),
-            "cpsloop::ControllerTelemetryBatch.v1",
+            "cpsloop::ControllerTelemetryBatch.v2",
         ),
         (name::<ProfileRequest>(), "cpsloop::ProfileRequest.v1"),
         (name::<ProfileResponse>(), "cpsloop::ProfileResponse.v1"),

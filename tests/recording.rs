@@ -467,7 +467,16 @@ fn a_realtime_recording_replays_the_controller_identically() {
             .all(|f| f.dropped == Some(false) && f.send.is_some()));
         assert!(frames.iter().filter(|f| f.recv.is_some()).count() <= 1);
     }
-    assert!(rec.sensor_true.iter().all(|m| m.recv.is_some()));
+    // Each role stamps what it sent and received itself, whichever frame the plant applied.
+    assert!(rec
+        .sensor_true
+        .iter()
+        .all(|m| m.send.is_some() && m.recv.is_some()));
+    assert!(rec
+        .sensor_attacked
+        .iter()
+        .all(|m| m.send.is_some() && m.recv.is_some()));
+    assert!(rec.command.iter().all(|c| c.send.is_some()));
     // A command is stamped on arrival when its event was forwarded in its own period (on a
     // busy machine an event can come after the next sample, unstamped: not asserted here).
     let answered: Vec<_> = rec

@@ -108,6 +108,9 @@ pub struct AttackerTelemetry {
     pub sender: [u64; 2],
     /// CLOCK_MONOTONIC ns the true-state frame of the step arrived (0 = not stamped).
     pub sensor_recv: u64,
+    /// The stamps of the attacked-state frame it sent: `plant_send` (of the true-state frame
+    /// it answers) and `attacker_sensor`.
+    pub sensor_stamps: HopStamps,
     /// The actuator frames sent in the step, in order: the first `forward_count`.
     pub forwards: [Forward; MAX_FORWARDS],
     pub forward_count: u32,
@@ -326,12 +329,17 @@ impl ProfileResponse {
 #[cfg_attr(
     feature = "ipc",
     derive(ZeroCopySend),
-    type_name("cpsloop::ControllerTelemetry.v1")
+    type_name("cpsloop::ControllerTelemetry.v2")
 )]
 pub struct ControllerTelemetry {
     pub record: crate::telemetry::ControllerRecord,
     pub rejected_frames: u64,
     pub lost_frames: u64,
+    /// CLOCK_MONOTONIC ns the attacked-state frame of the step arrived (0 = not stamped).
+    pub recv: u64,
+    /// CLOCK_MONOTONIC ns its command was sent (0: none was, a realtime step without an ETM
+    /// event).
+    pub sent: u64,
 }
 
 /// Command channel frame: controller → attacker.
@@ -491,5 +499,5 @@ telemetry_batch!(
 telemetry_batch!(
     /// The controller's telemetry frames of up to [`TELEMETRY_BATCH`] steps.
     ControllerTelemetryBatch of ControllerTelemetry,
-    "cpsloop::ControllerTelemetryBatch.v1"
+    "cpsloop::ControllerTelemetryBatch.v2"
 );

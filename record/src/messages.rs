@@ -2,12 +2,13 @@
 //! (or the in-process loop) receives. Pure: the clocks come in as values.
 //!
 //! What the telemetry carries of each loop frame, field by field:
+//! Every stamp is the one the sending or receiving role took itself and put in its telemetry:
 //! - sensor/true (plant → attacker): seq = step, t, mode, x from the plant's record; sent at
-//!   `plant_send`, received at the attacker's `sensor_recv`.
+//!   its `plant_send` (as the attacker received it), received at the attacker's `sensor_recv`.
 //! - sensor/attacked (attacker → controller): as sensor/true with x = the attacker's x̌;
-//!   sent at `attacker_sensor`, received at `controller_recv`.
+//!   sent at the attacker's `attacker_sensor`, received at the controller's `recv`.
 //! - command (controller → attacker): v and event from the controller's record (lockstep: every
-//!   step; realtime: ETM events only); sent at `controller_send`, received when the attacker
+//!   step; realtime: ETM events only); sent at the controller's `sent`, received when the attacker
 //!   took it (null for a realtime event that came after the next sample: the attacker then
 //!   folds it into the held command).
 //! - actuator (attacker → plant): every frame the attacker sent in the step, from its
@@ -223,6 +224,16 @@ impl LatencyMsg {
     }
 }
 
+/// A role's own stamp `own`, else (telemetry republished from a recording that predates it)
+/// the one of the frame the plant applied.
+fn or(own: u64, applied: u64) -> u64 {
+    if own != 0 {
+        own
+    } else {
+        applied
+    }
+}
+
 /// `b − a` when both are stamped and in order.
 fn span(a: u64, b: u64) -> Option<u64> {
     (a != 0 && b != 0 && b >= a).then(|| b - a)
@@ -280,12 +291,20 @@ pub fn step_messages(
         seq: step,
         v: Num(c.record.v),
         event: c.record.event != 0,
-        send: clock.stamp(s.controller_send),
+        send: clock.stamp(or(c.sent, s.controller_send)),
         recv: clock.stamp(command_recv),
     });
     StepMessages {
-        sensor_true: sensor(&r.x, s.plant_send, a.sensor_recv),
-        sensor_attacked: sensor(&a.record.x_attacked, s.attacker_sensor, s.controller_recv),
+        sensor_true: sensor(
+            &r.x,
+            or(a.sensor_stamps.plant_send, s.plant_send),
+            a.sensor_recv,
+        ),
+        sensor_attacked: sensor(
+            &a.record.x_attacked,
+            or(a.sensor_stamps.attacker_sensor, s.attacker_sensor),
+            or(c.recv, s.controller_recv),
+        ),
         command,
         actuator: actuator_msgs(p, a, c, clock),
         plant: plant_msg(p),

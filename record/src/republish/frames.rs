@@ -9,7 +9,9 @@ use cpsloop_common::frames::{
 use cpsloop_common::telemetry::AttackRecord;
 use cpsloop_common::MAX_ORDER;
 
-use crate::messages::{ActuatorMsg, AttackerMsg, CommandMsg, ControllerMsg, PlantMsg, Stamp};
+use crate::messages::{
+    ActuatorMsg, AttackerMsg, CommandMsg, ControllerMsg, PlantMsg, SensorMsg, Stamp,
+};
 use crate::read::{controller_record, plant_record};
 
 /// A recorded value that cannot be published.
@@ -55,11 +57,12 @@ pub fn plant_frame(p: &PlantMsg) -> Result<PlantTelemetry, FrameError> {
     })
 }
 
-/// What the attacker's telemetry of a step carries beyond its own message: the arrival of the
-/// true-state frame, the actuator frames it sent and the command they answered.
+/// The loop-channel messages of a step: what the attacker's and the controller's telemetry
+/// carry beyond their own messages (the stamps they took, the actuator frames sent).
 #[derive(Debug, Clone, Copy, Default)]
-pub struct AttackerFrames<'a> {
-    pub sensor_recv: Option<Stamp>,
+pub struct StepFrames<'a> {
+    pub sensor_true: Option<&'a SensorMsg>,
+    pub sensor_attacked: Option<&'a SensorMsg>,
     pub actuator: &'a [ActuatorMsg],
     pub command: Option<&'a CommandMsg>,
 }
@@ -71,7 +74,7 @@ fn mono(s: Option<Stamp>) -> u64 {
 /// The frames of the step as the telemetry carries them (none when the recording has no
 /// per-frame `dropped`: it predates them). The command's arrival goes with the frame that
 /// forwarded it: an event, or in lockstep the step's one frame.
-fn forwards(step: u64, f: &AttackerFrames) -> Result<Vec<Forward>, FrameError> {
+fn forwards(step: u64, f: &StepFrames) -> Result<Vec<Forward>, FrameError> {
     if f.actuator.iter().any(|m| m.dropped.is_none()) {
         return Ok(Vec::new());
     }
@@ -106,7 +109,7 @@ fn forwards(step: u64, f: &AttackerFrames) -> Result<Vec<Forward>, FrameError> {
 /// The attacker's telemetry frame of a message and the step's frames.
 pub fn attacker_frame(
     a: &AttackerMsg,
-    frames: &AttackerFrames,
+    frames: &StepFrames,
 ) -> Result<AttackerTelemetry, FrameError> {
     let mut x = [0.0; MAX_ORDER];
     for (d, s) in x.iter_mut().zip(&a.x_attacked) {
@@ -135,7 +138,12 @@ pub fn attacker_frame(
         lost_frames: a.lost_frames,
         profile_name: NameBytes::new(&a.profile_name),
         sender,
-        sensor_recv: mono(frames.sensor_recv),
+        sensor_recv: mono(frames.sensor_true.and_then(|m| m.recv)),
+        sensor_stamps: HopStamps {
+            plant_send: mono(frames.sensor_true.and_then(|m| m.send)),
+            attacker_sensor: mono(frames.sensor_attacked.and_then(|m| m.send)),
+            ..HopStamps::default()
+        },
         ..Default::default()
     };
     for f in forwards(a.step, frames)? {
@@ -144,8 +152,11 @@ pub fn attacker_frame(
     Ok(t)
 }
 
-/// The controller's telemetry frame of a message.
-pub fn controller_frame(c: &ControllerMsg) -> Result<ControllerTelemetry, FrameError> {
+/// The controller's telemetry frame of a message and the step's frames.
+pub fn controller_frame(
+    c: &ControllerMsg,
+    frames: &StepFrames,
+) -> Result<ControllerTelemetry, FrameError> {
     let record = controller_record(c);
     for (field, v) in [
         ("controller z", &record.z),
@@ -168,6 +179,8 @@ pub fn controller_frame(c: &ControllerMsg) -> Result<ControllerTelemetry, FrameE
         record,
         rejected_frames: c.rejected_frames,
         lost_frames: c.lost_frames,
+        recv: mono(frames.sensor_attacked.and_then(|m| m.recv)),
+        sent: mono(frames.command.and_then(|m| m.send)),
     })
 }
 
@@ -176,9 +189,10 @@ mod tests {
     use super::*;
     use crate::messages::{step_messages, StepMessages, WallOffset};
 
-    fn frames_of(m: &StepMessages) -> AttackerFrames<'_> {
-        AttackerFrames {
-            sensor_recv: m.sensor_true.recv,
+    fn frames_of(m: &StepMessages) -> StepFrames<'_> {
+        StepFrames {
+            sensor_true: Some(&m.sensor_true),
+            sensor_attacked: Some(&m.sensor_attacked),
             actuator: &m.actuator,
             command: m.command.as_ref(),
         }
@@ -197,9 +211,11 @@ mod tests {
         a.record.x_attacked[..2].copy_from_slice(&[0.75, 1e-300]);
         a.profile_name = NameBytes::new("paper");
         a.sender = [1, 2];
+        a.sensor_stamps.plant_send = 11;
         let mut c = ControllerTelemetry::default();
         c.record.step = 7;
         c.record.nu = 0.1 + 0.2;
+        (c.recv, c.sent) = (30, 40);
         let clock = WallOffset {
             wall_minus_mono_ns: 0,
         };
@@ -217,7 +233,7 @@ mod tests {
         let m = step_messages(&p, &a, &c, &clock, true);
         assert_eq!(plant_frame(&m.plant), Ok(p));
         assert_eq!(attacker_frame(&m.attacker, &frames_of(&m)), Ok(a));
-        assert_eq!(controller_frame(&m.controller), Ok(c));
+        assert_eq!(controller_frame(&m.controller, &frames_of(&m)), Ok(c));
         // Realtime: the held command, then a dropped ETM event, which the plant applied.
         a.forward_count = 0;
         a.push_forward(Forward {
@@ -250,7 +266,7 @@ mod tests {
         assert_eq!(attacker_frame(&m.attacker, &frames_of(&m)), Ok(a));
         c.record.theta[1] = f64::NAN;
         let m = step_messages(&p, &a, &c, &clock, true);
-        let e = controller_frame(&m.controller).unwrap_err();
+        let e = controller_frame(&m.controller, &frames_of(&m)).unwrap_err();
         assert_eq!(
             e,
             FrameError::NotFinite {

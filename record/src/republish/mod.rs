@@ -27,7 +27,7 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::Node;
 
 use crate::read::Recording;
-use frames::{attacker_frame, controller_frame, plant_frame, AttackerFrames};
+use frames::{attacker_frame, controller_frame, plant_frame, StepFrames};
 
 /// Node role of a replay.
 pub const REPLAY_ROLE: &str = "replay";
@@ -148,8 +148,9 @@ pub fn republish(rec: &Recording, r: &Republish, shutdown: &Shutdown) -> Result<
     let started = Instant::now();
     let steps = rec.plant_steps().zip(&rec.attacker).zip(&rec.controller);
     let mut published = 0;
-    let (mut sensors, mut actuator, mut commands) = (
+    let (mut sensors, mut attacked, mut actuator, mut commands) = (
         StepCursor::new(&rec.sensor_true, |m| m.step),
+        StepCursor::new(&rec.sensor_attacked, |m| m.step),
         StepCursor::new(&rec.actuator, |m| m.step),
         StepCursor::new(&rec.command, |m| m.step),
     );
@@ -172,13 +173,14 @@ pub fn republish(rec: &Recording, r: &Republish, shutdown: &Shutdown) -> Result<
             bail!("termination requested at step {}", p.step);
         }
         ports.plant.send(&plant_frame(p)?)?;
-        let frames = AttackerFrames {
-            sensor_recv: sensors.take(p.step).first().and_then(|s| s.recv),
+        let frames = StepFrames {
+            sensor_true: sensors.take(p.step).first(),
+            sensor_attacked: attacked.take(p.step).first(),
             actuator: actuator.take(p.step),
             command: commands.take(p.step).first(),
         };
         ports.attacker.send(&attacker_frame(a, &frames)?)?;
-        ports.controller.send(&controller_frame(c)?)?;
+        ports.controller.send(&controller_frame(c, &frames)?)?;
         published += 1;
     }
     let last = rec.plant.iter().find(|p| p.flags & TELEMETRY_LAST != 0);

@@ -178,6 +178,7 @@ where
         self.ports.sensor_attacked.send(&out)?;
         self.flush()?;
         self.t.sensor_recv = recv;
+        self.t.sensor_stamps = out.stamps;
         self.t.forward_count = 0;
         match self.mode {
             Mode::Lockstep => {

@@ -113,11 +113,14 @@ where
         let mut stamps = f.stamps;
         stamps.controller_recv = (self.now)();
         let rec = self.role.on_attacked(f.step, &f.x[..self.n]);
+        stamps.controller_send = 0;
         if self.mode == Mode::Lockstep || rec.event != 0 {
             stamps.controller_send = (self.now)();
             self.command
                 .send(&ControllerRole::command_frame(f.seq, &rec, stamps))?;
         }
+        self.t.recv = stamps.controller_recv;
+        self.t.sent = stamps.controller_send;
         self.t.record = rec;
         self.t.rejected_frames = self.role.rejected_frames;
         self.telemetry.send(&self.t)?;
