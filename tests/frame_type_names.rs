@@ -22,7 +22,7 @@ fn frames_have_stable_versioned_type_names() {
         (name::<SensorFrame>(), "cpsloop::SensorFrame.v1"),
         (name::<CommandFrame>(), "cpsloop::CommandFrame.v1"),
         (name::<ActuatorFrame>(), "cpsloop::ActuatorFrame.v1"),
-        (name::<PlantTelemetry>(), "cpsloop::PlantTelemetry.v1"),
+        (name::<PlantTelemetry>(), "cpsloop::PlantTelemetry.v2"),
         (name::<AttackerTelemetry>(), "cpsloop::AttackerTelemetry.v1"),
         (
             name::<ControllerTelemetry>(),
@@ -30,7 +30,7 @@ fn frames_have_stable_versioned_type_names() {
         ),
         (
             name::<PlantTelemetryBatch>(),
-            "cpsloop::PlantTelemetryBatch.v1",
+            "cpsloop::PlantTelemetryBatch.v2",
         ),
         (
             name::<AttackerTelemetryBatch>(),

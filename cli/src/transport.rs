@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use cpsloop_common::naming::Channel;
+use cpsloop_runtime::runtime::transport::fault::{parse_link_fault, LinkFault};
 use cpsloop_runtime::runtime::transport::zenoh_opts::{
     parse_data_channel, parse_endpoint, TransportKind, TransportOpts,
 };
@@ -30,6 +31,20 @@ pub struct TransportArgs {
     /// options above replace its connect/listen endpoints.
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
+    /// Loss and delay injected where a Zenoh channel is sent (repeatable), e.g.
+    /// command:loss=0.01,delay=5ms[,seed=N] or all:loss=0.01; loss needs --mode realtime.
+    /// It emulates netem per frame: a dropped frame is gone (over TCP a lost packet would be
+    /// retransmitted and arrive late).
+    #[arg(long, value_name = "CHANNEL:FAULT", value_parser = link_fault)]
+    pub link_fault: Vec<FaultArg>,
+}
+
+/// One `--link-fault`: the fault of each channel it names.
+#[derive(Debug, Clone)]
+pub struct FaultArg(Vec<(Channel, LinkFault)>);
+
+fn link_fault(s: &str) -> Result<FaultArg, String> {
+    parse_link_fault(s).map(FaultArg).map_err(|e| e.to_string())
 }
 
 fn channel(s: &str) -> Result<Channel, String> {
@@ -52,6 +67,7 @@ impl From<TransportArgs> for TransportOpts {
             connect: a.zenoh_connect,
             listen: a.zenoh_listen,
             config: a.zenoh_config,
+            faults: a.link_fault.into_iter().flat_map(|f| f.0).collect(),
         }
     }
 }

@@ -67,17 +67,20 @@ pub const FLAG_STOP_INTERRUPTED: u32 = 8;
 #[cfg_attr(
     feature = "ipc",
     derive(ZeroCopySend),
-    type_name("cpsloop::PlantTelemetry.v1")
+    type_name("cpsloop::PlantTelemetry.v2")
 )]
 pub struct PlantTelemetry {
     pub record: crate::telemetry::PlantRecord,
     /// Stamps of the actuator frame that answered this step, and its arrival time.
     pub stamps: HopStamps,
     pub plant_recv: u64,
-    /// Cumulative counters of the plant process.
+    /// Cumulative counters of the plant process. Realtime: `lost_frames` samples of which no
+    /// actuator frame ever came (a later sample's did), `deadline_misses` sample periods that
+    /// ended without one, `late_frames` actuator frames that came after their sample's period.
     pub rejected_frames: u64,
     pub lost_frames: u64,
     pub deadline_misses: u64,
+    pub late_frames: u64,
     /// [`TELEMETRY_LAST`] on the final frame, [`TELEMETRY_DIVERGED`] when the run stopped
     /// because the state left the bound (then `record.step`/`record.t` say where).
     pub flags: u32,
@@ -433,7 +436,7 @@ macro_rules! telemetry_batch {
 telemetry_batch!(
     /// The plant's telemetry frames of up to [`TELEMETRY_BATCH`] steps.
     PlantTelemetryBatch of PlantTelemetry,
-    "cpsloop::PlantTelemetryBatch.v1"
+    "cpsloop::PlantTelemetryBatch.v2"
 );
 telemetry_batch!(
     /// The attacker's telemetry frames of up to [`TELEMETRY_BATCH`] steps.

@@ -49,6 +49,7 @@ pub fn plant_frame(p: &PlantMsg) -> Result<PlantTelemetry, FrameError> {
         rejected_frames: p.rejected_frames,
         lost_frames: p.lost_frames,
         deadline_misses: p.deadline_misses,
+        late_frames: 0,
         flags: p.flags,
         _pad: 0,
     })

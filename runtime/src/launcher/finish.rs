@@ -11,7 +11,7 @@ use super::{RunArgs, RunOutcome};
 use crate::ipc::cleanup::remove_dead_nodes;
 use crate::proc::Mode;
 use crate::runtime::recorder::{self, stats, Recorder};
-use crate::summary::{Outage, Summary};
+use crate::summary::{LostFrames, Outage, Summary};
 
 /// Stops and reaps the roles, drains the telemetry left, and writes the summary. A lockstep
 /// run that otherwise ended well fails if any step has no row.
@@ -60,6 +60,8 @@ fn summarize(
     failure: &Option<String>,
 ) -> Result<Summary> {
     let counters = rec.counters();
+    let [plant, attacker, controller] = rec.lost_by_receiver();
+    let by_link = LostFrames::from_gaps(plant, attacker, controller);
     let missing = std::mem::take(&mut rec.missing);
     let swaps = std::mem::take(&mut rec.swaps.swaps);
     let (rows, metrics, latency) = rec.finish();
@@ -72,12 +74,14 @@ fn summarize(
     // frame-per-step protocol in which a step without its row is a lost frame.
     summary.lost_frames = match args.mode {
         Mode::Lockstep => counters.lost_frames + missing.steps,
-        Mode::Realtime => counters.lost_frames,
+        Mode::Realtime => by_link.total(),
     };
     summary.missing_steps = Some(missing.steps);
     summary.missing_ranges = missing.ranges;
     summary.rejected_frames = counters.rejected_frames;
     summary.deadline_misses = (args.mode == Mode::Realtime).then_some(counters.deadline_misses);
+    summary.late_frames = (args.mode == Mode::Realtime).then_some(counters.late_frames);
+    summary.lost_by_channel = (args.mode == Mode::Realtime).then_some(by_link);
     let loop_rt = stats(&latency.loop_rt);
     summary.latency_covers = Some(latency_covers(args.mode, loop_rt.count));
     summary.latency_ns = Some(loop_rt);

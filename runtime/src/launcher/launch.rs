@@ -91,6 +91,8 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
             args.restart.join(",")
         );
     }
+    args.transport
+        .check_faults_in(args.mode == Mode::Realtime)?;
     let cpus = allowed_cpus().context("reading this process's CPUs")?;
     let events = args.wait.is_some_and(|w| w.uses_events());
     let placement = Placement::resolve(&args.pin, &cpus, events)?;

@@ -144,6 +144,8 @@ pub fn telemetry_batch(mode: Mode, given: Option<usize>) -> usize {
 /// that started it (if any), and runs the role.
 pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
     cpsloop_common::naming::validate_loop_id(&args.loop_id)?;
+    args.transport
+        .check_faults_in(args.mode == Mode::Realtime)?;
     // Before any thread starts, so that every thread of the role runs where it is placed.
     let placement = placement_here(&args.pin, args.wait.uses_events())?;
     // Held until the role ends (its CPUs back only matter to an embedding program).

@@ -97,6 +97,8 @@ pub struct Counters {
     pub rejected_frames: u64,
     pub lost_frames: u64,
     pub deadline_misses: u64,
+    /// Realtime: actuator frames that reached the plant after their sample's period.
+    pub late_frames: u64,
 }
 
 /// Most gaps [`MissingSteps`] lists one by one.
@@ -185,6 +187,7 @@ impl<S: Rows> Recorder<S> {
             rejected_frames: t.rejected_frames,
             lost_frames: t.lost_frames,
             deadline_misses: t.deadline_misses,
+            late_frames: t.late_frames,
         };
         if t.flags & TELEMETRY_DIVERGED != 0 {
             self.metrics.mark_diverged(t.record.step, t.record.t);
@@ -271,11 +274,29 @@ impl<S: Rows> Recorder<S> {
         Counters {
             rejected_frames: self.plant_counters.rejected_frames
                 + self.controller_counters.rejected_frames,
-            lost_frames: self.plant_counters.lost_frames
-                + self.attacker_lost
-                + self.controller_counters.lost_frames,
+            // Each receiver's gaps less those of the links before it (the attacker's).
+            lost_frames: self.attacker_lost
+                + self
+                    .controller_counters
+                    .lost_frames
+                    .saturating_sub(self.attacker_lost)
+                + self
+                    .plant_counters
+                    .lost_frames
+                    .saturating_sub(self.attacker_lost),
             deadline_misses: self.plant_counters.deadline_misses,
+            late_frames: self.plant_counters.late_frames,
         }
+    }
+
+    /// The gaps each receiver counted: the plant (samples no actuator frame answered), the
+    /// attacker (true-state frames) and the controller (attacked-state frames).
+    pub fn lost_by_receiver(&self) -> [u64; 3] {
+        [
+            self.plant_counters.lost_frames,
+            self.attacker_lost,
+            self.controller_counters.lost_frames,
+        ]
     }
 
     /// Counts the steps after the last row up to the plant's last step as missing. Only for a

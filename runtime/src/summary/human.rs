@@ -127,14 +127,25 @@ impl Summary {
         };
         let missing = self.missing_steps.unwrap_or(0);
         let steps = self.metrics.steps_run + missing;
-        format!(
-            "  deadline misses={} of {} steps ({}), missing rows={}: a miss is a sample period \
-             that ended before any actuator frame (not even the held command) arrived\n",
+        let mut s = format!(
+            "  deadline misses={} of {} steps ({}), late frames={}, missing rows={}: a miss is \
+             a sample period that ended before any actuator frame (not even the held command) \
+             arrived; a late frame arrived after its sample's period\n",
             misses,
             steps,
             percent(misses, steps),
+            self.late_frames.unwrap_or(0),
             missing
-        )
+        );
+        if let Some(l) = &self.lost_by_channel {
+            s += &format!(
+                "  lost frames (never arrived) by link: sensor/true={} sensor/attacked={} \
+                 actuator={} (samples never answered); lost commands are in --link-fault's \
+                 log lines\n",
+                l.sensor_true, l.sensor_attacked, l.actuator
+            );
+        }
+        s
     }
 
     /// "missing N rows …" with the first gaps, or nothing when no step lacks its row.

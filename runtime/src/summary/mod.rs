@@ -71,6 +71,38 @@ pub struct Outage {
     pub steps_without_fresh_data: u64,
 }
 
+/// Realtime: the data frames each link lost, as its receiver sees them (a gap in the sequence
+/// numbers). A receiver also misses what was lost before its link (a sample lost on
+/// sensor/true never reaches the controller, nor is it answered), so each count is the
+/// receiver's gaps less those upstream. Lost commands are not seen by anyone (the controller
+/// sends only events): `--link-fault` reports what it dropped on each channel in the role's log.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct LostFrames {
+    /// True-state frames the attacker never got.
+    #[serde(rename = "sensor/true")]
+    pub sensor_true: u64,
+    /// Attacked-state frames the controller never got, of samples the attacker had.
+    #[serde(rename = "sensor/attacked")]
+    pub sensor_attacked: u64,
+    /// Samples the attacker had that no actuator frame ever answered at the plant.
+    pub actuator: u64,
+}
+
+impl LostFrames {
+    /// From the gaps the plant, the attacker and the controller counted.
+    pub fn from_gaps(plant: u64, attacker: u64, controller: u64) -> Self {
+        Self {
+            sensor_true: attacker,
+            sensor_attacked: controller.saturating_sub(attacker),
+            actuator: plant.saturating_sub(attacker),
+        }
+    }
+
+    pub fn total(&self) -> u64 {
+        self.sensor_true + self.sensor_attacked + self.actuator
+    }
+}
+
 /// `summary.json`. Reading tolerates absent keys (older files, `sim` summaries without the
 /// multi-process fields): they take their defaults.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -91,7 +123,11 @@ pub struct Summary {
     /// The run's metrics, at the top level of the JSON object.
     #[serde(flatten)]
     pub metrics: RunMetrics,
+    /// Frames that never arrived (realtime: the sum of `lost_by_channel`; lockstep, which
+    /// loses no data frame: steps whose telemetry was lost).
     pub lost_frames: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lost_by_channel: Option<LostFrames>,
     /// Steps of a multi-process run without a row in trajectory.csv (telemetry lost).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub missing_steps: Option<u64>,
@@ -99,8 +135,13 @@ pub struct Summary {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub missing_ranges: Vec<[u64; 2]>,
     pub rejected_frames: u64,
+    /// Realtime: sample periods that ended before any actuator frame answering the sample.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub deadline_misses: Option<u64>,
+    /// Realtime: actuator frames that reached the plant after their sample's period (the
+    /// plant had held its command; they are discarded).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub late_frames: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub latency_ns: Option<LatencyStats>,
     #[serde(skip_serializing_if = "Option::is_none")]

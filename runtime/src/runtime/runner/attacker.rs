@@ -66,6 +66,9 @@ pub struct AttackerRunner<SR, ST, CR, AT, T, W> {
     dt: f64,
     now: fn() -> u64,
     expected: u64,
+    /// Realtime: a true-state frame has come (sequence gaps after it are lost frames; the
+    /// steps before a restarted attacker joined are not).
+    joined: bool,
     held_v: f64,
     phase: Phase,
     t: AttackerTelemetry,
@@ -99,6 +102,7 @@ where
             dt,
             now,
             expected: 0,
+            joined: false,
             held_v: 0.0,
             phase: Phase::Sensor,
             t: AttackerTelemetry::default(),
@@ -130,6 +134,15 @@ where
         Ok(())
     }
 
+    /// Realtime: counts the true-state frames missing before `seq` (the stop frame carries
+    /// the step after the last sample, so a loss at the end counts too).
+    fn count_gap(&mut self, seq: u64) {
+        if self.joined {
+            self.t.lost_frames += seq.saturating_sub(self.expected);
+        }
+        self.joined = true;
+    }
+
     fn on_sensor(&mut self) -> Result<Poll> {
         let Some(f) = self.ports.sensor_true.try_recv()? else {
             return Ok(Poll::Pending(Wait::Frame {
@@ -138,8 +151,14 @@ where
                 peer: RoleName::Plant,
             }));
         };
+        if self.mode == Mode::Realtime {
+            self.count_gap(f.seq);
+        }
         if f.flags & FLAG_STOP != 0 {
             self.phase = Phase::Done;
+            if let Some(p) = self.pending.as_mut() {
+                p.lost_frames = self.t.lost_frames;
+            }
             self.ports.sensor_attacked.send(&f)?;
             self.flush()?;
             self.ports.telemetry.flush()?;

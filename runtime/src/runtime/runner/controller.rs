@@ -25,6 +25,8 @@ pub struct ControllerRunner<R, C, T> {
     n: usize,
     now: fn() -> u64,
     expected: u64,
+    /// Realtime: an attacked-state frame has come (gaps after it are lost frames).
+    joined: bool,
     /// The run's last step (a stop frame there is the planned end).
     steps: u64,
     done: bool,
@@ -54,6 +56,7 @@ where
             n: s.plant.order,
             now,
             expected: 0,
+            joined: false,
             steps: s.steps,
             done: false,
             unexpected_stop: None,
@@ -101,8 +104,15 @@ where
             return Ok(Poll::Done);
         }
         // Lockstep: a gap breaks the one-frame-per-step protocol (the launcher reports the
-        // failure). Realtime: samples missed during an outage are counted by the plant.
+        // failure). Realtime: the frames of a gap are lost (the plant counts the periods
+        // missed); a gap right before the stop frame is not counted, no telemetry follows it.
         check_seq(self.mode, "attacked-state frame", self.expected, f.seq)?;
+        if self.mode == Mode::Realtime {
+            if self.joined {
+                self.t.lost_frames += f.seq.saturating_sub(self.expected);
+            }
+            self.joined = true;
+        }
         let Some(next) = f.seq.checked_add(1) else {
             anyhow::bail!(
                 "attacked-state frame with sequence number {}: no frame can follow it; stopping",

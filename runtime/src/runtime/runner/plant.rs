@@ -1,6 +1,7 @@
 //! The plant's runner: publishes the true state each step and applies the actuator frame.
 //! Lockstep: waits for the answer to each sample. Realtime: advances on the wall clock at the
-//! sample period and applies the newest actuator frame that arrived in time.
+//! sample period and applies the newest actuator frame that arrived in time; it counts the
+//! frames that came after their period (late) and the samples no frame ever answered (lost).
 
 use std::time::{Duration, Instant};
 
@@ -46,6 +47,9 @@ pub struct PlantRunner<S, A, T> {
     /// The realtime clock's origin: the first poll.
     started: Option<Instant>,
     k: u64,
+    /// Realtime: the lowest sample no actuator frame has answered yet, in order (a frame
+    /// answering a later sample means none will come for those before it: lost).
+    unanswered: u64,
     phase: Phase,
     /// This step's telemetry, and the previous step's, sent after the next sensor frame.
     t: PlantTelemetry,
@@ -78,6 +82,7 @@ where
             now,
             started: None,
             k: 0,
+            unanswered: 0,
             phase: Phase::Sample,
             t: PlantTelemetry::default(),
             pending: None,
@@ -134,6 +139,8 @@ where
                     steps = k,
                     rejected = self.t.rejected_frames,
                     deadline_misses = self.t.deadline_misses,
+                    late = self.t.late_frames,
+                    lost = self.t.lost_frames,
                     "plant finished"
                 );
             } else {
@@ -196,6 +203,21 @@ where
     }
 }
 
+/// Realtime bookkeeping of an actuator frame answering sample `seq`, received while sample
+/// `k` is out: (1, 0) when it is late (its period is over), and the samples before it that no
+/// frame answered, now known lost (the attacker forwards in sample order, the links keep it).
+/// `unanswered` is the lowest sample not answered yet. A frame for a sample not yet sent is
+/// neither.
+fn tally(unanswered: &mut u64, k: u64, seq: u64) -> (u64, u64) {
+    if seq > k {
+        return (0, 0);
+    }
+    let late = u64::from(seq < k);
+    let lost = seq.saturating_sub(*unanswered);
+    *unanswered = (*unanswered).max(seq.saturating_add(1));
+    (late, lost)
+}
+
 /// The end of sample period `k` of a realtime run that started at `started`:
 /// `started + (k + 1)·period`, exact in nanoseconds for any k, and the latest representable
 /// instant rather than an overflow for a run too long to end.
@@ -248,6 +270,9 @@ where
                 // An ETM event frame wins over the attacker's plain forward of the held
                 // command: the newest answer to sample k counts.
                 while let Some(a) = self.actuator.try_recv()? {
+                    let (late, lost) = tally(&mut self.unanswered, k, a.seq);
+                    self.t.late_frames += late;
+                    self.t.lost_frames += lost;
                     if a.seq == k {
                         *best = Some((a, (self.now)()));
                     }
@@ -311,6 +336,25 @@ mod tests {
             period_end(t0, p, k) - t0,
             Duration::from_micros(1000 * (k + 1))
         );
+    }
+
+    #[test]
+    fn late_and_lost_answers_are_told_apart() {
+        let mut next = 0;
+        // Sample 0 answered in time (twice: forward and event), 1 late, 2 and 3 never, 4 in
+        // time, then a late duplicate of 4.
+        assert_eq!(tally(&mut next, 0, 0), (0, 0));
+        assert_eq!(tally(&mut next, 0, 0), (0, 0));
+        assert_eq!(tally(&mut next, 2, 1), (1, 0));
+        assert_eq!(tally(&mut next, 4, 4), (0, 2));
+        assert_eq!(tally(&mut next, 5, 4), (1, 0));
+        assert_eq!(next, 5);
+        // A frame for a sample not sent yet changes nothing.
+        assert_eq!(tally(&mut next, 5, 9), (0, 0));
+        assert_eq!(next, 5);
+        // The first answers of a run lost: counted once a later one comes.
+        let mut fresh = 0;
+        assert_eq!(tally(&mut fresh, 3, 3), (0, 3));
     }
 
     #[test]

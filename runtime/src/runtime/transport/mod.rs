@@ -2,9 +2,11 @@
 //! channel if one is queued, and (for the `event` wait strategy) block until one may be.
 //! Implementations: [`memory`] (one process, what `sim` uses), iceoryx2 ([`iceoryx2`], the role
 //! processes), Unix datagram sockets ([`uds`], the bench's baseline) and Zenoh ([`zenoh`],
-//! roles on several hosts; [`zenoh_ports`] puts each data channel on the transport asked for).
+//! roles on several hosts; [`zenoh_ports`] puts each data channel on the transport asked for,
+//! behind [`fault::FaultyTx`] where a link fault is asked for).
 
 pub mod batch;
+pub mod fault;
 pub mod iceoryx2;
 pub mod memory;
 pub mod uds;

@@ -1,10 +1,13 @@
 //! Which transport carries each data channel, and the Zenoh session's options
-//! (`--transport`, `--zenoh-channels`, `--zenoh-connect`, `--zenoh-listen`, `--zenoh-config`;
-//! README "Beyond one machine").
+//! (`--transport`, `--zenoh-channels`, `--zenoh-connect`, `--zenoh-listen`, `--zenoh-config`),
+//! and the faults injected on Zenoh links (`--link-fault`, [`super::fault`]; README "Beyond one
+//! machine").
 
 use std::path::PathBuf;
 
 use cpsloop_common::naming::Channel;
+
+use super::fault::LinkFault;
 
 /// The transport of a loop's data channels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -55,6 +58,8 @@ pub struct TransportOpts {
     pub listen: Vec<String>,
     /// Zenoh's own JSON5 configuration file (mode, scouting, access control, TLS).
     pub config: Option<PathBuf>,
+    /// Loss and delay injected on the sending side of Zenoh channels (`--link-fault`).
+    pub faults: Vec<(Channel, LinkFault)>,
 }
 
 /// The channels a role's data may travel on (telemetry stays on iceoryx2).
@@ -103,8 +108,33 @@ impl TransportOpts {
         channels.iter().any(|&c| self.on_zenoh(c))
     }
 
-    /// Fails when Zenoh options are given but no data channel travels over Zenoh.
+    /// The fault injected on `channel`'s link, if any.
+    pub fn fault(&self, channel: Channel) -> Option<LinkFault> {
+        self.faults
+            .iter()
+            .find(|(c, _)| *c == channel)
+            .map(|(_, f)| *f)
+    }
+
+    /// Fails when Zenoh options are given but no data channel travels over Zenoh, or a fault
+    /// is on a channel that does not (or on one channel twice).
     pub fn validate(&self) -> Result<(), TransportOptError> {
+        for (i, (c, f)) in self.faults.iter().enumerate() {
+            let bad = |allowed: &str| TransportOptError::Value {
+                option: "--link-fault",
+                value: fault_arg(*c, f),
+                allowed: allowed.into(),
+            };
+            if !self.on_zenoh(*c) {
+                return Err(bad(
+                    "only on a channel that travels over Zenoh (--transport zenoh or \
+                     --zenoh-channels): it emulates a network link",
+                ));
+            }
+            if self.faults[..i].iter().any(|(d, _)| d == c) {
+                return Err(bad("one --link-fault per channel"));
+            }
+        }
         if self.any_on_zenoh(&DATA_CHANNELS) {
             return Ok(());
         }
@@ -139,7 +169,24 @@ impl TransportOpts {
         for e in &self.connect {
             v.extend(["--zenoh-connect".into(), e.clone()]);
         }
+        for (c, f) in &self.faults {
+            v.extend(["--link-fault".into(), fault_arg(*c, f)]);
+        }
         v
+    }
+
+    /// Fails when a fault drops frames in lockstep (where one lost frame stalls the loop).
+    pub fn check_faults_in(&self, realtime: bool) -> Result<(), TransportOptError> {
+        match self.faults.iter().find(|(_, f)| f.loss > 0.0) {
+            Some((c, f)) if !realtime => Err(TransportOptError::Value {
+                option: "--link-fault",
+                value: fault_arg(*c, f),
+                allowed: "loss only with --mode realtime (lockstep waits for every frame; \
+                          a delay alone is allowed)"
+                    .into(),
+            }),
+            _ => Ok(()),
+        }
     }
 
     /// The Zenoh configuration: the file's (or Zenoh's defaults in peer mode without
@@ -165,6 +212,18 @@ impl TransportOpts {
         }
         Ok(c)
     }
+}
+
+/// `--link-fault`'s value for `fault` on `channel` (as [`super::fault::parse_link_fault`]
+/// reads it).
+pub fn fault_arg(channel: Channel, f: &LinkFault) -> String {
+    format!(
+        "{}:loss={},delay={}ns,seed={}",
+        channel.suffix(),
+        f.loss,
+        f.delay.as_nanos(),
+        f.seed
+    )
 }
 
 /// What a launcher passes its roles: on one host the attacker (the peer of both others)
@@ -271,5 +330,38 @@ mod tests {
             e.contains("--zenoh-connect") && e.contains("--transport zenoh"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn link_faults_reach_the_roles_and_only_zenoh_channels() {
+        let faults = super::super::fault::parse_link_fault("command:loss=0.01,delay=5ms").unwrap();
+        let o = TransportOpts {
+            zenoh_channels: vec![Channel::Command],
+            faults: faults.clone(),
+            ..Default::default()
+        };
+        assert!(o.validate().is_ok());
+        let args = o.common_args();
+        let given = &args[args.len() - 1];
+        assert_eq!(
+            super::super::fault::parse_link_fault(given).unwrap(),
+            faults,
+            "{given}"
+        );
+        let e = o.check_faults_in(false).unwrap_err().to_string();
+        assert!(e.contains("--link-fault") && e.contains("realtime"), "{e}");
+        assert!(o.check_faults_in(true).is_ok());
+        let off = TransportOpts {
+            faults: super::super::fault::parse_link_fault("actuator:delay=1ms").unwrap(),
+            ..o.clone()
+        };
+        let e = off.validate().unwrap_err().to_string();
+        assert!(e.contains("actuator") && e.contains("Zenoh"), "{e}");
+        let twice = TransportOpts {
+            faults: [faults.clone(), faults].concat(),
+            ..o
+        };
+        let e = twice.validate().unwrap_err().to_string();
+        assert!(e.contains("one --link-fault per channel"), "{e}");
     }
 }

@@ -1,6 +1,7 @@
 //! A role's data channels on the transport each one is configured for ([`TransportOpts`]):
 //! iceoryx2 ports or Zenoh publishers and subscribers behind one type, so the role processes
-//! and the runner do not care which (README "Beyond one machine").
+//! and the runner do not care which (README "Beyond one machine"). A Zenoh channel with a
+//! `--link-fault` sends through [`FaultyTx`].
 
 use std::fmt::Debug;
 use std::time::Duration;
@@ -9,6 +10,7 @@ use anyhow::Result;
 use cpsloop_common::naming::Channel;
 use iceoryx2::prelude::{Node, ZeroCopySend};
 
+use super::fault::{FaultyTx, MustArrive};
 use super::wire::WireFrame;
 use super::zenoh::{ZenohLoop, ZenohRx, ZenohTx};
 use super::zenoh_opts::TransportOpts;
@@ -17,8 +19,8 @@ use crate::ipc::roll_call::Port;
 use crate::ipc::{Ipc, Rx, Tx};
 
 /// Bounds of a data frame on either transport.
-pub trait DataFrame: Debug + ZeroCopySend + Copy + WireFrame + 'static {}
-impl<T: Debug + ZeroCopySend + Copy + WireFrame + 'static> DataFrame for T {}
+pub trait DataFrame: Debug + ZeroCopySend + Copy + Send + WireFrame + MustArrive + 'static {}
+impl<T: Debug + ZeroCopySend + Copy + Send + WireFrame + MustArrive + 'static> DataFrame for T {}
 
 /// Sending side of a data channel. (One per channel for the role's life: its size does not
 /// matter, and boxing the iceoryx2 port would put an indirection on every send.)
@@ -26,6 +28,8 @@ impl<T: Debug + ZeroCopySend + Copy + WireFrame + 'static> DataFrame for T {}
 pub enum DataTx<T: DataFrame> {
     Iceoryx2(Tx<T>),
     Zenoh(ZenohTx<T>),
+    /// Over Zenoh, with injected loss and delay.
+    Faulty(FaultyTx<T, ZenohTx<T>>),
 }
 
 /// Receiving side of a data channel (unboxed, as [`DataTx`]).
@@ -41,19 +45,20 @@ impl<T: DataFrame> DataTx<T> {
         match self {
             Self::Iceoryx2(t) => t.subscribers(),
             Self::Zenoh(t) => t.subscribers(),
+            Self::Faulty(t) => t.inner().subscribers(),
         }
     }
     /// The ports on the channel for the roll call (none over Zenoh).
     pub fn ports(&self) -> Vec<Port> {
         match self {
             Self::Iceoryx2(t) => t.ports(),
-            Self::Zenoh(_) => Vec::new(),
+            Self::Zenoh(_) | Self::Faulty(_) => Vec::new(),
         }
     }
     pub fn update_connections(&self) -> Result<()> {
         match self {
             Self::Iceoryx2(t) => t.update_connections(),
-            Self::Zenoh(_) => Ok(()),
+            Self::Zenoh(_) | Self::Faulty(_) => Ok(()),
         }
     }
 }
@@ -86,6 +91,7 @@ impl<T: DataFrame> FrameTx<T> for DataTx<T> {
         match self {
             Self::Iceoryx2(t) => FrameTx::send(t, frame),
             Self::Zenoh(t) => t.send(frame),
+            Self::Faulty(t) => t.send(frame),
         }
     }
 }
@@ -147,7 +153,13 @@ impl<'a> DataPorts<'a> {
 
     pub fn tx<T: DataFrame>(&self, channel: Channel) -> Result<DataTx<T>> {
         match (&self.zenoh, self.opts.on_zenoh(channel)) {
-            (Some(z), true) => Ok(DataTx::Zenoh(z.publisher(channel)?)),
+            (Some(z), true) => {
+                let tx = z.publisher(channel)?;
+                match self.opts.fault(channel) {
+                    Some(f) => Ok(DataTx::Faulty(FaultyTx::new(tx, channel, f)?)),
+                    None => Ok(DataTx::Zenoh(tx)),
+                }
+            }
             _ => Ok(DataTx::Iceoryx2(Tx::new(
                 self.node,
                 self.loop_id,
