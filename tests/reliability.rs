@@ -122,8 +122,19 @@ fn attacker_restart_in_realtime_reports_the_outage() {
     assert_eq!(outages.len(), 1, "{outages:?}");
     assert_eq!(outages[0]["role"], "attacker");
     assert!(outages[0]["duration_s"].as_f64().unwrap() > 0.0);
-    assert!(outages[0]["steps_without_fresh_data"].as_u64().unwrap() > 0);
-    assert_eq!(s["lost_frames"], 0);
+    let outage_steps = outages[0]["steps_without_fresh_data"].as_u64().unwrap();
+    assert!(outage_steps > 0);
+    // The samples of the outage never reached the controller nor got an answer: they are
+    // lost (periods without an answer, so misses too), and nothing else is (the new attacker
+    // counts from its first frame on).
+    let lost = &s["lost_by_channel"];
+    let misses = s["deadline_misses"].as_u64().unwrap();
+    println!("outage of {outage_steps} steps, {misses} misses, lost {lost}");
+    assert_eq!(lost["sensor/true"], 0, "{s}");
+    for channel in ["sensor/attacked", "actuator"] {
+        let n = lost[channel].as_u64().unwrap();
+        assert!(n > 0 && n <= misses, "{channel}: {n}, {misses} misses: {s}");
+    }
     assert!(
         loop_leftovers(&id).is_empty(),
         "left {:?}",
