@@ -100,5 +100,13 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         actuator: ports.actuator,
     };
     let mut runner = AttackerRunner::new(attacker, dt, args.mode, ports, swaps, now_ns);
-    drive(&mut runner, &args.timing(), &shutdown)
+    let done = drive(&mut runner, &args.timing(), &shutdown);
+    if !args.transport.faults.is_empty() {
+        // The attacker's own count: no telemetry field carries it.
+        tracing::warn!(
+            late_commands = runner.late_commands(),
+            "commands that came after their sample's period"
+        );
+    }
+    done
 }

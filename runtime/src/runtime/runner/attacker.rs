@@ -69,6 +69,8 @@ pub struct AttackerRunner<SR, ST, CR, AT, T, W> {
     /// Realtime: a true-state frame has come (sequence gaps after it are lost frames; the
     /// steps before a restarted attacker joined are not).
     joined: bool,
+    /// Realtime: commands that answered a sample before the one in progress.
+    late_commands: u64,
     held_v: f64,
     phase: Phase,
     t: AttackerTelemetry,
@@ -103,6 +105,7 @@ where
             now,
             expected: 0,
             joined: false,
+            late_commands: 0,
             held_v: 0.0,
             phase: Phase::Sensor,
             t: AttackerTelemetry::default(),
@@ -132,6 +135,13 @@ where
         self.ports.actuator.send(&frame)?;
         self.t.record = out.record;
         Ok(())
+    }
+
+    /// Realtime: commands that came after their sample's period (sample `seq` or a later one
+    /// was in progress); those that came within a period were forwarded, and reach the plant
+    /// late (its `late_frames`).
+    pub fn late_commands(&self) -> u64 {
+        self.late_commands
     }
 
     /// Realtime: counts the true-state frames missing before `seq` (the stop frame carries
@@ -192,6 +202,7 @@ where
             Mode::Realtime => {
                 // Commands that arrived since the last sample (ETM events) update the held v.
                 while let Some(c) = self.ports.command.try_recv()? {
+                    self.late_commands += u64::from(c.seq < f.seq);
                     self.held_v = c.v;
                 }
                 self.forward(out.x, self.held_v, f.seq, f.step, false, out.stamps)?;
@@ -235,6 +246,7 @@ where
             Phase::Event { xa, until } => {
                 // Forward an event answering this sample if it comes within the period.
                 if let Some(c) = self.ports.command.try_recv()? {
+                    self.late_commands += u64::from(c.seq.saturating_add(1) < self.expected);
                     self.held_v = c.v;
                     self.forward(xa, c.v, c.seq, c.step, true, c.stamps)?;
                 } else if Instant::now() < until && !self.ports.sensor_true.has_pending()? {
