@@ -137,6 +137,10 @@ pub struct PlantMsg {
     pub rejected_frames: u64,
     pub lost_frames: u64,
     pub deadline_misses: u64,
+    /// Realtime: actuator frames that came after their sample's period (0 in a recording
+    /// made before it was counted).
+    #[serde(default)]
+    pub late_frames: u64,
     pub flags: u32,
 }
 
@@ -153,6 +157,10 @@ pub struct AttackerMsg {
     /// launch profile and the scenario's timeline.
     pub sender: Option<String>,
     pub lost_frames: u64,
+    /// Realtime: commands that came after their sample's period (0 in a recording made
+    /// before it was counted).
+    #[serde(default)]
+    pub late_commands: u64,
 }
 
 /// The controller's telemetry of one step (every array has n entries).
@@ -317,6 +325,7 @@ pub fn step_messages(
             profile_name: a.profile_name.as_str().to_string(),
             sender: sender_hex(a.sender),
             lost_frames: a.lost_frames,
+            late_commands: a.late_commands,
         },
         controller: controller_msg(c, n),
         latency: latency_msg(p),
@@ -384,6 +393,7 @@ pub fn plant_msg(p: &PlantTelemetry) -> PlantMsg {
         rejected_frames: p.rejected_frames,
         lost_frames: p.lost_frames,
         deadline_misses: p.deadline_misses,
+        late_frames: p.late_frames,
         flags: p.flags,
     }
 }

@@ -78,7 +78,7 @@ pub fn of(topic: &str) -> (&'static str, Value) {
                         "controller_send": int(), "attacker_actuator": int(), "plant_recv": int()
                     }},
                     "rejected_frames": int(), "lost_frames": int(), "deadline_misses": int(),
-                    "flags": int()
+                    "late_frames": int(), "flags": int()
                 }),
             ),
         ),
@@ -89,7 +89,8 @@ pub fn of(topic: &str) -> (&'static str, Value) {
                 json!({
                     "step": int(), "x_attacked": nums(), "v": num(), "rho_u": num(),
                     "profile": int(), "profile_name": {"type": "string"},
-                    "sender": {"type": ["string", "null"]}, "lost_frames": int()
+                    "sender": {"type": ["string", "null"]}, "lost_frames": int(),
+                    "late_commands": int()
                 }),
             ),
         ),

@@ -52,6 +52,7 @@ pub fn plant_frame(p: &PlantMsg) -> Result<PlantTelemetry, FrameError> {
         rejected_frames: p.rejected_frames,
         lost_frames: p.lost_frames,
         deadline_misses: p.deadline_misses,
+        late_frames: p.late_frames,
         flags: p.flags,
         _pad: 0,
     })
@@ -136,6 +137,7 @@ pub fn attacker_frame(
             profile: a.profile,
         },
         lost_frames: a.lost_frames,
+        late_commands: a.late_commands,
         profile_name: NameBytes::new(&a.profile_name),
         sender,
         sensor_recv: mono(frames.sensor_true.and_then(|m| m.recv)),

@@ -97,6 +97,10 @@ pub struct Counters {
     pub rejected_frames: u64,
     pub lost_frames: u64,
     pub deadline_misses: u64,
+    /// Realtime: actuator frames that reached the plant after their sample's period.
+    pub late_frames: u64,
+    /// Realtime: commands that reached the attacker after their sample's period.
+    pub late_commands: u64,
 }
 
 /// Most gaps [`MissingSteps`] lists one by one.
@@ -139,6 +143,7 @@ pub struct Recorder<S> {
     pub stopped: bool,
     plant_counters: Counters,
     attacker_lost: u64,
+    late_commands: u64,
     controller_counters: Counters,
     /// Steps without a row (some role's telemetry frame of that step was lost).
     pub missing: MissingSteps,
@@ -166,6 +171,7 @@ impl<S: Rows> Recorder<S> {
             stopped: false,
             plant_counters: Counters::default(),
             attacker_lost: 0,
+            late_commands: 0,
             controller_counters: Counters::default(),
             missing: MissingSteps::default(),
             next_step: 0,
@@ -185,6 +191,8 @@ impl<S: Rows> Recorder<S> {
             rejected_frames: t.rejected_frames,
             lost_frames: t.lost_frames,
             deadline_misses: t.deadline_misses,
+            late_frames: t.late_frames,
+            late_commands: 0,
         };
         if t.flags & TELEMETRY_DIVERGED != 0 {
             self.metrics.mark_diverged(t.record.step, t.record.t);
@@ -203,6 +211,7 @@ impl<S: Rows> Recorder<S> {
 
     pub fn push_attacker(&mut self, t: AttackerTelemetry) {
         self.attacker_lost = t.lost_frames;
+        self.late_commands = t.late_commands;
         self.attacker.push_back(t);
     }
 
@@ -271,11 +280,30 @@ impl<S: Rows> Recorder<S> {
         Counters {
             rejected_frames: self.plant_counters.rejected_frames
                 + self.controller_counters.rejected_frames,
-            lost_frames: self.plant_counters.lost_frames
-                + self.attacker_lost
-                + self.controller_counters.lost_frames,
+            // Each receiver's gaps less those of the links before it (the attacker's).
+            lost_frames: self.attacker_lost
+                + self
+                    .controller_counters
+                    .lost_frames
+                    .saturating_sub(self.attacker_lost)
+                + self
+                    .plant_counters
+                    .lost_frames
+                    .saturating_sub(self.attacker_lost),
             deadline_misses: self.plant_counters.deadline_misses,
+            late_frames: self.plant_counters.late_frames,
+            late_commands: self.late_commands,
         }
+    }
+
+    /// The gaps each receiver counted: the plant (samples no actuator frame answered), the
+    /// attacker (true-state frames) and the controller (attacked-state frames).
+    pub fn lost_by_receiver(&self) -> [u64; 3] {
+        [
+            self.plant_counters.lost_frames,
+            self.attacker_lost,
+            self.controller_counters.lost_frames,
+        ]
     }
 
     /// Counts the steps after the last row up to the plant's last step as missing. Only for a

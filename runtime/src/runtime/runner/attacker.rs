@@ -66,6 +66,11 @@ pub struct AttackerRunner<SR, ST, CR, AT, T, W> {
     dt: f64,
     now: fn() -> u64,
     expected: u64,
+    /// Realtime: a true-state frame has come (sequence gaps after it are lost frames; the
+    /// steps before a restarted attacker joined are not).
+    joined: bool,
+    /// Realtime: commands that answered a sample before the one in progress.
+    late_commands: u64,
     held_v: f64,
     phase: Phase,
     t: AttackerTelemetry,
@@ -99,6 +104,8 @@ where
             dt,
             now,
             expected: 0,
+            joined: false,
+            late_commands: 0,
             held_v: 0.0,
             phase: Phase::Sensor,
             t: AttackerTelemetry::default(),
@@ -143,6 +150,22 @@ where
         Ok(())
     }
 
+    /// Realtime: commands that came after their sample's period (sample `seq` or a later one
+    /// was in progress); those that came within a period were forwarded, and reach the plant
+    /// late (its `late_frames`).
+    pub fn late_commands(&self) -> u64 {
+        self.late_commands
+    }
+
+    /// Realtime: counts the true-state frames missing before `seq` (the stop frame carries
+    /// the step after the last sample, so a loss at the end counts too).
+    fn count_gap(&mut self, seq: u64) {
+        if self.joined {
+            self.t.lost_frames += seq.saturating_sub(self.expected);
+        }
+        self.joined = true;
+    }
+
     fn on_sensor(&mut self) -> Result<Poll> {
         let Some(f) = self.ports.sensor_true.try_recv()? else {
             return Ok(Poll::Pending(Wait::Frame {
@@ -152,8 +175,14 @@ where
             }));
         };
         let recv = (self.now)();
+        if self.mode == Mode::Realtime {
+            self.count_gap(f.seq);
+        }
         if f.flags & FLAG_STOP != 0 {
             self.phase = Phase::Done;
+            if let Some(p) = self.pending.as_mut() {
+                p.lost_frames = self.t.lost_frames;
+            }
             self.ports.sensor_attacked.send(&f)?;
             self.flush()?;
             self.ports.telemetry.flush()?;
@@ -190,6 +219,8 @@ where
             Mode::Realtime => {
                 // Commands that arrived since the last sample (ETM events) update the held v.
                 while let Some(c) = self.ports.command.try_recv()? {
+                    self.late_commands += u64::from(c.seq < f.seq);
+                    self.t.late_commands = self.late_commands;
                     self.held_v = c.v;
                 }
                 self.forward(out.x, self.held_v, f.seq, f.step, false, out.stamps, 0)?;
@@ -235,6 +266,8 @@ where
                 // Forward an event answering this sample if it comes within the period.
                 if let Some(c) = self.ports.command.try_recv()? {
                     let recv = (self.now)();
+                    self.late_commands += u64::from(c.seq.saturating_add(1) < self.expected);
+                    self.t.late_commands = self.late_commands;
                     self.held_v = c.v;
                     self.forward(xa, c.v, c.seq, c.step, true, c.stamps, recv)?;
                 } else if Instant::now() < until && !self.ports.sensor_true.has_pending()? {
