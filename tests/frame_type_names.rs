@@ -20,7 +20,7 @@ fn name<T: ZeroCopySend>() -> &'static str {
 fn frames_have_stable_versioned_type_names() {
     let names = [
         (name::<SensorFrame>(), "cpsloop::SensorFrame.v1"),
-        (name::<CommandFrame>(), "cpsloop::CommandFrame.v1"),
+        (name::<CommandFrame>(), "cpsloop::CommandFrame.v2"),
         (name::<ActuatorFrame>(), "cpsloop::ActuatorFrame.v1"),
         (name::<PlantTelemetry>(), "cpsloop::PlantTelemetry.v2"),
         (name::<AttackerTelemetry>(), "cpsloop::AttackerTelemetry.v2"),

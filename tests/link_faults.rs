@@ -95,7 +95,11 @@ fn a_remote_controller_behind_loss_and_delay_keeps_the_paper_attack_bounded() {
     // count a sample whose forward was dropped but which an event answered.
     assert!(sa > 0 && sa <= d["sensor/attacked"].1, "{sa} {d:?}");
     assert!(act > 0 && act <= d["actuator"].1, "{act} {d:?}");
-    assert_eq!(count(&s, &["lost_frames"]), st + sa + act);
+    // A dropped command is a gap in the commands' numbers at the attacker (but for dropped
+    // ones after the last command that arrived).
+    let cmd = count(lost, &["command"]);
+    assert!(cmd <= d["command"].1, "{cmd} {d:?}");
+    assert_eq!(count(&s, &["lost_frames"]), st + sa + act + cmd);
     // A sample never answered is a period without an answer in time.
     let misses = count(&s, &["deadline_misses"]);
     assert!(

@@ -1,13 +1,18 @@
 //! The loop over Zenoh on loopback: lockstep equals `sim` (also with only the attacker's
 //! controller-facing channels on Zenoh), realtime reports misses and hops, a killed
-//! controller is reported. (A second publisher on a channel is refused: the transport's own
-//! test, runtime/src/runtime/transport/zenoh_tests.rs; on one host iceoryx2 refuses a second
-//! controller before, at its telemetry service.)
+//! controller is reported, and a second publisher on `command` from another process fails
+//! the loop. (That intruder is this test process with a session of the transport's own: a
+//! second `cpsloop controller` on one host is refused by iceoryx2 before, at its telemetry
+//! service.)
 
 mod support;
 
 use std::time::Duration;
 
+use cpsloop::runtime::transport::zenoh::ZenohLoop;
+use cpsloop::runtime::transport::zenoh_opts::{TransportKind, TransportOpts};
+use cpsloop_common::frames::CommandFrame;
+use cpsloop_common::naming::Channel;
 use support::*;
 
 fn run(tag: &str, extra: &[&str]) -> (tempfile::TempDir, std::process::Output) {
@@ -84,11 +89,11 @@ fn realtime_over_zenoh_reports_deadline_misses_and_hops() {
     }
 }
 
-#[test]
-fn sigkill_of_the_controller_over_zenoh_is_reported() {
+/// Starts an endless run over Zenoh (plus `extra`) and waits until it writes rows.
+fn start_endless(tag: &str, extra: &[&str]) -> (tempfile::TempDir, String, std::process::Child) {
     let dir = tempfile::tempdir().unwrap();
-    let id = loop_id("kill");
-    let args = [
+    let id = loop_id(tag);
+    let mut args = vec![
         "run",
         "--transport",
         "zenoh",
@@ -99,11 +104,18 @@ fn sigkill_of_the_controller_over_zenoh_is_reported() {
         "--steps",
         "100000000",
     ];
+    args.extend_from_slice(extra);
     let child = spawn(&args);
     assert!(
         wait_for(Duration::from_secs(30), || rows_started(dir.path())),
         "no rows"
     );
+    (dir, id, child)
+}
+
+#[test]
+fn sigkill_of_the_controller_over_zenoh_is_reported() {
+    let (dir, id, child) = start_endless("kill", &[]);
     let pids = role_pids("controller", &id);
     assert_eq!(pids.len(), 1, "controller process");
     kill(pids[0], libc::SIGKILL);
@@ -117,4 +129,52 @@ fn sigkill_of_the_controller_over_zenoh_is_reported() {
     let s = summary(dir.path());
     assert_eq!(s["complete"], false);
     assert!(s["steps_run"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn a_second_publisher_on_command_from_another_process_fails_the_attacker() {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .expect("a free port")
+        .port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let (dir, id, child) = start_endless("intruder", &["--zenoh-listen", &endpoint]);
+    // This process joins the loop's Zenoh network at the attacker's endpoint and declares a
+    // publisher on the loop's command key, with the liveliness token every publisher of the
+    // transport declares. It sends nothing.
+    let opts = TransportOpts {
+        kind: TransportKind::Zenoh,
+        connect: vec![endpoint.clone()],
+        ..Default::default()
+    };
+    let intruder = ZenohLoop::open(&opts, &id, "controller").expect("a session");
+    let _publisher = intruder
+        .publisher::<CommandFrame>(Channel::Command)
+        .expect("a publisher");
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    let s = summary(dir.path());
+    assert_eq!(s["complete"], false);
+    assert!(s["steps_run"].as_u64().unwrap() > 0, "{s}");
+    let failure = s["failure"].as_str().expect("a failure").to_string();
+    // The attacker, the command channel's subscriber, refuses it at its next frame; the
+    // controller (the other publisher) and the plant are stopped by the launcher.
+    let says = format!(
+        "the attacker process exited with status 1: two publishers on cpsloop/{id}/command \
+         (zenoh sessions "
+    );
+    assert!(failure.starts_with(&says), "{failure}");
+    assert!(
+        failure.contains(&intruder.zid()),
+        "names the intruder's session: {failure}"
+    );
+    assert!(
+        failure.ends_with("): refusing a loop whose frames may come from an intruder"),
+        "{failure}"
+    );
+    assert!(
+        stderr.contains(&failure),
+        "the launcher says it too: {stderr}"
+    );
 }

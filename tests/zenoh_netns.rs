@@ -1,14 +1,16 @@
-//! A mixed deployment across network namespaces: the plant and the attacker on iceoryx2 in
-//! this namespace, the attacker's controller-facing channels on Zenoh, the controller in a
-//! namespace of its own behind a veth pair with 1 % loss and 5 ms delay (netem), in realtime
-//! with the paper attack. The roles are started by hand (the launcher starts its roles in its
-//! own namespace), so the plant's own report is what is checked. Skipped, with the reason
-//! printed, where namespaces cannot be made (not root, no `ip`); without netem (a kernel
-//! without sch_netem) the link is clean, which the test prints.
+//! `cpsloop run --netns`: a mixed deployment across network namespaces, started by the
+//! launcher. The plant and the attacker on iceoryx2 in this namespace, the attacker's
+//! controller-facing channels on Zenoh, the controller in a namespace of its own behind a veth
+//! pair with 1 % loss and 5 ms delay (netem), in realtime with the paper attack; summary.json
+//! is checked. Skipped, with the reason printed, where namespaces cannot be made (not root,
+//! no `ip`); without netem (a kernel without sch_netem) the link is clean, which the test
+//! prints. The refusals of bad placements need neither.
 
 mod support;
 
-use std::process::{Command, Output, Stdio};
+use std::os::unix::fs::MetadataExt;
+use std::process::{Command, Output};
+use std::time::Duration;
 
 use support::*;
 
@@ -77,30 +79,29 @@ impl Drop for Netns {
     }
 }
 
-fn role(prefix: &[&str], name: &str, id: &str, extra: &[&str]) -> std::process::Child {
-    let exe = exe();
-    let mut cmd = match prefix.split_first() {
-        Some((first, rest)) => {
-            let mut c = Command::new(first);
-            c.args(rest).arg(&exe);
-            c
-        }
-        None => Command::new(&exe),
-    };
-    cmd.arg(name)
-        .args(["--loop", id, "--mode", "realtime", "--attack", "paper"])
-        .args(["--steps", "2000", "--timeout", "30", "--pin", "none"])
-        .args(extra)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("role starts")
+/// (device, inode) of a network namespace file (`/proc/PID/ns/net`, `/run/netns/NAME`).
+fn ns_id(path: &str) -> (u64, u64) {
+    let m = std::fs::metadata(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    (m.dev(), m.ino())
+}
+
+/// The parent pid of `pid` (field 4 of /proc/PID/stat).
+fn ppid(pid: i32) -> u32 {
+    let stat = String::from_utf8_lossy(&read(std::path::Path::new(&format!("/proc/{pid}/stat"))))
+        .into_owned();
+    let after = stat.rsplit_once(')').expect("stat has a name").1;
+    after
+        .split_whitespace()
+        .nth(1)
+        .and_then(|p| p.parse().ok())
+        .expect("a ppid")
 }
 
 #[test]
-fn a_controller_behind_a_lossy_veth_keeps_the_realtime_loop_bounded() {
+fn run_starts_the_controller_in_its_namespace_behind_a_lossy_veth() {
     let tag = format!("{}", std::process::id() % 100_000);
-    let ns = match Netns::make(&tag, (std::process::id() % 250) as u8) {
+    let n = (std::process::id() % 250) as u8;
+    let ns = match Netns::make(&tag, n) {
         Ok(ns) => ns,
         Err(why) => {
             println!("skipped: network namespaces unavailable ({why})");
@@ -108,44 +109,147 @@ fn a_controller_behind_a_lossy_veth_keeps_the_realtime_loop_bounded() {
         }
     };
     let id = loop_id("netns");
-    let hub = format!("tcp/10.213.{}.1:17447", std::process::id() % 250);
-    let mixed = [
+    let dir = tempfile::tempdir().unwrap();
+    let hub = format!("tcp/10.213.{n}.1:17447");
+    let place = format!("controller={}", ns.name);
+    let args = [
+        "run",
+        "--loop",
+        &id,
+        "--out",
+        dir.path().to_str().unwrap(),
+        "--mode",
+        "realtime",
+        "--attack",
+        "paper",
+        "--steps",
+        "2000",
+        "--timeout",
+        "30",
+        "--pin",
+        "none",
         "--transport",
         "iceoryx2",
         "--zenoh-channels",
         "sensor/attacked,command",
+        "--zenoh-listen",
+        &hub,
+        "--zenoh-connect",
+        &hub,
+        "--netns",
+        &place,
     ];
-    let attacker = role(
-        &[],
-        "attacker",
-        &id,
-        &[&mixed[..], &["--zenoh-listen", &hub]].concat(),
-    );
-    let in_ns = ["ip", "netns", "exec", ns.name.as_str()];
-    let ctl = ["--transport", "zenoh", "--zenoh-connect", hub.as_str()];
-    let controller = role(&in_ns, "controller", &id, &ctl);
-    let plant = role(&[], "plant", &id, &mixed);
-    let p = plant.wait_with_output().expect("plant");
-    let a = attacker.wait_with_output().expect("attacker");
-    let c = controller.wait_with_output().expect("controller");
-    let said = String::from_utf8_lossy(&p.stdout).into_owned();
-    for (who, o) in [("plant", &p), ("attacker", &a), ("controller", &c)] {
-        assert!(
-            o.status.success(),
-            "{who}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-    }
-    // "plant: 2000 steps done (loop …), N deadline misses": every step ran and none
-    // diverged (a diverged plant fails), with the controller's answers 10 ms late or lost.
-    assert!(said.contains("plant: 2000 steps done"), "{said}");
-    let misses: Option<u64> = said
-        .rsplit_once("), ")
-        .and_then(|(_, r)| r.split_whitespace().next())
-        .and_then(|n| n.parse().ok());
+    let run = spawn(&args);
+    // The controller the launcher supervises is its own child, in the namespace: `ip netns
+    // exec` entered it and exec'd the role in place.
+    let mut pids = Vec::new();
     assert!(
-        misses.is_some(),
-        "the plant counts its deadline misses: {said:?}"
+        wait_for(Duration::from_secs(30), || {
+            pids = role_pids("controller", &id);
+            !pids.is_empty()
+        }),
+        "no controller process"
     );
-    println!("{}", said.trim());
+    let ctl = pids[0];
+    assert_eq!(
+        ppid(ctl),
+        run.id(),
+        "the controller is the launcher's child"
+    );
+    assert_eq!(
+        ns_id(&format!("/proc/{ctl}/ns/net")),
+        ns_id(&format!("/run/netns/{}", ns.name)),
+        "the controller runs in {}",
+        ns.name
+    );
+    let mut plant = Vec::new();
+    assert!(
+        wait_for(Duration::from_secs(30), || {
+            plant = role_pids("plant", &id);
+            !plant.is_empty()
+        }),
+        "no plant process"
+    );
+    assert_ne!(
+        ns_id(&format!("/proc/{}/ns/net", plant[0])),
+        ns_id(&format!("/run/netns/{}", ns.name)),
+        "the plant stays in the launcher's namespace"
+    );
+    let out = run.wait_with_output().expect("run");
+    ok(&out);
+    let s = summary(dir.path());
+    // Every step ran and none diverged (a diverged plant fails), with the controller's
+    // telemetry recorded over iceoryx2 from its namespace and its answers late or lost.
+    assert_eq!(s["complete"], true, "{s}");
+    let (run, missing) = (s["steps_run"].as_u64(), s["missing_steps"].as_u64());
+    assert!(run.is_some_and(|n| n > 0), "{s}");
+    assert_eq!(
+        run.zip(missing).map(|(r, m)| r + m),
+        Some(2000),
+        "every step recorded or counted missing: {s}"
+    );
+    assert!(
+        s["deadline_misses"].is_u64(),
+        "deadline misses counted: {s}"
+    );
+    assert!(s["latency_ns"]["count"].is_u64(), "round trip: {s}");
+    for hop in [
+        "plant_to_attacker",
+        "attacker_to_controller",
+        "controller_to_attacker",
+        "attacker_to_plant",
+    ] {
+        assert!(s["hops_ns"][hop]["p50"].is_u64(), "{hop}: {s}");
+    }
+    assert_eq!(
+        s["netns"],
+        serde_json::json!({ "controller": ns.name }),
+        "the placement is recorded"
+    );
+    println!(
+        "2000 realtime steps ({} recorded), {} deadline misses, round trip p50 {} ns over {} \
+         samples",
+        s["steps_run"], s["deadline_misses"], s["latency_ns"]["p50"], s["latency_ns"]["count"]
+    );
+}
+
+/// `cpsloop run …` that must fail before a role starts; its stderr.
+fn refused(args: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let id = loop_id("refused");
+    let mut all = vec!["run", "--loop", &id, "--out", dir.path().to_str().unwrap()];
+    all.extend_from_slice(args);
+    let out = cpsloop(&all);
+    assert!(!out.status.success(), "{args:?} ran");
+    assert!(
+        !dir.path().join("summary.json").exists(),
+        "{args:?}: refused before the loop"
+    );
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn bad_placements_are_refused_naming_the_option() {
+    let e = refused(&["--netns", "plant=a", "--netns", "plant=b"]);
+    assert!(
+        e.contains("--netns \"plant=b\": the plant is placed in a already"),
+        "{e}"
+    );
+    let e = refused(&["--netns", "controller=cpz-none-here"]);
+    assert!(
+        e.contains("--netns controller=cpz-none-here: no network namespace cpz-none-here"),
+        "{e}"
+    );
+    let e = refused(&["--netns", "attacker=x", "--transport", "zenoh"]);
+    assert!(
+        e.contains(
+            "--netns \"attacker=x\": the controller's sensor/attacked, command travel over Zenoh"
+        ),
+        "{e}"
+    );
+    let e = refused(&["--netns", "supervisor=x"]);
+    assert!(
+        e.contains("--netns \"supervisor=x\": ROLE is one of plant, attacker, controller"),
+        "{e}"
+    );
 }

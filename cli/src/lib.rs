@@ -156,6 +156,17 @@ pub struct RunCli {
     pub recording: RecordArgs,
     #[command(flatten)]
     pub transport: TransportArgs,
+    /// Start ROLE (plant, attacker or controller) in the network namespace NAME, as
+    /// `ip netns exec NAME` (repeatable, one per role; needs root). Its iceoryx2 channels
+    /// and telemetry still work (shared memory is not network-namespaced); a role apart
+    /// from the attacker with channels on Zenoh needs --zenoh-listen and --zenoh-connect.
+    #[arg(long, value_name = "ROLE=NAME", value_parser = netns_pair)]
+    pub netns: Vec<(RoleName, String)>,
+}
+
+/// `--netns ROLE=NAME`.
+fn netns_pair(arg: &str) -> Result<(RoleName, String), String> {
+    cpsloop_runtime::launcher::netns::parse_netns(arg).map_err(|e| e.to_string())
 }
 
 /// Whether `sim` and `run` record the loop (an MCAP file; `run` also writes `latency.csv`).
@@ -225,6 +236,7 @@ impl From<RunCli> for RunArgs {
             telemetry_batch: a.telemetry.telemetry_batch,
             recorder_nice: a.recorder_nice,
             transport: a.transport.into(),
+            netns: a.netns,
         }
     }
 }
@@ -386,6 +398,29 @@ mod tests {
         assert_eq!(parsed.scenario.controller, Some(ControllerKind::Paper));
         assert_eq!(parsed.scenario.etm, Some(EtmKind::TimeRegime));
         assert_eq!(parsed.scenario.set.len(), 1);
+    }
+
+    #[test]
+    fn netns_placements_reach_the_library_and_bad_ones_are_refused() {
+        let run: RunArgs = Run::parse_from(["run", "--netns", "controller=edge"])
+            .run
+            .into();
+        assert_eq!(run.netns, [(RoleName::Controller, "edge".to_string())]);
+        for (bad, says) in [
+            (
+                "launcher=edge",
+                "ROLE is one of plant, attacker, controller",
+            ),
+            ("controller=a/b", "NAME is 1 to 255 letters"),
+            ("controller", "ROLE=NAME"),
+        ] {
+            let text = Run::try_parse_from(["run", "--netns", bad])
+                .err()
+                .expect("refused")
+                .to_string();
+            assert!(text.contains(&format!("--netns {bad:?}")), "{text}");
+            assert!(text.contains(says), "{text}");
+        }
     }
 
     #[derive(Parser)]

@@ -121,6 +121,8 @@ pub struct AttackerTelemetry {
     /// Cumulative, realtime: commands that reached the attacker after their sample's period
     /// (they become the held command, never an ETM event of their own sample).
     pub late_commands: u64,
+    /// Cumulative: commands that never reached the attacker (gaps in their `number`).
+    pub lost_commands: u64,
 }
 
 /// Most actuator frames the attacker sends in one step: in realtime the held command at the
@@ -354,7 +356,7 @@ pub struct ControllerTelemetry {
 #[cfg_attr(
     feature = "ipc",
     derive(ZeroCopySend),
-    type_name("cpsloop::CommandFrame.v1")
+    type_name("cpsloop::CommandFrame.v2")
 )]
 pub struct CommandFrame {
     pub seq: u64,
@@ -363,7 +365,9 @@ pub struct CommandFrame {
     pub v: f64,
     /// 1 when this frame carries a fresh ETM event.
     pub event: u32,
-    pub _pad: u32,
+    /// How many commands the controller sent before this one (wrapping): in realtime it
+    /// sends only on ETM events, so a gap here is how the attacker sees a lost command.
+    pub number: u32,
     pub stamps: HopStamps,
 }
 

@@ -161,6 +161,10 @@ pub struct AttackerMsg {
     /// before it was counted).
     #[serde(default)]
     pub late_commands: u64,
+    /// Commands that never reached the attacker (0 in a recording made before it was
+    /// counted).
+    #[serde(default)]
+    pub lost_commands: u64,
 }
 
 /// The controller's telemetry of one step (every array has n entries).
@@ -326,6 +330,7 @@ pub fn step_messages(
             sender: sender_hex(a.sender),
             lost_frames: a.lost_frames,
             late_commands: a.late_commands,
+            lost_commands: a.lost_commands,
         },
         controller: controller_msg(c, n),
         latency: latency_msg(p),

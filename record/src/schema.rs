@@ -90,7 +90,7 @@ pub fn of(topic: &str) -> (&'static str, Value) {
                     "step": int(), "x_attacked": nums(), "v": num(), "rho_u": num(),
                     "profile": int(), "profile_name": {"type": "string"},
                     "sender": {"type": ["string", "null"]}, "lost_frames": int(),
-                    "late_commands": int()
+                    "late_commands": int(), "lost_commands": int()
                 }),
             ),
         ),

@@ -146,7 +146,7 @@ pub fn controller(rx: &impl FrameRx<SensorFrame>, tx: &impl FrameTx<CommandFrame
             step: f.step,
             v: -0.5 * f.x[0],
             event: 1,
-            _pad: 0,
+            number: f.seq as u32,
             stamps,
         })?;
     }

@@ -138,6 +138,7 @@ pub fn attacker_frame(
         },
         lost_frames: a.lost_frames,
         late_commands: a.late_commands,
+        lost_commands: a.lost_commands,
         profile_name: NameBytes::new(&a.profile_name),
         sender,
         sensor_recv: mono(frames.sensor_true.and_then(|m| m.recv)),

@@ -47,6 +47,7 @@ pub(super) fn finish(
         args.telemetry_batch,
     ));
     summary.recorder_nice = Some(args.recorder_nice);
+    summary.netns = l.netns.describe();
     summary.write(&l.dir)?;
     // The roles are reaped; the token files and the loop's lock go with the rest of `l`.
     Ok(RunOutcome { summary, failure })
@@ -60,8 +61,8 @@ fn summarize(
     failure: &Option<String>,
 ) -> Result<Summary> {
     let counters = rec.counters();
-    let [plant, attacker, controller] = rec.lost_by_receiver();
-    let by_link = LostFrames::from_gaps(plant, attacker, controller);
+    let [plant, attacker, controller, commands] = rec.lost_by_receiver();
+    let by_link = LostFrames::from_gaps(plant, attacker, controller, commands);
     let missing = std::mem::take(&mut rec.missing);
     let swaps = std::mem::take(&mut rec.swaps.swaps);
     let (rows, metrics, latency) = rec.finish();

@@ -9,6 +9,7 @@ use cpsloop_common::naming::validate_loop_id;
 use iceoryx2::prelude::Node;
 
 use super::lock::LoopLock;
+use super::netns::NetnsMap;
 use super::role_exe::RoleExe;
 use super::supervisor::RoleGroup;
 use super::telemetry::TelemetryPorts;
@@ -50,6 +51,8 @@ pub(super) struct Launch {
     pub _pinned: Option<PinnedThread>,
     /// Each role's transport options (the Zenoh endpoints differ per role).
     pub transport: Box<dyn Fn(RoleName) -> Vec<String>>,
+    /// The roles started in a network namespace.
+    pub netns: NetnsMap,
 }
 
 impl Launch {
@@ -93,12 +96,16 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
     }
     args.transport
         .check_faults_in(args.mode == Mode::Realtime)?;
+    let netns = NetnsMap::new(&args.netns)?;
+    let hub = LocalHub::pick(&args.transport)?;
+    check_reachable(&hub, args, &netns)?;
+    netns.check_exist()?;
     let cpus = allowed_cpus().context("reading this process's CPUs")?;
     let events = args.wait.is_some_and(|w| w.uses_events());
     let placement = Placement::resolve(&args.pin, &cpus, events)?;
     // Before the launcher's threads start; the roles get `cpus` back (see RoleExe).
     let pinned = pin_process(&placement, Process::Launcher, &args.pin)?;
-    let exe = RoleExe::current(&cpus)?;
+    let exe = RoleExe::current(&cpus)?.in_netns(netns.clone());
     let shutdown = Shutdown::install()?;
     // Before anything of the loop is touched (a second launcher would remove the first's
     // resources or fight over its services); released after the roles are reaped.
@@ -126,10 +133,10 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
     tracing::debug!("start-up: starting the roles");
     let mut role_args = role_args(args, &loop_id, &role_scenario, &abs(&swap_log)?);
     role_args.extend(["--pin".into(), placement.describe()]);
-    let hub = LocalHub::pick(&args.transport)?;
     let opts = args.transport.clone();
+    let near = netns.clone();
     let transport: Box<dyn Fn(RoleName) -> Vec<String>> =
-        Box::new(move |role| hub.role_args(&opts, role.name()));
+        Box::new(move |role| hub.role_args(&opts, role.name(), near.shares_attackers_net(role)));
     let children = spawn_roles(&loop_id, &token, &exe, &|role| {
         [args_of(&role_args, &placement, wait, role), transport(role)].concat()
     })?;
@@ -150,7 +157,23 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
         _lock: lock,
         _pinned: pinned,
         transport,
+        netns,
     })
+}
+
+/// Fails when a role outside the attacker's network namespace has Zenoh channels and no
+/// endpoint that reaches the attacker (the launcher's hub is on loopback).
+fn check_reachable(hub: &LocalHub, args: &RunArgs, netns: &NetnsMap) -> Result<()> {
+    for role in RoleName::ALL {
+        let near = netns.shares_attackers_net(role);
+        // The option that put the role apart: its own, or the attacker's.
+        let by = [role, RoleName::Attacker]
+            .into_iter()
+            .find_map(|r| netns.of(r).map(|n| format!("{}={n}", r.name())))
+            .unwrap_or_default();
+        hub.check_reachable(&args.transport, role.name(), &by, near)?;
+    }
+    Ok(())
 }
 
 /// The recorder of the run's rows and metrics, writing the trajectory the options ask for.

@@ -8,6 +8,7 @@
 mod finish;
 mod launch;
 pub mod lock;
+pub mod netns;
 pub mod role_exe;
 mod stall;
 pub mod supervisor;
@@ -54,6 +55,8 @@ pub struct RunArgs {
     pub recorder_nice: i32,
     /// The transport of the data channels (telemetry stays on iceoryx2).
     pub transport: crate::runtime::transport::zenoh_opts::TransportOpts,
+    /// Roles started in a network namespace (`--netns ROLE=NAME`, see [`netns`]).
+    pub netns: Vec<(crate::runtime::RoleName, String)>,
 }
 
 impl Default for RunArgs {
@@ -72,6 +75,7 @@ impl Default for RunArgs {
             telemetry_batch: None,
             recorder_nice: crate::priority::DEFAULT_RECORDER_NICE,
             transport: Default::default(),
+            netns: Vec::new(),
         }
     }
 }

@@ -3,7 +3,8 @@
 //! the launcher's own [`BUILD_ID`] (`cpsloop-plant --build-id`), so a role binary of another
 //! build never joins a loop. Otherwise the launcher's own executable runs the role as its
 //! subcommand (`cpsloop plant` is the same process; `cargo run` builds only the `cpsloop`
-//! binary).
+//! binary). A role placed in a network namespace ([`NetnsMap`]) runs under
+//! `ip netns exec NAME`, which execs it in place.
 
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
@@ -11,6 +12,8 @@ use std::process::{Command, Stdio};
 
 use anyhow::{Context, Result};
 
+use super::netns::NetnsMap;
+use crate::runtime::RoleName;
 use crate::BUILD_ID;
 
 /// How the launcher starts its roles.
@@ -19,6 +22,8 @@ pub struct RoleExe {
     launcher: PathBuf,
     /// The CPUs a role may run on, whatever CPU the launcher has pinned itself to since.
     cpus: rustix::thread::CpuSet,
+    /// The roles started in a network namespace.
+    netns: NetnsMap,
 }
 
 impl RoleExe {
@@ -30,7 +35,13 @@ impl RoleExe {
         Ok(Self {
             launcher,
             cpus: set,
+            netns: NetnsMap::default(),
         })
+    }
+
+    /// The same, with the roles of `netns` started in their network namespaces.
+    pub fn in_netns(self, netns: NetnsMap) -> Self {
+        Self { netns, ..self }
     }
 
     /// The command that starts `role` (arguments after the role's own ones are the caller's).
@@ -46,20 +57,32 @@ impl RoleExe {
     }
 
     fn program(&self, role: &str) -> Command {
-        match own_binary(&self.launcher, role) {
+        let (bin, sub) = match own_binary(&self.launcher, role) {
             Some(bin) => {
                 tracing::debug!(role, bin = %bin.display(), "role binary");
-                Command::new(bin)
+                (bin, None)
             }
             None => {
                 tracing::debug!(role, "no up-to-date cpsloop-{role} beside the launcher");
-                let mut cmd = Command::new(&self.launcher);
-                cmd.arg(role);
-                cmd
+                (self.launcher.clone(), Some(role))
             }
-        }
+        };
+        let ns = role.parse::<RoleName>().ok().and_then(|r| self.netns.of(r));
+        let mut cmd = match ns {
+            Some(ns) => {
+                let mut c = Command::new(IP);
+                c.args(["netns", "exec", ns]).arg(bin);
+                c
+            }
+            None => Command::new(bin),
+        };
+        cmd.args(sub);
+        cmd
     }
 }
+
+/// The program that enters a network namespace (`ip netns exec NAME PROGRAM ARGS…`).
+const IP: &str = "ip";
 
 /// The role that a process runs, from its command line (`/proc/<pid>/cmdline` split at NUL):
 /// `cpsloop-<role> …` or `cpsloop <role> …`.
@@ -135,7 +158,7 @@ mod tests {
         script("0123456789abcdef-another-build");
         assert_eq!(own_binary(&launcher, "plant"), None);
         script(BUILD_ID);
-        assert_eq!(own_binary(&launcher, "plant"), Some(plant));
+        assert_eq!(own_binary(&launcher, "plant"), Some(plant.clone()));
         assert_eq!(own_binary(&launcher, "attacker"), None);
         let exe = RoleExe::current(&[0]).expect("current exe");
         let sub = RoleExe {
@@ -145,5 +168,20 @@ mod tests {
         .command("attacker");
         assert_eq!(sub.get_program(), launcher.as_os_str());
         assert_eq!(sub.get_args().collect::<Vec<_>>(), ["attacker"]);
+        let netns = NetnsMap::new(&[(RoleName::Attacker, "edge".into())]).expect("placement");
+        let placed = RoleExe {
+            launcher: launcher.clone(),
+            ..RoleExe::current(&[0]).expect("current exe")
+        }
+        .in_netns(netns);
+        let ns = placed.command("attacker");
+        assert_eq!(ns.get_program(), "ip");
+        let args: Vec<String> = ns
+            .get_args()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect();
+        let exe = launcher.display().to_string();
+        assert_eq!(args, ["netns", "exec", "edge", exe.as_str(), "attacker"]);
+        assert_eq!(placed.command("plant").get_program(), plant.as_os_str());
     }
 }

@@ -6,7 +6,7 @@ use cpsloop_common::frames::{ActuatorFrame, AttackerTelemetryBatch, CommandFrame
 use cpsloop_common::naming::Channel;
 
 use super::config_check::compare_if_by_hand;
-use super::connect::join_loop;
+use super::connect::{join_loop, wait_until};
 use super::RoleArgs;
 use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
@@ -47,10 +47,21 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     let ev = args.wait.uses_events();
     let id = &args.loop_id;
     let data = DataPorts::new(&node, id, "attacker", ev, &args.transport, &DATA_CHANNELS)?;
+    // The controller's side first: the plant starts its clock once it sees the ports that
+    // face it, so they open only when the loop is whole (else a realtime plant misses the
+    // deadlines of the controller's start-up).
+    let sensor_attacked = data.tx::<SensorFrame>(Channel::SensorAttacked)?;
+    let command = data.rx::<CommandFrame>(Channel::Command)?;
+    wait_until(
+        "the controller (sensor/attacked subscriber, command publisher)",
+        args.connect_timeout(),
+        &shutdown,
+        || data.duplicate() || (sensor_attacked.subscribers() >= 1 && command.publishers() == 1),
+    )?;
     let ports = AttackerPorts {
         sensor_true: data.rx::<SensorFrame>(Channel::SensorTrue)?,
-        sensor_attacked: data.tx::<SensorFrame>(Channel::SensorAttacked)?,
-        command: data.rx::<CommandFrame>(Channel::Command)?,
+        sensor_attacked,
+        command,
         actuator: data.tx::<ActuatorFrame>(Channel::Actuator)?,
         telemetry: Tx::<AttackerTelemetryBatch>::telemetry(
             &node,

@@ -144,6 +144,7 @@ pub struct Recorder<S> {
     plant_counters: Counters,
     attacker_lost: u64,
     late_commands: u64,
+    lost_commands: u64,
     controller_counters: Counters,
     /// Steps without a row (some role's telemetry frame of that step was lost).
     pub missing: MissingSteps,
@@ -172,6 +173,7 @@ impl<S: Rows> Recorder<S> {
             plant_counters: Counters::default(),
             attacker_lost: 0,
             late_commands: 0,
+            lost_commands: 0,
             controller_counters: Counters::default(),
             missing: MissingSteps::default(),
             next_step: 0,
@@ -212,6 +214,7 @@ impl<S: Rows> Recorder<S> {
     pub fn push_attacker(&mut self, t: AttackerTelemetry) {
         self.attacker_lost = t.lost_frames;
         self.late_commands = t.late_commands;
+        self.lost_commands = t.lost_commands;
         self.attacker.push_back(t);
     }
 
@@ -297,12 +300,14 @@ impl<S: Rows> Recorder<S> {
     }
 
     /// The gaps each receiver counted: the plant (samples no actuator frame answered), the
-    /// attacker (true-state frames) and the controller (attacked-state frames).
-    pub fn lost_by_receiver(&self) -> [u64; 3] {
+    /// attacker (true-state frames), the controller (attacked-state frames) and the attacker
+    /// again (commands).
+    pub fn lost_by_receiver(&self) -> [u64; 4] {
         [
             self.plant_counters.lost_frames,
             self.attacker_lost,
             self.controller_counters.lost_frames,
+            self.lost_commands,
         ]
     }
 

@@ -142,9 +142,8 @@ impl Summary {
         if let Some(l) = &self.lost_by_channel {
             s += &format!(
                 "  lost frames (never arrived) by link: sensor/true={} sensor/attacked={} \
-                 actuator={} (samples never answered); lost commands are in --link-fault's \
-                 log lines\n",
-                l.sensor_true, l.sensor_attacked, l.actuator
+                 actuator={} (samples never answered) command={}\n",
+                l.sensor_true, l.sensor_attacked, l.actuator, l.command
             );
         }
         s

@@ -74,9 +74,10 @@ pub struct Outage {
 /// Realtime: the data frames each link lost, as its receiver sees them (a gap in the sequence
 /// numbers). A receiver also misses what was lost before its link (a sample lost on
 /// sensor/true never reaches the controller, nor is it answered), so each count is the
-/// receiver's gaps less those upstream. Lost commands are not seen by anyone (the controller
-/// sends only events): `--link-fault` reports what it dropped on each channel in the role's log.
+/// receiver's gaps less those upstream. Commands carry their own count, so the attacker sees
+/// a lost one as a gap in it (the controller sends only ETM events in realtime).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct LostFrames {
     /// True-state frames the attacker never got.
     #[serde(rename = "sensor/true")]
@@ -86,20 +87,24 @@ pub struct LostFrames {
     pub sensor_attacked: u64,
     /// Samples the attacker had that no actuator frame ever answered at the plant.
     pub actuator: u64,
+    /// Commands (realtime: ETM events) the attacker never got, by the gaps in their numbers.
+    pub command: u64,
 }
 
 impl LostFrames {
-    /// From the gaps the plant, the attacker and the controller counted.
-    pub fn from_gaps(plant: u64, attacker: u64, controller: u64) -> Self {
+    /// From the gaps the plant, the attacker (true-state frames, then commands) and the
+    /// controller counted.
+    pub fn from_gaps(plant: u64, attacker: u64, controller: u64, commands: u64) -> Self {
         Self {
             sensor_true: attacker,
             sensor_attacked: controller.saturating_sub(attacker),
             actuator: plant.saturating_sub(attacker),
+            command: commands,
         }
     }
 
     pub fn total(&self) -> u64 {
-        self.sensor_true + self.sensor_attacked + self.actuator
+        self.sensor_true + self.sensor_attacked + self.actuator + self.command
     }
 }
 
@@ -181,6 +186,9 @@ pub struct Summary {
     pub telemetry_batch: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recorder_nice: Option<i32>,
+    /// The roles `run` started in a network namespace, role → namespace (`--netns`).
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub netns: std::collections::BTreeMap<String, String>,
     /// Why the run is incomplete (absent when complete).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,

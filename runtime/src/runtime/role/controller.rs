@@ -37,13 +37,18 @@ impl ControllerRole {
     }
 
     /// The command frame answering step `seq` with the record `rec`.
-    pub fn command_frame(seq: u64, rec: &ControllerRecord, stamps: HopStamps) -> CommandFrame {
+    pub fn command_frame(
+        seq: u64,
+        rec: &ControllerRecord,
+        stamps: HopStamps,
+        number: u32,
+    ) -> CommandFrame {
         CommandFrame {
             seq,
             step: rec.step,
             v: rec.v,
             event: rec.event,
-            _pad: 0,
+            number,
             stamps,
         }
     }

@@ -71,6 +71,8 @@ pub struct AttackerRunner<SR, ST, CR, AT, T, W> {
     joined: bool,
     /// Realtime: commands that answered a sample before the one in progress.
     late_commands: u64,
+    /// The `number` the next command should carry (None before the first).
+    next_command: Option<u32>,
     held_v: f64,
     phase: Phase,
     t: AttackerTelemetry,
@@ -106,11 +108,23 @@ where
             expected: 0,
             joined: false,
             late_commands: 0,
+            next_command: None,
             held_v: 0.0,
             phase: Phase::Sensor,
             t: AttackerTelemetry::default(),
             pending: None,
         }
+    }
+
+    /// Counts the commands missing before `c` (a gap in their numbers); a number below the
+    /// expected one (a restarted controller counts from 0 again) starts the count afresh.
+    fn command_arrived(&mut self, c: &CommandFrame) {
+        if let Some(next) = self.next_command {
+            if c.number >= next {
+                self.t.lost_commands += u64::from(c.number - next);
+            }
+        }
+        self.next_command = Some(c.number.wrapping_add(1));
     }
 
     fn flush(&mut self) -> Result<()> {
@@ -219,6 +233,7 @@ where
             Mode::Realtime => {
                 // Commands that arrived since the last sample (ETM events) update the held v.
                 while let Some(c) = self.ports.command.try_recv()? {
+                    self.command_arrived(&c);
                     self.late_commands += u64::from(c.seq < f.seq);
                     self.t.late_commands = self.late_commands;
                     self.held_v = c.v;
@@ -256,6 +271,7 @@ where
                     }));
                 };
                 let recv = (self.now)();
+                self.command_arrived(&c);
                 check_seq(self.mode, "command", seq, c.seq)?;
                 self.forward(xa, c.v, c.seq, c.step, c.event != 0, c.stamps, recv)?;
                 self.pending = Some(self.t);
@@ -266,6 +282,7 @@ where
                 // Forward an event answering this sample if it comes within the period.
                 if let Some(c) = self.ports.command.try_recv()? {
                     let recv = (self.now)();
+                    self.command_arrived(&c);
                     self.late_commands += u64::from(c.seq.saturating_add(1) < self.expected);
                     self.t.late_commands = self.late_commands;
                     self.held_v = c.v;

@@ -32,6 +32,8 @@ pub struct ControllerRunner<R, C, T> {
     done: bool,
     /// A stop frame that was not the planned end, a divergence or a plant failure.
     unexpected_stop: Option<String>,
+    /// Commands sent so far (each frame carries the count before it).
+    sent: u32,
     t: ControllerTelemetry,
 }
 
@@ -60,6 +62,7 @@ where
             steps: s.steps,
             done: false,
             unexpected_stop: None,
+            sent: 0,
             t: ControllerTelemetry::default(),
         })
     }
@@ -126,8 +129,10 @@ where
         stamps.controller_send = 0;
         if self.mode == Mode::Lockstep || rec.event != 0 {
             stamps.controller_send = (self.now)();
-            self.command
-                .send(&ControllerRole::command_frame(f.seq, &rec, stamps))?;
+            self.command.send(&ControllerRole::command_frame(
+                f.seq, &rec, stamps, self.sent,
+            ))?;
+            self.sent = self.sent.wrapping_add(1);
         }
         self.t.recv = stamps.controller_recv;
         self.t.sent = stamps.controller_send;

@@ -286,6 +286,7 @@ where
                 let (t, best) = (*t, best.take());
                 if best.is_none() {
                     self.t.deadline_misses += 1;
+                    tracing::debug!(step = k, "deadline missed: no answer to the sample in time");
                 }
                 self.apply(t, best)
             }

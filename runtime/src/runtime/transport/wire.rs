@@ -132,14 +132,15 @@ impl WireFrame for SensorFrame {
 
 impl WireFrame for CommandFrame {
     const NAME: &'static str = "command frame";
-    /// seq, step, v, event, stamps.
-    const LEN: usize = 3 * 8 + 4 + STAMPS_LEN;
+    /// seq, step, v, event, number, stamps.
+    const LEN: usize = 3 * 8 + 2 * 4 + STAMPS_LEN;
 
     fn encode(&self, out: &mut Vec<u8>) {
         out.extend_from_slice(&self.seq.to_le_bytes());
         out.extend_from_slice(&self.step.to_le_bytes());
         out.extend_from_slice(&self.v.to_le_bytes());
         out.extend_from_slice(&self.event.to_le_bytes());
+        out.extend_from_slice(&self.number.to_le_bytes());
         put_stamps(&self.stamps, out);
     }
 
@@ -150,7 +151,7 @@ impl WireFrame for CommandFrame {
             step: r.u64(),
             v: r.f64(),
             event: r.u32(),
-            _pad: 0,
+            number: r.u32(),
             stamps: get_stamps(&mut r),
         })
     }
@@ -263,10 +264,10 @@ mod tests {
             step: 4,
             v: 2.75,
             event: 1,
-            _pad: 0,
+            number: u32::MAX,
             stamps: stamps(7),
         };
-        assert_eq!(round_trip(&c).len(), 68);
+        assert_eq!(round_trip(&c).len(), 72);
         let a = ActuatorFrame {
             seq: 6,
             step: u64::MAX,

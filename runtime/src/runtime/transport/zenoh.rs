@@ -3,7 +3,8 @@
 //! frames in the fixed little-endian layout of [`super::wire`]. Publishers are reliable
 //! (Zenoh's default) and block under congestion, as lockstep needs; subscribers queue into a
 //! FIFO that [`FrameRx::try_recv`] polls and [`FrameRx::block`] waits on. Liveliness tokens
-//! ([`super::zenoh_peers`]) show the peers and refuse a second publisher on a channel.
+//! ([`super::zenoh_peers`]) show the peers; a second publisher on a channel ends the wait for
+//! the peers, and after step 0 fails the channel's subscriber at its next frame.
 
 use std::cell::RefCell;
 use std::marker::PhantomData;
@@ -26,6 +27,12 @@ use super::{FrameRx, FrameTx};
 
 /// Frames a subscriber queues before Zenoh's reception blocks (back-pressure).
 const FIFO_FRAMES: usize = 256;
+
+/// How long a role waits for its session to close at its end. Zenoh's close can hang until
+/// its own 10 s timeout (a peer closing at the same moment; eclipse-zenoh/zenoh#2675, #1267),
+/// which would hold a finished role past the launcher's exit grace. Every frame is out by
+/// then, so the process exits and its sockets close with it.
+const CLOSE_BOUND: Duration = Duration::from_millis(500);
 
 /// Errors of opening a session or declaring on it.
 #[derive(Debug, thiserror::Error)]
@@ -59,8 +66,8 @@ pub struct ZenohLoop {
     session: Session,
     loop_id: String,
     peers: Arc<Peers>,
-    _alive: LivelinessToken,
-    _watch: Subscriber<()>,
+    /// The liveliness token and the token subscriber: `None` only once dropped.
+    declared: Option<(LivelinessToken, Subscriber<()>)>,
 }
 
 impl ZenohLoop {
@@ -98,9 +105,13 @@ impl ZenohLoop {
             session,
             loop_id: loop_id.to_string(),
             peers,
-            _alive: alive,
-            _watch: watch,
+            declared: Some((alive, watch)),
         })
+    }
+
+    /// The session's Zenoh id (as its liveliness tokens and a refusal name it).
+    pub fn zid(&self) -> String {
+        self.session.zid().to_string()
     }
 
     /// What the session sees of the loop.
@@ -192,6 +203,36 @@ impl<T: WireFrame> FrameTx<T> for ZenohTx<T> {
     }
 }
 
+impl Drop for ZenohLoop {
+    /// Undeclares the token and closes the session on a thread of its own, waiting at most
+    /// [`CLOSE_BOUND`] for it.
+    fn drop(&mut self) {
+        let session = self.session.clone();
+        let declared = self.declared.take();
+        let (done, closed) = std::sync::mpsc::channel();
+        let closer = std::thread::Builder::new()
+            .name("zenoh-close".into())
+            .spawn(move || {
+                drop(declared);
+                let _ = done.send(session.close().wait().map_err(|e| zenoh_why(&e)));
+            });
+        if let Err(e) = closer {
+            tracing::warn!("no thread to close the zenoh session on: {e}");
+            return;
+        }
+        match closed.recv_timeout(CLOSE_BOUND) {
+            Ok(Ok(())) => {}
+            Ok(Err(why)) => {
+                tracing::warn!(loop_id = self.loop_id, "closing the zenoh session: {why}")
+            }
+            Err(_) => tracing::warn!(
+                loop_id = self.loop_id,
+                "the zenoh session did not close within {CLOSE_BOUND:?}; left to the process's exit"
+            ),
+        }
+    }
+}
+
 /// Receiving side of a channel over Zenoh; a frame taken to answer
 /// [`FrameRx::has_pending`] or [`FrameRx::block`] is kept for the next try_recv.
 pub struct ZenohRx<T> {
@@ -215,7 +256,7 @@ impl<T: WireFrame> ZenohRx<T> {
     }
 
     fn read(&self) -> Result<Option<T>> {
-        if let Some(why) = self.peers.refusal() {
+        if let Some(why) = self.peers.refusal_on(self.channel) {
             bail!("{why}");
         }
         match self.sub.handler().try_recv() {

@@ -166,9 +166,6 @@ impl TransportOpts {
         if let Some(p) = &self.config {
             v.extend(["--zenoh-config".into(), p.display().to_string()]);
         }
-        for e in &self.connect {
-            v.extend(["--zenoh-connect".into(), e.clone()]);
-        }
         for (c, f) in &self.faults {
             v.extend(["--link-fault".into(), fault_arg(*c, f)]);
         }
@@ -190,7 +187,8 @@ impl TransportOpts {
     }
 
     /// The Zenoh configuration: the file's (or Zenoh's defaults in peer mode without
-    /// multicast scouting and without listening), with the endpoints of the command line.
+    /// multicast scouting, without listening, with the low-latency transport and QoS off and
+    /// a quick connect retry), with the endpoints of the command line.
     pub fn zenoh_config(&self) -> Result<zenoh::Config, TransportOptError> {
         let mut c = match &self.config {
             Some(p) => zenoh::Config::from_file(p).map_err(|e| TransportOptError::ConfigFile {
@@ -201,6 +199,13 @@ impl TransportOpts {
                 let mut c = zenoh::Config::default();
                 insert(&mut c, "scouting/multicast/enabled", "false")?;
                 insert(&mut c, "listen/endpoints", "[]")?;
+                // A frame is written to the socket by the sending thread, not handed to
+                // Zenoh's TX thread (docs/PERFORMANCE.md "Zenoh"); it needs QoS off.
+                insert(&mut c, "transport/unicast/lowlatency", "true")?;
+                insert(&mut c, "transport/unicast/qos/enabled", "false")?;
+                // A role that starts before the attacker listens retries within 0.1 s,
+                // not Zenoh's 1 s and then 2 s (a realtime plant runs on meanwhile).
+                insert(&mut c, "connect/retry", CONNECT_RETRY)?;
                 c
             }
         };
@@ -226,6 +231,10 @@ pub fn fault_arg(channel: Channel, f: &LinkFault) -> String {
     )
 }
 
+/// How a session retries a connect endpoint that does not answer yet (ms).
+const CONNECT_RETRY: &str =
+    "{ period_init_ms: 100, period_max_ms: 1000, period_increase_factor: 2 }";
+
 /// What a launcher passes its roles: on one host the attacker (the peer of both others)
 /// listens on `hub`, a loopback endpoint, and the plant and the controller connect to it.
 pub struct LocalHub(pub Option<String>);
@@ -243,20 +252,67 @@ impl LocalHub {
         Ok(Self(Some(format!("tcp/127.0.0.1:{port}"))))
     }
 
-    /// The transport options of role `role` (`plant`, `attacker`, `controller`).
-    pub fn role_args(&self, opts: &TransportOpts, role: &str) -> Vec<String> {
+    /// The transport options of role `role` (`plant`, `attacker`, `controller`); `with_hub`
+    /// when it shares the attacker's network namespace (the hub then reaches it). The
+    /// attacker does not connect to the endpoints it listens on.
+    pub fn role_args(&self, opts: &TransportOpts, role: &str, with_hub: bool) -> Vec<String> {
         let mut v = opts.common_args();
-        let Some(hub) = &self.0 else {
-            return v;
-        };
-        if role == "attacker" {
-            for e in std::iter::once(hub).chain(&opts.listen) {
+        let attacker = role == "attacker";
+        let hub = self.0.as_ref().filter(|_| with_hub || attacker);
+        if attacker {
+            for e in hub.into_iter().chain(&opts.listen) {
                 v.extend(["--zenoh-listen".into(), e.clone()]);
             }
-        } else {
+        } else if let Some(hub) = hub {
             v.extend(["--zenoh-connect".into(), hub.clone()]);
         }
+        for e in &opts.connect {
+            if !(attacker && opts.listen.contains(e)) {
+                v.extend(["--zenoh-connect".into(), e.clone()]);
+            }
+        }
         v
+    }
+
+    /// Fails when `role`, not in the attacker's network namespace (by the option
+    /// `--netns {placed}`), has channels on Zenoh and no `--zenoh-connect` endpoint.
+    pub fn check_reachable(
+        &self,
+        opts: &TransportOpts,
+        role: &str,
+        placed: &str,
+        with_hub: bool,
+    ) -> Result<(), TransportOptError> {
+        let channels = role_channels(role);
+        if self.0.is_none() || with_hub || !opts.any_on_zenoh(channels) || !opts.connect.is_empty()
+        {
+            return Ok(());
+        }
+        let names: Vec<&str> = channels
+            .iter()
+            .filter(|&&c| opts.on_zenoh(c))
+            .map(|c| c.suffix())
+            .collect();
+        Err(TransportOptError::Value {
+            option: "--netns",
+            value: placed.into(),
+            allowed: format!(
+                "the {role}'s {} travel over Zenoh, and the launcher's loopback endpoint on the \
+                 attacker is not reachable from another network namespace: give \
+                 --zenoh-listen (an address of the attacker's namespace the {role} reaches) \
+                 and --zenoh-connect (that address)",
+                names.join(", ")
+            ),
+        })
+    }
+}
+
+/// The data channels of `role` (the attacker's are all four).
+pub fn role_channels(role: &str) -> &'static [Channel] {
+    match role {
+        "plant" => &[Channel::SensorTrue, Channel::Actuator],
+        "controller" => &[Channel::SensorAttacked, Channel::Command],
+        _ => &DATA_CHANNELS,
     }
 }
 
@@ -363,5 +419,75 @@ mod tests {
         };
         let e = twice.validate().unwrap_err().to_string();
         assert!(e.contains("one --link-fault per channel"), "{e}");
+    }
+
+    #[test]
+    fn a_role_in_another_namespace_connects_only_where_told() {
+        let hub = LocalHub(Some("tcp/127.0.0.1:9".into()));
+        let far = "tcp/10.0.0.1:7447".to_string();
+        let mixed = TransportOpts {
+            zenoh_channels: vec![Channel::SensorAttacked, Channel::Command],
+            ..Default::default()
+        };
+        let e = hub
+            .check_reachable(&mixed, "controller", "controller=edge", false)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--netns \"controller=edge\": the controller's sensor/attacked, command")
+                && e.contains("--zenoh-connect"),
+            "{e}"
+        );
+        assert!(
+            hub.check_reachable(&mixed, "plant", "plant=edge", false)
+                .is_ok(),
+            "on iceoryx2"
+        );
+        assert!(hub.check_reachable(&mixed, "controller", "", true).is_ok());
+        let told = TransportOpts {
+            listen: vec![far.clone()],
+            connect: vec![far.clone()],
+            ..mixed
+        };
+        assert!(hub
+            .check_reachable(&told, "controller", "controller=edge", false)
+            .is_ok());
+        let common = [
+            "--transport",
+            "iceoryx2",
+            "--zenoh-channels",
+            "sensor/attacked,command",
+        ];
+        let args = |role, with_hub| hub.role_args(&told, role, with_hub);
+        assert_eq!(
+            args("controller", false),
+            [&common[..], &["--zenoh-connect", far.as_str()]].concat()
+        );
+        assert_eq!(
+            args("plant", true),
+            [
+                &common[..],
+                &[
+                    "--zenoh-connect",
+                    "tcp/127.0.0.1:9",
+                    "--zenoh-connect",
+                    far.as_str()
+                ]
+            ]
+            .concat()
+        );
+        assert_eq!(
+            args("attacker", true),
+            [
+                &common[..],
+                &[
+                    "--zenoh-listen",
+                    "tcp/127.0.0.1:9",
+                    "--zenoh-listen",
+                    far.as_str()
+                ]
+            ]
+            .concat()
+        );
     }
 }

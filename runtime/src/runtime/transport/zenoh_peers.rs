@@ -95,14 +95,28 @@ impl Peers {
 impl Peers {
     /// Why the loop is refused when a channel has two publishers.
     pub fn refusal(&self) -> Option<String> {
-        self.duplicate().map(|(channel, ids)| {
-            format!(
-                "two publishers on {}{channel} (zenoh sessions {}): refusing a loop whose \
-                 frames may come from an intruder",
-                self.prefix,
-                ids.join(", ")
-            )
-        })
+        self.duplicate()
+            .map(|(channel, ids)| self.refusal_text(&channel, &ids))
+    }
+
+    /// Why frames on `channel` are refused when it has two publishers (its subscriber
+    /// cannot tell whose a frame is); as cheap as [`Peers::duplicate`] when there never was.
+    pub fn refusal_on(&self, channel: Channel) -> Option<String> {
+        if !self.duplicate.load(Ordering::Acquire) {
+            return None;
+        }
+        let map = self.publishers.lock().unwrap_or_else(|p| p.into_inner());
+        let ids: Vec<String> = map.get(channel.suffix())?.iter().cloned().collect();
+        (ids.len() > 1).then(|| self.refusal_text(channel.suffix(), &ids))
+    }
+
+    fn refusal_text(&self, channel: &str, ids: &[String]) -> String {
+        format!(
+            "two publishers on {}{channel} (zenoh sessions {}): refusing a loop whose \
+             frames may come from an intruder",
+            self.prefix,
+            ids.join(", ")
+        )
     }
 }
 
@@ -145,6 +159,9 @@ mod tests {
             p.duplicate(),
             Some(("command".into(), vec!["aa".into(), "dd".into()]))
         );
+        assert_eq!(p.refusal_on(Channel::SensorTrue), None, "its own is one");
+        let why = p.refusal_on(Channel::Command).expect("refused");
+        assert!(why.starts_with("two publishers on cpsloop/l1/command (zenoh sessions aa, dd)"));
         p.update(&publisher_key("l1", Channel::Command, "dd"), Change::Delete);
         assert_eq!(p.duplicate(), None);
         p.update(&alive_key("l1", "controller", "aa"), Change::Delete);
