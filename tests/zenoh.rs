@@ -15,6 +15,17 @@ use cpsloop_common::frames::CommandFrame;
 use cpsloop_common::naming::Channel;
 use support::*;
 
+/// One loop at a time: five loops of three roles, each with Zenoh's thread pools, on a
+/// 2-CPU machine starve each other (no rows within the wait, roles slow to exit) and take
+/// no less time in parallel than one after the other.
+static ONE_LOOP: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_loop() -> std::sync::MutexGuard<'static, ()> {
+    ONE_LOOP
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
 fn run(tag: &str, extra: &[&str]) -> (tempfile::TempDir, std::process::Output) {
     let dir = tempfile::tempdir().unwrap();
     let id = loop_id(tag);
@@ -50,11 +61,13 @@ fn lockstep_equals_sim(tag: &str, transport: &[&str]) {
 
 #[test]
 fn lockstep_over_zenoh_equals_sim() {
+    let _one = one_loop();
     lockstep_equals_sim("lockstep", &["--transport", "zenoh"]);
 }
 
 #[test]
 fn a_mixed_loop_with_the_controller_side_on_zenoh_equals_sim() {
+    let _one = one_loop();
     let mixed = [
         "--transport",
         "iceoryx2",
@@ -66,6 +79,7 @@ fn a_mixed_loop_with_the_controller_side_on_zenoh_equals_sim() {
 
 #[test]
 fn realtime_over_zenoh_reports_deadline_misses_and_hops() {
+    let _one = one_loop();
     let rt = [
         "--transport",
         "zenoh",
@@ -115,6 +129,7 @@ fn start_endless(tag: &str, extra: &[&str]) -> (tempfile::TempDir, String, std::
 
 #[test]
 fn sigkill_of_the_controller_over_zenoh_is_reported() {
+    let _one = one_loop();
     let (dir, id, child) = start_endless("kill", &[]);
     let pids = role_pids("controller", &id);
     assert_eq!(pids.len(), 1, "controller process");
@@ -133,6 +148,7 @@ fn sigkill_of_the_controller_over_zenoh_is_reported() {
 
 #[test]
 fn a_second_publisher_on_command_from_another_process_fails_the_attacker() {
+    let _one = one_loop();
     let port = std::net::TcpListener::bind("127.0.0.1:0")
         .and_then(|l| l.local_addr())
         .expect("a free port")

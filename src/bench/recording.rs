@@ -1,7 +1,8 @@
 //! What recording costs the loop: the real lockstep loop (hybrid wait) without and with an
 //! MCAP recording (what `run --record` does), in alternated rounds, its round-trip p50 and
 //! p99 per round and the ratio of the medians (README.md, "Recording and replay"; the target
-//! is at most +10 % on p50, reported, never asserted).
+//! is at most +10 % on p50, reported, never asserted). A recorded round leaves its per-step
+//! latencies in `recording-K/latency.csv` of the bench folder.
 
 use std::path::Path;
 
@@ -15,6 +16,7 @@ use crate::load::{Loaded, ScenarioOpts};
 use crate::placement::PinSpec;
 use crate::proc::Mode;
 use crate::record::info::{wall_offset, RunInfo};
+use crate::record::latency_csv;
 use crate::record::profiles::ProfileTexts;
 use crate::record::sink::Recording;
 use crate::record::Outputs;
@@ -47,7 +49,8 @@ fn result(o: &RunOutcome) -> LoopResult {
     }
 }
 
-/// One lockstep run of `steps` steps into `out`, recorded into `mcap` when given.
+/// One lockstep run of `steps` steps into `out`, recorded into `mcap` when given (with its
+/// per-step latencies in `out/latency.csv`).
 fn round(
     pin: &PinSpec,
     steps: u64,
@@ -84,7 +87,7 @@ fn round(
             )?;
             let outputs = Outputs {
                 mcap: Some(path.to_path_buf()),
-                latency_csv: None,
+                latency_csv: Some(out.join(latency_csv::FILE)),
                 writer_nice: args.recorder_nice,
             };
             let (r, tap) = Recording::start(outputs, info)?;
@@ -177,7 +180,8 @@ pub fn markdown(cost: Option<&RecordingCost>) -> String {
     }
     let r = |x: Option<f64>| x.map_or("n/a".to_string(), |x| format!("{x:.3}"));
     out.push_str(&format!(
-        "\nMedian with / without: p50 {} (target ≤ 1.10), p99 {}.\n",
+        "\nMedian with / without: p50 {} (target ≤ 1.10), p99 {}. The per-step latencies of \
+         the recorded rounds are in `recording-K/latency.csv` (`step,hop,ns`).\n",
         r(c.p50_ratio),
         r(c.p99_ratio)
     ));

@@ -13,6 +13,7 @@ pub mod role_exe;
 mod stall;
 pub mod supervisor;
 mod telemetry;
+mod threads;
 mod watch;
 pub mod writer;
 

@@ -282,14 +282,16 @@ impl<'a> Watch<'a> {
         if l.rec.finished {
             let at = *self.finished_at.get_or_insert_with(Instant::now);
             if at.elapsed() > EXIT_GRACE {
-                let running: Vec<_> = l
-                    .children
+                let running: Vec<_> = l.children.iter().filter(|c| c.status.is_none()).collect();
+                let names: Vec<_> = running.iter().map(|c| c.role).collect();
+                let doing: Vec<_> = running
                     .iter()
-                    .filter(|c| c.status.is_none())
-                    .map(|c| c.role)
+                    .map(|c| format!("{}: {}", c.role, super::threads::describe(c.pid())))
                     .collect();
                 return Ok(Next::Fail(format!(
-                    "{running:?} did not exit within {EXIT_GRACE:?} after the last step"
+                    "{names:?} did not exit within {EXIT_GRACE:?} after the last step \
+                     (threads: {})",
+                    doing.join("; ")
                 )));
             }
         } else if all_done {
