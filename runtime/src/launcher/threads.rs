@@ -19,6 +19,13 @@ fn thread_of(task: &std::path::Path) -> Option<(String, char, String)> {
     Some((comm.trim().to_string(), state, wchan))
 }
 
+/// Whether `pid` is ending: its main thread has exited (a zombie) while the kernel ends the
+/// rest of it (`/proc/PID/stat`'s state `Z`, or `X`).
+pub fn exiting(pid: u32) -> bool {
+    let path = std::path::PathBuf::from(format!("/proc/{pid}"));
+    matches!(thread_of(&path), Some((_, 'Z' | 'X', _)))
+}
+
 /// `pid`'s threads, alike ones counted: e.g. `cpsloop-plant R -, rx-0 S futex_wait_queue,
 /// net-1..4 ×4 S ep_poll` (empty when /proc has none of it).
 pub fn describe(pid: u32) -> String {
@@ -60,5 +67,19 @@ mod tests {
         let d = describe(std::process::id());
         assert!(d.contains("probe-* S"), "{d}");
         assert_eq!(describe(u32::MAX), "");
+        assert!(!exiting(std::process::id()));
+    }
+
+    #[test]
+    fn an_exited_child_not_yet_reaped_is_exiting() {
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let pid = child.id();
+        let until = std::time::Instant::now() + std::time::Duration::from_secs(10);
+        while !exiting(pid) && std::time::Instant::now() < until {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        assert!(exiting(pid), "a zombie reads as exiting");
+        child.wait().unwrap();
+        assert!(!exiting(pid), "a reaped process is gone");
     }
 }

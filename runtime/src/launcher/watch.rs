@@ -30,6 +30,9 @@ const MAX_RESTARTS: u32 = 3;
 const DEAD_NODE_CHECK: Duration = Duration::from_millis(250);
 /// How long the roles may take to exit after the last step.
 const EXIT_GRACE: Duration = Duration::from_secs(2);
+/// How long a role whose main thread has exited may take the kernel to end it (tearing down
+/// its shared-memory mappings took seconds on a loaded machine).
+const EXITING_GRACE: Duration = Duration::from_secs(30);
 
 /// A role that is down and being restarted.
 struct PendingOutage {
@@ -283,13 +286,23 @@ impl<'a> Watch<'a> {
             let at = *self.finished_at.get_or_insert_with(Instant::now);
             if at.elapsed() > EXIT_GRACE {
                 let running: Vec<_> = l.children.iter().filter(|c| c.status.is_none()).collect();
+                let all_exiting = running.iter().all(|c| super::threads::exiting(c.pid()));
+                if all_exiting && at.elapsed() <= EXITING_GRACE {
+                    tracing::debug!("the roles' processes are exiting: waiting for them");
+                    return Ok(Next::Go);
+                }
+                let grace = if all_exiting {
+                    EXITING_GRACE
+                } else {
+                    EXIT_GRACE
+                };
                 let names: Vec<_> = running.iter().map(|c| c.role).collect();
                 let doing: Vec<_> = running
                     .iter()
                     .map(|c| format!("{}: {}", c.role, super::threads::describe(c.pid())))
                     .collect();
                 return Ok(Next::Fail(format!(
-                    "{names:?} did not exit within {EXIT_GRACE:?} after the last step \
+                    "{names:?} did not exit within {grace:?} after the last step \
                      (threads: {})",
                     doing.join("; ")
                 )));
