@@ -497,3 +497,82 @@ fn a_realtime_recording_replays_the_controller_identically() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("needs a lockstep recording"), "{err}");
 }
+
+/// `latency.csv`'s lines of one hop: (step, ns).
+fn hop_lines(csv: &str, hop: &str) -> Vec<(u64, u64)> {
+    csv.lines()
+        .skip(1)
+        .filter_map(|l| {
+            let mut f = l.split(',');
+            let (step, h, ns) = (f.next()?, f.next()?, f.next()?);
+            (h == hop).then(|| (step.parse().unwrap(), ns.parse().unwrap()))
+        })
+        .collect()
+}
+
+#[test]
+fn latency_csv_without_a_recording_holds_the_summarys_samples() {
+    for mode in ["lockstep", "realtime"] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("run");
+        let id = loop_id("latcsv");
+        let stdout = ok(&cpsloop(&[
+            "run",
+            "--loop",
+            &id,
+            "--mode",
+            mode,
+            "--steps",
+            "400",
+            "--out",
+            out.to_str().unwrap(),
+            "--latency-csv",
+        ]));
+        assert!(stdout.contains("per-step latency:"), "{stdout}");
+        assert!(!stdout.contains("recorded "), "no recording: {stdout}");
+        let csv = std::fs::read_to_string(out.join("latency.csv")).unwrap();
+        assert!(csv.starts_with("step,hop,ns\n"), "{mode}");
+        let summary = support::summary(&out);
+        let steps = summary["steps_run"].as_u64().unwrap();
+        // A round trip for every sample (in realtime, to whichever frame the plant applied;
+        // a sample whose period ended before any frame came has none).
+        let round_trips = hop_lines(&csv, "loop");
+        let got: Vec<u64> = round_trips.iter().map(|(s, _)| *s).collect();
+        assert!(got.windows(2).all(|w| w[0] < w[1]), "{mode}: in step order");
+        assert!(got.last() < Some(&steps), "{mode}");
+        let misses = summary["deadline_misses"].as_u64().unwrap_or(0);
+        assert!(
+            got.len() as u64 + misses >= steps,
+            "{mode}: {} of {steps}",
+            got.len()
+        );
+        if mode == "lockstep" {
+            assert_eq!(got, (0..steps).collect::<Vec<_>>());
+        }
+        assert!(round_trips.iter().all(|(_, ns)| *ns > 0), "{mode}");
+        // The controller's hops are there on the samples the summary's latency counts: every
+        // step in lockstep, the ETM-answered ones in realtime.
+        let counted = summary["latency_ns"]["count"].as_u64().unwrap();
+        let answered = hop_lines(&csv, "controller").len() as u64;
+        assert_eq!(answered, counted, "{mode}");
+        if mode == "lockstep" {
+            assert_eq!(counted, steps);
+            // The summary's histogram keeps 3 significant digits of the same round trips.
+            let max = round_trips.iter().map(|(_, ns)| *ns).max().unwrap() as f64;
+            let summary_max = summary["latency_ns"]["max"].as_f64().unwrap();
+            assert!(
+                (max - summary_max).abs() <= 0.001 * max,
+                "{max} vs {summary_max}"
+            );
+        } else {
+            // Most samples are answered by the attacker's held command.
+            assert!(counted < steps, "{mode}: {counted} of {steps}");
+        }
+        let left: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.ends_with(".tmp") || n.ends_with(".mcap"))
+            .collect();
+        assert!(left.is_empty(), "{mode}: {left:?}");
+    }
+}

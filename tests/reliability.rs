@@ -500,6 +500,7 @@ fn a_forged_stop_or_an_exhausted_sequence_ends_the_controller_with_an_error() {
                 "5",
             ])
             .env(cpsloop::ipc::token::RUN_TOKEN_ENV, token.as_str())
+            .env_remove("RUST_LOG") // a verbose log would fill the unread pipe
             .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::piped())
             .spawn()

@@ -35,12 +35,13 @@ pub fn start_sim(loaded: &Loaded, path: &Path) -> Result<(Recording, Box<dyn Tap
     Recording::start(outputs, info).with_context(|| format!("--record {}", path.display()))
 }
 
-/// The recording of a `run` into `path`, and `latency.csv` in its folder `dir`.
+/// The recording of a `run` into `out.mcap`, and (`out.latency_csv`) `latency.csv` in its
+/// folder `dir`.
 pub fn start_run(
     args: &RunArgs,
     loaded: &Loaded,
     dir: &Path,
-    path: &Path,
+    out: super::run::Outputs<'_>,
 ) -> Result<(Recording, Box<dyn Tap>)> {
     let info = RunInfo::new(
         "run",
@@ -50,12 +51,17 @@ pub fn start_run(
         ProfileTexts::of(loaded, Some(dir.join("swaps.jsonl"))),
         wall_offset(),
     )?;
+    let latency = dir.join(latency_csv::FILE);
     let outputs = Outputs {
-        mcap: Some(path.to_path_buf()),
-        latency_csv: Some(dir.join(latency_csv::FILE)),
+        mcap: out.mcap.map(Path::to_path_buf),
+        latency_csv: out.latency_csv.then(|| latency.clone()),
         writer_nice: args.recorder_nice,
     };
-    Recording::start(outputs, info).with_context(|| format!("--record {}", path.display()))
+    let what = match out.mcap {
+        Some(path) => format!("--record {}", path.display()),
+        None => format!("--latency-csv {}", latency.display()),
+    };
+    Recording::start(outputs, info).context(what)
 }
 
 /// Finishes a recording with the run's summary (DIR/summary.json) and says what it wrote.

@@ -20,6 +20,10 @@ pub struct RunCmd {
     pub run: cpsloop::cli::RunCli,
     #[command(flatten)]
     pub foxglove: FoxgloveArgs,
+    /// Write the per-step latencies into DIR/latency.csv (step, hop, ns) without recording
+    /// (`--record` writes it too).
+    #[arg(long)]
+    pub latency_csv: bool,
 }
 
 /// The live view of `run` (README: "Watching a loop live in Foxglove").
@@ -57,12 +61,32 @@ fn parse_wait(s: &str) -> Result<f64, String> {
 /// `cpsloop run` with its recording and live-view options.
 pub fn run_cli(cmd: RunCmd) -> Result<ExitCode> {
     let record = cmd.run.recording.record.clone();
+    let latency_csv = cmd.latency_csv || record.is_some();
     let live = start_live(&cmd.foxglove)?;
-    run_recorded(&cmd.run.into(), record.as_deref(), live)
+    let outputs = Outputs {
+        mcap: record.as_deref(),
+        latency_csv,
+    };
+    run_recorded(&cmd.run.into(), outputs, live)
 }
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
-    run_recorded(args, None, None)
+    run_recorded(args, Outputs::default(), None)
+}
+
+/// What `run` writes besides its trajectory and summary.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Outputs<'a> {
+    /// `--record FILE.mcap`.
+    pub mcap: Option<&'a Path>,
+    /// `DIR/latency.csv` (with `--record` or `--latency-csv`).
+    pub latency_csv: bool,
+}
+
+impl Outputs<'_> {
+    fn any(&self) -> bool {
+        self.mcap.is_some() || self.latency_csv
+    }
 }
 
 /// The live view of `f`, started (and its first client waited for) before the loop.
@@ -97,20 +121,20 @@ pub fn finish_live(server: Server) {
     );
 }
 
-/// `run`, recording into `record` and serving `live` when given.
+/// `run`, writing `outputs` and serving `live` when given.
 fn run_recorded(
     args: &RunArgs,
-    record: Option<&Path>,
+    outputs: Outputs<'_>,
     mut live: Option<Server>,
 ) -> Result<ExitCode> {
     // The length is known once the scenario is loaded.
     let bar = cpsloop::progress::bar(0, "steps");
     let mut recording = None;
-    let tapped = record.is_some() || live.is_some();
+    let tapped = outputs.any() || live.is_some();
     let mut make_tap = |loaded: &Loaded, dir: &Path| -> Result<Box<dyn Tap>> {
         let mut taps: Vec<Box<dyn Tap>> = Vec::new();
-        if let Some(path) = record {
-            let (r, tap) = super::record::start_run(args, loaded, dir, path)?;
+        if outputs.any() {
+            let (r, tap) = super::record::start_run(args, loaded, dir, outputs)?;
             recording = Some(r);
             taps.push(tap);
         }

@@ -28,9 +28,12 @@ pub fn spawn(args: &[&str]) -> Child {
     spawn_env(args, &[])
 }
 
-/// [`spawn`] with extra environment variables.
+/// [`spawn`] with extra environment variables. The test's own `RUST_LOG` is not passed on
+/// (only one given in `env` is): the child's stderr is a pipe the test reads at the end, and a
+/// verbose log would fill it and block the child mid-run.
 pub fn spawn_env(args: &[&str], env: &[(&str, &str)]) -> Child {
     let mut cmd = Command::new(exe());
+    cmd.env_remove("RUST_LOG");
     cmd.envs(env.iter().copied());
     // SAFETY: the closure runs in the forked child before exec; it makes one
     // async-signal-safe system call (prctl) and allocates nothing.
