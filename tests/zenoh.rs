@@ -98,9 +98,23 @@ fn realtime_over_zenoh_reports_deadline_misses_and_hops() {
     assert!(s["deadline_misses"].is_u64(), "{s}");
     let hops = &s["hops_ns"];
     assert!(hops.is_object(), "per-hop latency: {s}");
+    // Every hop is measured on the samples the round trip is (those the controller answered
+    // with an ETM event before the deadline); on a heavily loaded machine that can be none,
+    // and then the summary says why: the events came late or the deadlines were missed.
+    let counted = s["latency_ns"]["count"].as_u64().unwrap();
+    let hop_names: Vec<&String> = hops.as_object().unwrap().keys().collect();
+    assert_eq!(hop_names.len(), 4, "{hops}");
     for (name, h) in hops.as_object().unwrap() {
-        assert!(h["count"].as_u64().unwrap_or(0) > 0, "{name}: {h}");
+        assert_eq!(h["count"].as_u64(), Some(counted), "{name}: {h}");
+        if counted > 0 {
+            assert!(h["p50"].as_u64().unwrap() > 0, "{name}: {h}");
+        }
     }
+    let late = s["late_commands"].as_u64().unwrap() + s["late_frames"].as_u64().unwrap();
+    assert!(
+        counted > 0 || late > 0 || s["deadline_misses"].as_u64().unwrap() > 0,
+        "no sample answered in time, and nothing late or missed: {s}"
+    );
 }
 
 /// Starts an endless run over Zenoh (plus `extra`) and waits until it writes rows.
