@@ -79,6 +79,14 @@ fn a_remote_controller_behind_loss_and_delay_keeps_the_paper_attack_bounded() {
     let d = dropped(&stderr);
     println!("dropped {d:?}\nsummary {s}");
     assert_eq!(d.len(), 4, "each faulty link reports: {stderr}");
+    // The summary has what each link's fault layer dropped, as its role logged it.
+    for (channel, (_, dropped)) in &d {
+        assert_eq!(
+            count(&s, &["fault_dropped", channel]),
+            *dropped,
+            "{channel}: {s}"
+        );
+    }
     assert_eq!(s["complete"], true);
     assert_eq!(s["diverged"], false, "bounded under the paper attack");
     let lost = &s["lost_by_channel"];

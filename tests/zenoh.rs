@@ -96,6 +96,7 @@ fn realtime_over_zenoh_reports_deadline_misses_and_hops() {
     );
     let s = summary(dir.path());
     assert!(s["deadline_misses"].is_u64(), "{s}");
+    assert!(s.get("fault_dropped").is_none(), "no --link-fault: {s}");
     let hops = &s["hops_ns"];
     assert!(hops.is_object(), "per-hop latency: {s}");
     // Every hop is measured on the samples the round trip is (those the controller answered

@@ -67,7 +67,7 @@ pub const FLAG_STOP_INTERRUPTED: u32 = 8;
 #[cfg_attr(
     feature = "ipc",
     derive(ZeroCopySend),
-    type_name("cpsloop::PlantTelemetry.v2")
+    type_name("cpsloop::PlantTelemetry.v3")
 )]
 pub struct PlantTelemetry {
     pub record: crate::telemetry::PlantRecord,
@@ -81,6 +81,8 @@ pub struct PlantTelemetry {
     pub lost_frames: u64,
     pub deadline_misses: u64,
     pub late_frames: u64,
+    /// Cumulative: true-state frames the plant's sender dropped on purpose (`--link-fault`).
+    pub fault_dropped: u64,
     /// [`TELEMETRY_LAST`] on the final frame, [`TELEMETRY_DIVERGED`] when the run stopped
     /// because the state left the bound (then `record.step`/`record.t` say where).
     pub flags: u32,
@@ -98,7 +100,7 @@ pub const TELEMETRY_DIVERGED: u32 = 2;
 #[cfg_attr(
     feature = "ipc",
     derive(ZeroCopySend),
-    type_name("cpsloop::AttackerTelemetry.v2")
+    type_name("cpsloop::AttackerTelemetry.v3")
 )]
 pub struct AttackerTelemetry {
     /// The step's record; its v and ϱ_u are those of the step's last actuator frame.
@@ -123,6 +125,10 @@ pub struct AttackerTelemetry {
     pub late_commands: u64,
     /// Cumulative: commands that never reached the attacker (gaps in their `number`).
     pub lost_commands: u64,
+    /// Cumulative: attacked-state and actuator frames its senders dropped on purpose
+    /// (`--link-fault`).
+    pub fault_dropped_sensor: u64,
+    pub fault_dropped_actuator: u64,
 }
 
 /// Most actuator frames the attacker sends in one step: in realtime the held command at the
@@ -337,7 +343,7 @@ impl ProfileResponse {
 #[cfg_attr(
     feature = "ipc",
     derive(ZeroCopySend),
-    type_name("cpsloop::ControllerTelemetry.v2")
+    type_name("cpsloop::ControllerTelemetry.v3")
 )]
 pub struct ControllerTelemetry {
     pub record: crate::telemetry::ControllerRecord,
@@ -348,6 +354,8 @@ pub struct ControllerTelemetry {
     /// CLOCK_MONOTONIC ns its command was sent (0: none was, a realtime step without an ETM
     /// event).
     pub sent: u64,
+    /// Cumulative: commands its sender dropped on purpose (`--link-fault`).
+    pub fault_dropped: u64,
 }
 
 /// Command channel frame: controller → attacker.
@@ -499,15 +507,15 @@ macro_rules! telemetry_batch {
 telemetry_batch!(
     /// The plant's telemetry frames of up to [`TELEMETRY_BATCH`] steps.
     PlantTelemetryBatch of PlantTelemetry,
-    "cpsloop::PlantTelemetryBatch.v2"
+    "cpsloop::PlantTelemetryBatch.v3"
 );
 telemetry_batch!(
     /// The attacker's telemetry frames of up to [`TELEMETRY_BATCH`] steps.
     AttackerTelemetryBatch of AttackerTelemetry,
-    "cpsloop::AttackerTelemetryBatch.v2"
+    "cpsloop::AttackerTelemetryBatch.v3"
 );
 telemetry_batch!(
     /// The controller's telemetry frames of up to [`TELEMETRY_BATCH`] steps.
     ControllerTelemetryBatch of ControllerTelemetry,
-    "cpsloop::ControllerTelemetryBatch.v2"
+    "cpsloop::ControllerTelemetryBatch.v3"
 );

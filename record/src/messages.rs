@@ -141,6 +141,10 @@ pub struct PlantMsg {
     /// made before it was counted).
     #[serde(default)]
     pub late_frames: u64,
+    /// True-state frames dropped on purpose by `--link-fault` (0 in a recording made before
+    /// it was carried).
+    #[serde(default)]
+    pub fault_dropped: u64,
     pub flags: u32,
 }
 
@@ -165,6 +169,12 @@ pub struct AttackerMsg {
     /// counted).
     #[serde(default)]
     pub lost_commands: u64,
+    /// Attacked-state and actuator frames dropped on purpose by `--link-fault` (0 in a
+    /// recording made before they were carried).
+    #[serde(default)]
+    pub fault_dropped_sensor: u64,
+    #[serde(default)]
+    pub fault_dropped_actuator: u64,
 }
 
 /// The controller's telemetry of one step (every array has n entries).
@@ -184,6 +194,10 @@ pub struct ControllerMsg {
     pub h1: Num,
     pub rejected_frames: u64,
     pub lost_frames: u64,
+    /// Commands dropped on purpose by `--link-fault` (0 in a recording made before it was
+    /// carried).
+    #[serde(default)]
+    pub fault_dropped: u64,
 }
 
 /// A profile coming into force (the launch profile at step 0, then each swap).
@@ -331,6 +345,8 @@ pub fn step_messages(
             lost_frames: a.lost_frames,
             late_commands: a.late_commands,
             lost_commands: a.lost_commands,
+            fault_dropped_sensor: a.fault_dropped_sensor,
+            fault_dropped_actuator: a.fault_dropped_actuator,
         },
         controller: controller_msg(c, n),
         latency: latency_msg(p),
@@ -399,6 +415,7 @@ pub fn plant_msg(p: &PlantTelemetry) -> PlantMsg {
         lost_frames: p.lost_frames,
         deadline_misses: p.deadline_misses,
         late_frames: p.late_frames,
+        fault_dropped: p.fault_dropped,
         flags: p.flags,
     }
 }
@@ -420,6 +437,7 @@ fn controller_msg(c: &ControllerTelemetry, n: usize) -> ControllerMsg {
         h1: Num(r.h1),
         rejected_frames: c.rejected_frames,
         lost_frames: c.lost_frames,
+        fault_dropped: c.fault_dropped,
     }
 }
 

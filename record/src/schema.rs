@@ -78,7 +78,7 @@ pub fn of(topic: &str) -> (&'static str, Value) {
                         "controller_send": int(), "attacker_actuator": int(), "plant_recv": int()
                     }},
                     "rejected_frames": int(), "lost_frames": int(), "deadline_misses": int(),
-                    "late_frames": int(), "flags": int()
+                    "late_frames": int(), "fault_dropped": int(), "flags": int()
                 }),
             ),
         ),
@@ -90,7 +90,8 @@ pub fn of(topic: &str) -> (&'static str, Value) {
                     "step": int(), "x_attacked": nums(), "v": num(), "rho_u": num(),
                     "profile": int(), "profile_name": {"type": "string"},
                     "sender": {"type": ["string", "null"]}, "lost_frames": int(),
-                    "late_commands": int(), "lost_commands": int()
+                    "late_commands": int(), "lost_commands": int(),
+                    "fault_dropped_sensor": int(), "fault_dropped_actuator": int()
                 }),
             ),
         ),
@@ -102,7 +103,7 @@ pub fn of(topic: &str) -> (&'static str, Value) {
                     "step": int(), "nu": num(), "v": num(), "event": {"type": "boolean"},
                     "z": nums(), "theta": nums(), "big_phi": nums(), "lambda": nums(),
                     "alpha_f": nums(), "phi_hat": num(), "upsilon": num(), "h1": num(),
-                    "rejected_frames": int(), "lost_frames": int()
+                    "rejected_frames": int(), "lost_frames": int(), "fault_dropped": int()
                 }),
             ),
         ),

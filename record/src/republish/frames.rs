@@ -53,6 +53,7 @@ pub fn plant_frame(p: &PlantMsg) -> Result<PlantTelemetry, FrameError> {
         lost_frames: p.lost_frames,
         deadline_misses: p.deadline_misses,
         late_frames: p.late_frames,
+        fault_dropped: p.fault_dropped,
         flags: p.flags,
         _pad: 0,
     })
@@ -139,6 +140,8 @@ pub fn attacker_frame(
         lost_frames: a.lost_frames,
         late_commands: a.late_commands,
         lost_commands: a.lost_commands,
+        fault_dropped_sensor: a.fault_dropped_sensor,
+        fault_dropped_actuator: a.fault_dropped_actuator,
         profile_name: NameBytes::new(&a.profile_name),
         sender,
         sensor_recv: mono(frames.sensor_true.and_then(|m| m.recv)),
@@ -184,6 +187,7 @@ pub fn controller_frame(
         lost_frames: c.lost_frames,
         recv: mono(frames.sensor_attacked.and_then(|m| m.recv)),
         sent: mono(frames.command.and_then(|m| m.send)),
+        fault_dropped: c.fault_dropped,
     })
 }
 

@@ -14,7 +14,7 @@ use hdrhistogram::Histogram;
 
 use super::tap::Tap;
 use super::SwapTracker;
-use crate::summary::{HopsNs, LatencyStats};
+use crate::summary::{FaultDropped, HopsNs, LatencyStats};
 
 /// Latency histograms of the loop and its four hops (ns).
 pub struct Latency {
@@ -146,6 +146,8 @@ pub struct Recorder<S> {
     late_commands: u64,
     lost_commands: u64,
     controller_counters: Counters,
+    /// Frames the roles' senders dropped on purpose (`--link-fault`), by channel.
+    dropped_on_purpose: FaultDropped,
     /// Steps without a row (some role's telemetry frame of that step was lost).
     pub missing: MissingSteps,
     /// The step of the next row if none is missing.
@@ -175,6 +177,7 @@ impl<S: Rows> Recorder<S> {
             late_commands: 0,
             lost_commands: 0,
             controller_counters: Counters::default(),
+            dropped_on_purpose: FaultDropped::default(),
             missing: MissingSteps::default(),
             next_step: 0,
             last_step: None,
@@ -196,6 +199,7 @@ impl<S: Rows> Recorder<S> {
             late_frames: t.late_frames,
             late_commands: 0,
         };
+        self.dropped_on_purpose.sensor_true = t.fault_dropped;
         if t.flags & TELEMETRY_DIVERGED != 0 {
             self.metrics.mark_diverged(t.record.step, t.record.t);
         }
@@ -215,12 +219,15 @@ impl<S: Rows> Recorder<S> {
         self.attacker_lost = t.lost_frames;
         self.late_commands = t.late_commands;
         self.lost_commands = t.lost_commands;
+        self.dropped_on_purpose.sensor_attacked = t.fault_dropped_sensor;
+        self.dropped_on_purpose.actuator = t.fault_dropped_actuator;
         self.attacker.push_back(t);
     }
 
     pub fn push_controller(&mut self, t: ControllerTelemetry) {
         self.controller_counters.rejected_frames = t.rejected_frames;
         self.controller_counters.lost_frames = t.lost_frames;
+        self.dropped_on_purpose.command = t.fault_dropped;
         self.controller.push_back(t);
     }
 
@@ -297,6 +304,12 @@ impl<S: Rows> Recorder<S> {
             late_frames: self.plant_counters.late_frames,
             late_commands: self.late_commands,
         }
+    }
+
+    /// The frames each channel's sender dropped on purpose (`--link-fault`), as the roles'
+    /// latest telemetry counts them.
+    pub fn dropped_on_purpose(&self) -> FaultDropped {
+        self.dropped_on_purpose
     }
 
     /// The gaps each receiver counted: the plant (samples no actuator frame answered), the

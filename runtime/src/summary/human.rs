@@ -146,6 +146,13 @@ impl Summary {
                 l.sensor_true, l.sensor_attacked, l.actuator, l.command
             );
         }
+        if let Some(d) = &self.fault_dropped {
+            s += &format!(
+                "  dropped on purpose by --link-fault: sensor/true={} sensor/attacked={} \
+                 actuator={} command={}\n",
+                d.sensor_true, d.sensor_attacked, d.actuator, d.command
+            );
+        }
         s
     }
 

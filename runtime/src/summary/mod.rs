@@ -108,6 +108,20 @@ impl LostFrames {
     }
 }
 
+/// `--link-fault`: the data frames each channel's sender dropped on purpose (frames it was
+/// asked to lose; `lost_by_channel` is what the receivers then missed: fewer on `actuator`,
+/// where a held command and an ETM event may answer the same sample).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FaultDropped {
+    #[serde(rename = "sensor/true")]
+    pub sensor_true: u64,
+    #[serde(rename = "sensor/attacked")]
+    pub sensor_attacked: u64,
+    pub actuator: u64,
+    pub command: u64,
+}
+
 /// `summary.json`. Reading tolerates absent keys (older files, `sim` summaries without the
 /// multi-process fields): they take their defaults.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -133,6 +147,9 @@ pub struct Summary {
     pub lost_frames: u64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lost_by_channel: Option<LostFrames>,
+    /// With `--link-fault`: the frames its fault layer dropped on purpose, by channel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fault_dropped: Option<FaultDropped>,
     /// Steps of a multi-process run without a row in trajectory.csv (telemetry lost).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub missing_steps: Option<u64>,

@@ -127,6 +127,14 @@ where
         self.next_command = Some(c.number.wrapping_add(1));
     }
 
+    /// The attacked-state and actuator frames its senders dropped on purpose so far.
+    fn dropped_on_purpose(&self) -> (u64, u64) {
+        (
+            self.ports.sensor_attacked.dropped_on_purpose(),
+            self.ports.actuator.dropped_on_purpose(),
+        )
+    }
+
     fn flush(&mut self) -> Result<()> {
         match self.pending.take() {
             Some(p) => self.ports.telemetry.send(&p),
@@ -194,8 +202,10 @@ where
         }
         if f.flags & FLAG_STOP != 0 {
             self.phase = Phase::Done;
+            let dropped = self.dropped_on_purpose();
             if let Some(p) = self.pending.as_mut() {
                 p.lost_frames = self.t.lost_frames;
+                (p.fault_dropped_sensor, p.fault_dropped_actuator) = dropped;
             }
             self.ports.sensor_attacked.send(&f)?;
             self.flush()?;
@@ -274,6 +284,8 @@ where
                 self.command_arrived(&c);
                 check_seq(self.mode, "command", seq, c.seq)?;
                 self.forward(xa, c.v, c.seq, c.step, c.event != 0, c.stamps, recv)?;
+                (self.t.fault_dropped_sensor, self.t.fault_dropped_actuator) =
+                    self.dropped_on_purpose();
                 self.pending = Some(self.t);
                 self.phase = Phase::Sensor;
                 Ok(Poll::Progress)
@@ -290,6 +302,8 @@ where
                 } else if Instant::now() < until && !self.ports.sensor_true.has_pending()? {
                     return Ok(Poll::Pending(Wait::Moment));
                 }
+                (self.t.fault_dropped_sensor, self.t.fault_dropped_actuator) =
+                    self.dropped_on_purpose();
                 self.pending = Some(self.t);
                 self.phase = Phase::Sensor;
                 Ok(Poll::Progress)

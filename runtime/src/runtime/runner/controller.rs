@@ -138,6 +138,7 @@ where
         self.t.sent = stamps.controller_send;
         self.t.record = rec;
         self.t.rejected_frames = self.role.rejected_frames;
+        self.t.fault_dropped = self.command.dropped_on_purpose();
         self.telemetry.send(&self.t)?;
         Ok(Poll::Progress)
     }

@@ -124,6 +124,7 @@ where
         self.t.flags = flags;
         self.t.record.step = step;
         self.t.record.t = t;
+        self.t.fault_dropped = self.sensor.dropped_on_purpose();
         self.telemetry.send(&self.t)?;
         self.telemetry.flush()?;
         Ok(Poll::Done)
@@ -195,6 +196,7 @@ where
         self.t.stamps = stamps;
         self.t.plant_recv = recv;
         self.t.rejected_frames = self.role.rejected_frames;
+        self.t.fault_dropped = self.sensor.dropped_on_purpose();
         self.t.flags = 0;
         self.pending = Some(self.t);
         self.k += 1;

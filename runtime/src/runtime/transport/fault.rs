@@ -305,6 +305,10 @@ where
     T: MustArrive + Copy,
     X: FrameTx<T>,
 {
+    fn dropped_on_purpose(&self) -> u64 {
+        self.counts().1
+    }
+
     fn send(&self, frame: &T) -> Result<()> {
         self.counts.sent.fetch_add(1, Ordering::Relaxed);
         let dropped = self

@@ -29,6 +29,10 @@ pub trait FrameTx<T> {
     fn flush(&self) -> Result<()> {
         Ok(())
     }
+    /// Frames this sender dropped on purpose so far (`--link-fault`; 0 for a faultless one).
+    fn dropped_on_purpose(&self) -> u64 {
+        0
+    }
 }
 
 /// Receives frames of type T on one channel, without waiting (waiting is the runner's).

@@ -94,6 +94,12 @@ impl<T: DataFrame> FrameTx<T> for DataTx<T> {
             Self::Faulty(t) => t.send(frame),
         }
     }
+    fn dropped_on_purpose(&self) -> u64 {
+        match self {
+            Self::Faulty(t) => t.dropped_on_purpose(),
+            Self::Iceoryx2(_) | Self::Zenoh(_) => 0,
+        }
+    }
 }
 
 impl<T: DataFrame> FrameRx<T> for DataRx<T> {
