@@ -71,30 +71,38 @@ pub struct Outage {
     pub steps_without_fresh_data: u64,
 }
 
-/// Realtime: the data frames each link lost, as its receiver sees them (a gap in the sequence
-/// numbers). A receiver also misses what was lost before its link (a sample lost on
-/// sensor/true never reaches the controller, nor is it answered), so each count is the
-/// receiver's gaps less those upstream. Commands carry their own count, so the attacker sees
-/// a lost one as a gap in it (the controller sends only ETM events in realtime).
+/// A count of data frames on each of the loop's four channels (summary.json's keys are the
+/// channels' names).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
-pub struct LostFrames {
-    /// True-state frames the attacker never got.
+pub struct ByChannel {
     #[serde(rename = "sensor/true")]
     pub sensor_true: u64,
-    /// Attacked-state frames the controller never got, of samples the attacker had.
     #[serde(rename = "sensor/attacked")]
     pub sensor_attacked: u64,
-    /// Samples the attacker had that no actuator frame ever answered at the plant.
     pub actuator: u64,
-    /// Commands (realtime: ETM events) the attacker never got, by the gaps in their numbers.
     pub command: u64,
 }
 
-impl LostFrames {
-    /// From the gaps the plant, the attacker (true-state frames, then commands) and the
-    /// controller counted.
-    pub fn from_gaps(plant: u64, attacker: u64, controller: u64, commands: u64) -> Self {
+/// Realtime: the data frames each link lost, as its receiver sees them (a gap in the sequence
+/// numbers). A receiver also misses what was lost before its link (a sample lost on
+/// sensor/true never reaches the controller, nor is it answered), so each count is the
+/// receiver's gaps less those upstream: `sensor/true` the true-state frames the attacker never
+/// got, `sensor/attacked` the attacked-state frames the controller never got of samples the
+/// attacker had, `actuator` the samples the attacker had that no actuator frame ever answered
+/// at the plant, `command` the commands (realtime: ETM events) the attacker never got, by the
+/// gaps in the count each carries (the controller sends only ETM events in realtime).
+pub type LostFrames = ByChannel;
+
+/// `--link-fault`: the data frames each channel's sender dropped on purpose (frames it was
+/// asked to lose; [`LostFrames`] is what the receivers then missed: fewer on `actuator`,
+/// where a held command and an ETM event may answer the same sample).
+pub type FaultDropped = ByChannel;
+
+impl ByChannel {
+    /// The lost frames from the gaps the plant, the attacker (true-state frames, then
+    /// commands) and the controller counted.
+    pub fn from_gaps(plant: u64, attacker: u64, controller: u64, commands: u64) -> LostFrames {
         Self {
             sensor_true: attacker,
             sensor_attacked: controller.saturating_sub(attacker),
@@ -106,20 +114,6 @@ impl LostFrames {
     pub fn total(&self) -> u64 {
         self.sensor_true + self.sensor_attacked + self.actuator + self.command
     }
-}
-
-/// `--link-fault`: the data frames each channel's sender dropped on purpose (frames it was
-/// asked to lose; `lost_by_channel` is what the receivers then missed: fewer on `actuator`,
-/// where a held command and an ETM event may answer the same sample).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct FaultDropped {
-    #[serde(rename = "sensor/true")]
-    pub sensor_true: u64,
-    #[serde(rename = "sensor/attacked")]
-    pub sensor_attacked: u64,
-    pub actuator: u64,
-    pub command: u64,
 }
 
 /// `summary.json`. Reading tolerates absent keys (older files, `sim` summaries without the
