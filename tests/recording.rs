@@ -576,3 +576,52 @@ fn latency_csv_without_a_recording_holds_the_summarys_samples() {
         assert!(left.is_empty(), "{mode}: {left:?}");
     }
 }
+
+#[test]
+fn bench_leaves_the_latencies_of_its_realtime_rows_and_recorded_rounds() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bench");
+    ok(&cpsloop(&[
+        "bench",
+        "--out",
+        out.to_str().unwrap(),
+        "--steps",
+        "200",
+        "--strategies",
+        "hybrid",
+        "--realtime-steps",
+        "200",
+        "--memory-steps",
+        "0",
+        "--payload-steps",
+        "0",
+        "--sim-repeats",
+        "1",
+    ]));
+    let bench: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("bench.json")).unwrap()).unwrap();
+    for row in bench["realtime"].as_array().unwrap() {
+        let wait = row["strategy"].as_str().unwrap();
+        let csv = std::fs::read_to_string(out.join(format!("realtime-{wait}/latency.csv")))
+            .unwrap_or_else(|e| panic!("realtime {wait}: {e}"));
+        let round_trips = hop_lines(&csv, "loop").len() as u64;
+        let steps = row["steps_run"].as_u64().unwrap();
+        let misses = row["deadline_misses"].as_u64().unwrap();
+        assert!(
+            round_trips + misses >= steps,
+            "{wait}: {round_trips} of {steps}"
+        );
+        // The controller's hops are the samples the row's latency counts.
+        let counted = row["latency"]["count"].as_u64().unwrap_or(0);
+        assert_eq!(
+            hop_lines(&csv, "controller").len() as u64,
+            counted,
+            "{wait}"
+        );
+    }
+    assert!(!bench["realtime"].as_array().unwrap().is_empty());
+    for k in 0..2 {
+        let csv = std::fs::read_to_string(out.join(format!("recording-{k}/latency.csv"))).unwrap();
+        assert_eq!(hop_lines(&csv, "loop").len(), 200, "recorded round {k}");
+    }
+}

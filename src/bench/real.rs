@@ -78,7 +78,8 @@ pub fn lockstep(
     })
 }
 
-/// The loop in realtime mode at sample period `dt`.
+/// The loop in realtime mode at sample period `dt`, its per-step latencies in
+/// `out/latency.csv`.
 pub fn realtime(
     pin: &PinSpec,
     wait: WaitStrategy,
@@ -87,15 +88,10 @@ pub fn realtime(
     loop_id: &str,
     out: &Path,
 ) -> Result<RealtimeRow> {
-    let o = launch(&run_args(
-        pin,
-        Mode::Realtime,
-        wait,
-        steps,
-        Some(dt),
-        loop_id,
-        out,
-    ))?;
+    let args = run_args(pin, Mode::Realtime, wait, steps, Some(dt), loop_id, out);
+    // Its per-step latencies go to `out/latency.csv` (as `run --latency-csv`).
+    let o = crate::record::launched::run("bench", &args, None, true)
+        .with_context(|| format!("running the realtime loop {loop_id} ({})", wait.name()))?;
     let s = o.summary;
     Ok(RealtimeRow {
         strategy: wait.name().into(),

@@ -12,15 +12,9 @@ use serde::{Deserialize, Serialize};
 use super::report::LoopResult;
 use crate::ipc::WaitStrategy;
 use crate::launcher::{self, RunArgs, RunOutcome};
-use crate::load::{Loaded, ScenarioOpts};
+use crate::load::ScenarioOpts;
 use crate::placement::PinSpec;
 use crate::proc::Mode;
-use crate::record::info::{wall_offset, RunInfo};
-use crate::record::latency_csv;
-use crate::record::profiles::ProfileTexts;
-use crate::record::sink::Recording;
-use crate::record::Outputs;
-use crate::runtime::tap::Tap;
 
 /// Rounds of each kind (without, with, without, with, …).
 pub const ROUNDS: usize = 2;
@@ -73,33 +67,12 @@ fn round(
     let Some(path) = mcap else {
         return Ok(result(&launcher::run(&args)?));
     };
-    let mut recording = None;
-    let outcome = {
-        let mut make = |loaded: &Loaded, _: &Path| -> Result<Box<dyn Tap>> {
-            let texts = ProfileTexts::of(loaded, None);
-            let info = RunInfo::new(
-                "bench",
-                "lockstep",
-                args.loop_id.clone(),
-                loaded,
-                texts,
-                wall_offset(),
-            )?;
-            let outputs = Outputs {
-                mcap: Some(path.to_path_buf()),
-                latency_csv: Some(out.join(latency_csv::FILE)),
-                writer_nice: args.recorder_nice,
-            };
-            let (r, tap) = Recording::start(outputs, info)?;
-            recording = Some(r);
-            Ok(tap)
-        };
-        launcher::run_tapped(&args, &|_, _| {}, Some(&mut make))?
-    };
-    if let Some(r) = recording {
-        r.finish(None)?;
-    }
-    Ok(result(&outcome))
+    Ok(result(&crate::record::launched::run(
+        "bench",
+        &args,
+        Some(path),
+        true,
+    )?))
 }
 
 fn median(v: impl Iterator<Item = Option<u64>>) -> Option<u64> {

@@ -160,6 +160,10 @@ pub fn markdown(r: &BenchReport) -> String {
                 rt.rejected_frames
             );
         }
+        let _ = writeln!(
+            s,
+            "\nEach row's per-step latencies are in `realtime-<wait>/latency.csv` (`step,hop,ns`)."
+        );
     }
     if let Some(t) = &r.throughput {
         let _ = writeln!(s, "\n## Throughput\n");

@@ -43,25 +43,12 @@ pub fn start_run(
     dir: &Path,
     out: super::run::Outputs<'_>,
 ) -> Result<(Recording, Box<dyn Tap>)> {
-    let info = RunInfo::new(
-        "run",
-        args.mode.name(),
-        args.loop_id.clone(),
-        loaded,
-        ProfileTexts::of(loaded, Some(dir.join("swaps.jsonl"))),
-        wall_offset(),
-    )?;
-    let latency = dir.join(latency_csv::FILE);
-    let outputs = Outputs {
-        mcap: out.mcap.map(Path::to_path_buf),
-        latency_csv: out.latency_csv.then(|| latency.clone()),
-        writer_nice: args.recorder_nice,
-    };
     let what = match out.mcap {
         Some(path) => format!("--record {}", path.display()),
-        None => format!("--latency-csv {}", latency.display()),
+        None => format!("--latency-csv {}", dir.join(latency_csv::FILE).display()),
     };
-    Recording::start(outputs, info).context(what)
+    cpsloop::record::launched::start("run", args, loaded, dir, out.mcap, out.latency_csv)
+        .context(what)
 }
 
 /// Finishes a recording with the run's summary (DIR/summary.json) and says what it wrote.
