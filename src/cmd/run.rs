@@ -6,11 +6,11 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use cpsloop::foxglove::{Fanout, LiveInfo, Options, Server};
+use cpsloop::foxglove::{LiveInfo, Options, Server};
 use cpsloop::launcher::{self, MakeTap, RunArgs};
 use cpsloop::load::Loaded;
 use cpsloop::proc::{self, Mode, RoleArgs};
-use cpsloop::runtime::tap::Tap;
+use cpsloop::runtime::tap::{Fanout, Tap};
 use cpsloop::runtime::RoleName;
 
 /// `cpsloop run`: the loop's options and its live view.

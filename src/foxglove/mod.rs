@@ -25,7 +25,6 @@ pub mod addr;
 pub mod channels;
 pub mod client;
 pub mod decimate;
-pub mod fanout;
 pub mod hub;
 pub mod protocol;
 pub mod registry;
@@ -34,7 +33,6 @@ pub mod subscriptions;
 pub mod tap;
 
 pub use addr::{parse_addr, AddrError, DEFAULT_ADDR, DEFAULT_ADDR_TEXT};
-pub use fanout::Fanout;
 pub use hub::LiveInfo;
 pub use server::{FoxgloveError, Options, Server, Stats};
 pub use tap::LiveTap;
