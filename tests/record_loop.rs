@@ -220,3 +220,54 @@ fn a_recorder_without_the_run_token_is_refused_and_one_with_it_records() {
             .collect::<Vec<_>>()
     });
 }
+
+#[test]
+fn a_recorder_finding_every_subscriber_slot_taken_says_so() {
+    let id = loop_id("rec-full");
+    let dir = tempfile::tempdir().unwrap();
+    let roles = roles_by_hand(&id, "100000000", &[]);
+    assert!(
+        wait_for(Duration::from_secs(20), || {
+            cpsloop::ipc::cleanup::alive_nodes(&id).is_ok_and(|n| n.len() >= 3)
+        }),
+        "the roles started"
+    );
+    // One recorder more than the telemetry channels take (no launcher holds one here). Each
+    // holds its slot longer than any of them waits for one, so exactly one is left out.
+    let slots = cpsloop::ipc::MAX_SUBSCRIBERS;
+    let recorders: Vec<Child> = (0..=slots)
+        .map(|k| {
+            let mcap = dir.path().join(format!("r{k}.mcap"));
+            spawn(&[
+                "record",
+                "--loop",
+                &id,
+                "--out",
+                mcap.to_str().unwrap(),
+                "--timeout",
+                "4",
+                "--duration",
+                "8",
+            ])
+        })
+        .collect();
+    let outs: Vec<Output> = recorders
+        .into_iter()
+        .map(|c| c.wait_with_output().unwrap())
+        .collect();
+    for mut role in roles {
+        let _ = role.kill();
+        let _ = role.wait();
+    }
+    let refused: Vec<String> = outs
+        .iter()
+        .filter(|o| !o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stderr).into_owned())
+        .collect();
+    assert_eq!(refused.len(), 1, "{refused:?}");
+    let expected = format!("a channel of loop {id} has all the {slots} subscribers it allows");
+    assert!(refused[0].contains(&expected), "{}", refused[0]);
+    assert!(refused[0].contains("stop one of them"), "{}", refused[0]);
+    let recorded = outs.iter().filter(|o| o.status.success()).count();
+    assert_eq!(recorded, slots);
+}

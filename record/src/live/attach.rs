@@ -14,10 +14,10 @@ use cpsloop_common::naming::{Channel, RECORDER_ROLE};
 use cpsloop_runtime::ipc::roll_call::{nodes, NodeSeen};
 use cpsloop_runtime::ipc::shutdown::Shutdown;
 use cpsloop_runtime::ipc::token::{read_token_file, RunToken};
-use cpsloop_runtime::ipc::{create_node, Ipc, Rx};
+use cpsloop_runtime::ipc::{create_node, Ipc, Rx, MAX_SUBSCRIBERS};
 use cpsloop_runtime::proc::config_check;
 use cpsloop_runtime::runtime::RoleName;
-use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
 use iceoryx2::prelude::Node;
 
 use super::membership::{join_token, JoinError};
@@ -102,14 +102,22 @@ pub fn attach(
     } else {
         None
     };
-    let config_sub = config
-        .as_ref()
-        .map(|c| c.subscriber_builder().create())
-        .transpose()
-        .context("subscriber on the plant's configuration")?;
+    let mut config_sub = None;
     let started = Instant::now();
+    let retry_for = timeout.max(RETRY_OPEN);
+    let mut said_full = false;
     loop {
-        match subscribe(&node, loop_id) {
+        // The configuration first (see above), then the telemetry.
+        let subscribed = match (&config, &config_sub) {
+            (Some(c), None) => c
+                .subscriber_builder()
+                .create()
+                .context("subscriber on the plant's configuration")
+                .map(|s| config_sub = Some(s)),
+            _ => Ok(()),
+        }
+        .and_then(|()| subscribe(&node, loop_id));
+        match subscribed {
             Ok((plant, attacker, controller)) => {
                 let mut att = Attached {
                     loop_id: loop_id.into(),
@@ -124,14 +132,47 @@ pub fn attach(
                 }
                 return Ok(att);
             }
-            // The loop's processes may be creating the services right now.
-            Err(e) if started.elapsed() < timeout.max(RETRY_OPEN) && !shutdown.requested() => {
+            // The loop's processes may be creating the services right now, or another
+            // recorder may leave its subscriber slot.
+            Err(e) if started.elapsed() < retry_for && !shutdown.requested() => {
+                if is_full(&e) && !said_full {
+                    said_full = true;
+                    tracing::warn!(
+                        loop_id,
+                        "{}; waiting up to {retry_for:?} (--timeout) for one to leave",
+                        full_message(loop_id)
+                    );
+                }
                 tracing::debug!("retrying the telemetry subscribers: {e:#}");
                 std::thread::sleep(Duration::from_millis(10));
+            }
+            Err(e) if is_full(&e) => {
+                return Err(e.context(format!(
+                    "{}: stop one of them (a `cpsloop record --loop {loop_id}` or a role's \
+                     --record) and try again",
+                    full_message(loop_id)
+                )))
             }
             Err(e) => return Err(e),
         }
     }
+}
+
+/// Whether `e` says a channel has all the subscribers it allows.
+fn is_full(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        matches!(
+            c.downcast_ref::<SubscriberCreateError>(),
+            Some(SubscriberCreateError::ExceedsMaxSupportedSubscribers)
+        )
+    })
+}
+
+fn full_message(loop_id: &str) -> String {
+    format!(
+        "a channel of loop {loop_id} has all the {MAX_SUBSCRIBERS} subscribers it allows (the \
+         launcher's or the roles', and other recorders')"
+    )
 }
 
 /// Least time a recorder retries opening services that another process is creating.

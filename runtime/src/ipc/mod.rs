@@ -10,7 +10,7 @@ pub mod shutdown;
 pub mod token;
 pub mod wait;
 
-pub use ports::{Rx, Tx};
+pub use ports::{Rx, Tx, MAX_SUBSCRIBERS};
 pub use wait::{WaitError, WaitStrategy, Waiter};
 
 /// The iceoryx2 service flavour used everywhere (inter-process, shared memory).

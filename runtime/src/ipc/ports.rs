@@ -36,7 +36,7 @@ pub const DATA_BUFFER: usize = 16;
 /// it; what a full queue does is the publisher's [`Delivery`]).
 pub const TELEMETRY_BUFFER: usize = 512;
 /// Subscribers a channel may have: its role, a recorder and two spare.
-const MAX_SUBSCRIBERS: usize = 4;
+pub const MAX_SUBSCRIBERS: usize = 4;
 /// Samples a subscriber may hold at once (ours take one at a time).
 const BORROWED_SAMPLES: usize = 2;
 

@@ -21,7 +21,7 @@ use sha2::{Digest, Sha256};
 
 use crate::ipc::qos::{require_exact, MAX_NODES};
 use crate::ipc::shutdown::Shutdown;
-use crate::ipc::Ipc;
+use crate::ipc::{Ipc, MAX_SUBSCRIBERS};
 use crate::runtime::RoleName;
 
 pub type Factory = PortFactory<Ipc, ConfigFrame, ()>;
@@ -39,7 +39,7 @@ pub fn open(node: &Node<Ipc>, loop_id: &str, role: RoleName) -> Result<Factory> 
         .service_builder(&sname)
         .publish_subscribe::<ConfigFrame>()
         .max_publishers(1)
-        .max_subscribers(4)
+        .max_subscribers(MAX_SUBSCRIBERS)
         .max_nodes(MAX_NODES)
         .history_size(1)
         .subscriber_max_buffer_size(1)
@@ -50,7 +50,7 @@ pub fn open(node: &Node<Ipc>, loop_id: &str, role: RoleName) -> Result<Factory> 
         &name,
         &[
             ("max_publishers", 1, c.max_publishers()),
-            ("max_subscribers", 4, c.max_subscribers()),
+            ("max_subscribers", MAX_SUBSCRIBERS, c.max_subscribers()),
             ("max_nodes", MAX_NODES, c.max_nodes()),
             ("history_size", 1, c.history_size()),
             (
