@@ -41,7 +41,7 @@ pub fn start_run(
     args: &RunArgs,
     loaded: &Loaded,
     dir: &Path,
-    out: super::run::Outputs<'_>,
+    out: super::run::RunOutputs<'_>,
 ) -> Result<(Recording, Box<dyn Tap>)> {
     let what = match out.mcap {
         Some(path) => format!("--record {}", path.display()),

@@ -63,7 +63,7 @@ pub fn run_cli(cmd: RunCmd) -> Result<ExitCode> {
     let record = cmd.run.recording.record.clone();
     let latency_csv = cmd.latency_csv || record.is_some();
     let live = start_live(&cmd.foxglove)?;
-    let outputs = Outputs {
+    let outputs = RunOutputs {
         mcap: record.as_deref(),
         latency_csv,
     };
@@ -71,19 +71,19 @@ pub fn run_cli(cmd: RunCmd) -> Result<ExitCode> {
 }
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
-    run_recorded(args, Outputs::default(), None)
+    run_recorded(args, RunOutputs::default(), None)
 }
 
 /// What `run` writes besides its trajectory and summary.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct Outputs<'a> {
+pub struct RunOutputs<'a> {
     /// `--record FILE.mcap`.
     pub mcap: Option<&'a Path>,
     /// `DIR/latency.csv` (with `--record` or `--latency-csv`).
     pub latency_csv: bool,
 }
 
-impl Outputs<'_> {
+impl RunOutputs<'_> {
     fn any(&self) -> bool {
         self.mcap.is_some() || self.latency_csv
     }
@@ -124,7 +124,7 @@ pub fn finish_live(server: Server) {
 /// `run`, writing `outputs` and serving `live` when given.
 fn run_recorded(
     args: &RunArgs,
-    outputs: Outputs<'_>,
+    outputs: RunOutputs<'_>,
     mut live: Option<Server>,
 ) -> Result<ExitCode> {
     // The length is known once the scenario is loaded.

@@ -135,9 +135,13 @@ where
         )
     }
 
+    /// Sends the pending telemetry, with the frames dropped on purpose until now.
     fn flush(&mut self) -> Result<()> {
         match self.pending.take() {
-            Some(p) => self.ports.telemetry.send(&p),
+            Some(mut p) => {
+                (p.fault_dropped_sensor, p.fault_dropped_actuator) = self.dropped_on_purpose();
+                self.ports.telemetry.send(&p)
+            }
             None => Ok(()),
         }
     }
@@ -202,10 +206,8 @@ where
         }
         if f.flags & FLAG_STOP != 0 {
             self.phase = Phase::Done;
-            let dropped = self.dropped_on_purpose();
             if let Some(p) = self.pending.as_mut() {
                 p.lost_frames = self.t.lost_frames;
-                (p.fault_dropped_sensor, p.fault_dropped_actuator) = dropped;
             }
             self.ports.sensor_attacked.send(&f)?;
             self.flush()?;
@@ -284,8 +286,6 @@ where
                 self.command_arrived(&c);
                 check_seq(self.mode, "command", seq, c.seq)?;
                 self.forward(xa, c.v, c.seq, c.step, c.event != 0, c.stamps, recv)?;
-                (self.t.fault_dropped_sensor, self.t.fault_dropped_actuator) =
-                    self.dropped_on_purpose();
                 self.pending = Some(self.t);
                 self.phase = Phase::Sensor;
                 Ok(Poll::Progress)
@@ -302,8 +302,6 @@ where
                 } else if Instant::now() < until && !self.ports.sensor_true.has_pending()? {
                     return Ok(Poll::Pending(Wait::Moment));
                 }
-                (self.t.fault_dropped_sensor, self.t.fault_dropped_actuator) =
-                    self.dropped_on_purpose();
                 self.pending = Some(self.t);
                 self.phase = Phase::Sensor;
                 Ok(Poll::Progress)
