@@ -123,6 +123,12 @@ pub struct HopsMsg {
     pub plant_recv: u64,
 }
 
+/// A counter that is absent from a message while it is 0 (`--link-fault` drop counts: most
+/// runs have none, and a 40000-step recording would carry 160000 zeros).
+fn is_zero(v: &u64) -> bool {
+    *v == 0
+}
+
 /// The plant's telemetry of one step (or its final frame, `flags` & 1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlantMsg {
@@ -141,9 +147,9 @@ pub struct PlantMsg {
     /// made before it was counted).
     #[serde(default)]
     pub late_frames: u64,
-    /// True-state frames dropped on purpose by `--link-fault` (0 in a recording made before
-    /// it was carried).
-    #[serde(default)]
+    /// True-state frames dropped on purpose by `--link-fault` (absent while 0, and in a
+    /// recording made before it was carried).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub fault_dropped: u64,
     pub flags: u32,
 }
@@ -169,11 +175,11 @@ pub struct AttackerMsg {
     /// counted).
     #[serde(default)]
     pub lost_commands: u64,
-    /// Attacked-state and actuator frames dropped on purpose by `--link-fault` (0 in a
-    /// recording made before they were carried).
-    #[serde(default)]
+    /// Attacked-state and actuator frames dropped on purpose by `--link-fault` (absent
+    /// while 0, and in a recording made before they were carried).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub fault_dropped_sensor: u64,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub fault_dropped_actuator: u64,
 }
 
@@ -194,9 +200,9 @@ pub struct ControllerMsg {
     pub h1: Num,
     pub rejected_frames: u64,
     pub lost_frames: u64,
-    /// Commands dropped on purpose by `--link-fault` (0 in a recording made before it was
-    /// carried).
-    #[serde(default)]
+    /// Commands dropped on purpose by `--link-fault` (absent while 0, and in a recording
+    /// made before it was carried).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub fault_dropped: u64,
 }
 
