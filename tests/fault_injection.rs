@@ -175,9 +175,10 @@ fn a_launcher_stopped_longer_than_the_timeout_fails_the_lockstep_run() {
 }
 
 #[test]
-fn a_stopped_launcher_in_realtime_reports_the_missing_steps() {
+fn a_stopped_launcher_in_realtime_loses_no_row() {
     let _serial = serial();
-    // 2 kHz for 10 s; stopped 6 s = 12000 samples, more than the 8192-frame telemetry queue.
+    // 2 kHz for 10 s; stopped 6 s = 12000 samples, more than the launcher's telemetry queue
+    // holds (512 batches): the roles keep what it refuses and send it when it runs again.
     let steps = 20_000u64;
     // Realtime rows reach the file only at the end (in batches of 65536): stop the launcher a
     // while after the roles started instead.
@@ -194,31 +195,24 @@ fn a_stopped_launcher_in_realtime_reports_the_missing_steps() {
     );
     std::thread::sleep(Duration::from_millis(1500));
     let out = pause_launcher(child, Duration::from_secs(6));
-    let stdout = String::from_utf8_lossy(&out.stdout);
     let s = summary(dir.path());
     let missing = s["missing_steps"].as_u64().expect("missing_steps reported");
     println!(
-        "SIGSTOP 6 s in realtime: complete={} rows={}/{steps} missing_steps={missing} ranges={}",
+        "SIGSTOP 6 s in realtime: complete={} rows={}/{steps} missing_steps={missing}",
         s["complete"],
         rows(dir.path()),
-        s["missing_ranges"]
-    );
-    assert!(out.status.success(), "realtime reports, it does not fail");
-    assert_eq!(s["complete"], true);
-    assert_eq!(s["diverged"], false);
-    assert!(missing >= 12_000 - 8192, "a 6 s stop overflows the queue");
-    assert_eq!(
-        rows(dir.path()) + missing,
-        steps,
-        "every step is a row or missing"
     );
     assert!(
-        stdout.contains(&format!("MISSING {missing} rows")),
-        "{stdout}"
+        out.status.success(),
+        "a starved launcher does not fail the run"
     );
-    assert!(s["missing_ranges"]
-        .as_array()
-        .is_some_and(|r| !r.is_empty()));
+    assert_eq!(s["complete"], true);
+    assert_eq!(s["diverged"], false);
+    assert_eq!(
+        missing, 0,
+        "the roles kept every row the stopped launcher could not take"
+    );
+    assert_eq!(rows(dir.path()), steps, "every step is a row");
     assert!(
         loop_leftovers(&id).is_empty(),
         "left {:?}",

@@ -141,8 +141,10 @@ fn with_every_link_delayed_every_period_misses_and_every_answer_is_late() {
     println!("dropped {d:?}\nsummary {s}");
     assert_eq!(s["complete"], true);
     assert_eq!(s["diverged"], false);
-    // Round trip ≥ 10 ms at a 1 ms period: no answer is ever in time.
-    assert_eq!(count(&s, &["deadline_misses"]), 1000);
+    // Round trip ≥ 10 ms at a 1 ms period: no answer is ever in time, but for sample 0,
+    // whose period starts when its first answer arrives (the clock starts with the loop
+    // closed).
+    assert_eq!(count(&s, &["deadline_misses"]), 999);
     let (sent, lost) = d["actuator"];
     let delivered = sent - lost;
     let late = count(&s, &["late_frames"]);

@@ -591,6 +591,10 @@ fn bench_leaves_the_latencies_of_its_realtime_rows_and_recorded_rounds() {
         "hybrid",
         "--realtime-steps",
         "200",
+        "--realtime-rates",
+        "1000",
+        "--realtime-loads",
+        "0",
         "--memory-steps",
         "0",
         "--payload-steps",
@@ -602,7 +606,12 @@ fn bench_leaves_the_latencies_of_its_realtime_rows_and_recorded_rounds() {
         serde_json::from_slice(&std::fs::read(out.join("bench.json")).unwrap()).unwrap();
     for row in bench["realtime"].as_array().unwrap() {
         let wait = row["strategy"].as_str().unwrap();
-        let csv = std::fs::read_to_string(out.join(format!("realtime-{wait}/latency.csv")))
+        let (rate, load) = (
+            row["rate_hz"].as_f64().unwrap(),
+            row["load"].as_u64().unwrap(),
+        );
+        let dir = format!("realtime-{wait}-{rate}hz-load{load}");
+        let csv = std::fs::read_to_string(out.join(dir).join("latency.csv"))
             .unwrap_or_else(|e| panic!("realtime {wait}: {e}"));
         let round_trips = hop_lines(&csv, "loop").len() as u64;
         let steps = row["steps_run"].as_u64().unwrap();

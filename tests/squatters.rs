@@ -6,6 +6,7 @@ mod support;
 
 use std::path::Path;
 
+use cpsloop::ipc::ports::DATA_BUFFER;
 use cpsloop::ipc::{Rx, Tx};
 use cpsloop_common::frames::{
     ActuatorFrame, AttackerTelemetryBatch, CommandFrame, ControllerTelemetryBatch,
@@ -164,18 +165,19 @@ fn odd_service<T: std::fmt::Debug + ZeroCopySend + Copy + 'static>(
 #[test]
 fn services_with_other_settings_are_refused_naming_the_setting() {
     let cases: [(&str, Channel, usize, usize, usize, &str); 3] = [
+        // A deeper queue than the loop's (a shallower one iceoryx2 itself refuses to open).
         (
             "buf",
             Channel::Actuator,
-            64,
+            2048,
             4,
             0,
-            "subscriber_max_buffer_size = 64 (cpsloop uses 16)",
+            "subscriber_max_buffer_size = 2048 (cpsloop uses 1024)",
         ),
         (
             "subs",
             Channel::SensorTrue,
-            16,
+            DATA_BUFFER,
             64,
             16,
             "max_subscribers = 64 (cpsloop uses 4)",

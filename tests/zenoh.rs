@@ -136,8 +136,8 @@ fn start_endless(tag: &str, extra: &[&str]) -> (tempfile::TempDir, String, std::
     args.extend_from_slice(extra);
     let child = spawn(&args);
     assert!(
-        wait_for(Duration::from_secs(30), || rows_started(dir.path())),
-        "no rows"
+        wait_for(Duration::from_secs(30), || loop_stepping(&id)),
+        "the loop never stepped"
     );
     (dir, id, child)
 }

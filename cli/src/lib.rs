@@ -123,9 +123,12 @@ pub struct RunCli {
     pub scenario: ScenarioArgs,
     #[arg(long, value_enum, default_value = "lockstep")]
     pub mode: ModeArg,
-    /// Wait strategy of every role (default: hybrid, the fastest that does not starve on 2 cores).
+    /// Wait strategy of every role (default: hybrid in lockstep, the fastest that does not
+    /// starve on 2 cores; event in realtime, which blocks instead of polling).
     #[arg(long, value_enum)]
     pub wait: Option<WaitArg>,
+    #[command(flatten)]
+    pub realtime: RealtimeArgs,
     /// Loop id (default: run-<pid>, so two plain runs never collide).
     #[arg(long = "loop", value_name = "ID")]
     pub loop_id: Option<String>,
@@ -162,6 +165,21 @@ pub struct RunCli {
     /// from the attacker with channels on Zenoh needs --zenoh-listen and --zenoh-connect.
     #[arg(long, value_name = "ROLE=NAME", value_parser = netns_pair)]
     pub netns: Vec<(RoleName, String)>,
+}
+
+/// How a realtime loop is scheduled, and the load beside it (`run`, `bench`).
+#[derive(Debug, Clone, Default, Args)]
+pub struct RealtimeArgs {
+    /// Realtime: the roles' step threads run SCHED_FIFO at priority N (1 to 98), or
+    /// SCHED_OTHER with 0. Default: FIFO at 49 where the process may use it (root,
+    /// CAP_SYS_NICE or RLIMIT_RTPRIO), else SCHED_OTHER with one warning.
+    #[arg(long, value_name = "0..98", value_parser = clap::value_parser!(u8).range(0..=98))]
+    pub rt_priority: Option<u8>,
+    /// Start N CPU-bound threads at normal priority beside the loop for its duration (what a
+    /// build or a notebook does to a shared machine), so "under load" is reproducible.
+    #[arg(long, value_name = "N", default_value_t = 0,
+          value_parser = clap::value_parser!(u16).range(0..=256))]
+    pub load: u16,
 }
 
 /// `--netns ROLE=NAME`.
@@ -237,6 +255,8 @@ impl From<RunCli> for RunArgs {
             recorder_nice: a.recorder_nice,
             transport: a.transport.into(),
             netns: a.netns,
+            rt_priority: a.realtime.rt_priority,
+            load: usize::from(a.realtime.load),
         }
     }
 }
@@ -251,8 +271,13 @@ pub struct RoleCli {
     pub loop_id: String,
     #[arg(long, value_enum, default_value = "lockstep")]
     pub mode: ModeArg,
-    #[arg(long, value_enum, default_value = "hybrid")]
-    pub wait: WaitArg,
+    /// Wait strategy (default: hybrid in lockstep, event in realtime).
+    #[arg(long, value_enum)]
+    pub wait: Option<WaitArg>,
+    /// Realtime: SCHED_FIFO priority of the step thread (1 to 98; 0: SCHED_OTHER). Default:
+    /// FIFO at 49 where allowed, else SCHED_OTHER with a warning.
+    #[arg(long, value_name = "0..98", value_parser = clap::value_parser!(u8).range(0..=98))]
+    pub rt_priority: Option<u8>,
     /// `--record FILE.mcap`: record the role's loop into FILE on a low-priority thread of
     /// this process (the same topics as `run --record`; missed steps are counted). A bare
     /// `--record` (what `run` passes): wait for the launcher's telemetry subscriber before
@@ -302,13 +327,17 @@ impl From<RoleCli> for RoleArgs {
             scenario: a.scenario.into(),
             loop_id: a.loop_id,
             mode: a.mode.into(),
-            wait: a.wait.into(),
+            wait: a.wait.map_or_else(
+                || cpsloop_runtime::proc::default_wait(a.mode.into()),
+                Into::into,
+            ),
             record: matches!(a.record, Some(None)),
             timeout: a.timeout,
             swap_log: a.swap_log,
             pin: a.pin,
             telemetry_batch: a.telemetry.telemetry_batch,
             transport: a.transport.into(),
+            rt_priority: a.rt_priority,
         }
     }
 }
@@ -440,7 +469,7 @@ mod tests {
         let role: RoleArgs = Role::parse_from(["plant", "--loop", "x", "--telemetry-batch", "1"])
             .role
             .into();
-        assert_eq!(role.telemetry_batch(), 1);
+        assert_eq!(role.telemetry_batch(0.001), 1);
     }
 
     #[test]

@@ -27,6 +27,7 @@ pub mod output;
 pub mod placement;
 pub mod priority;
 pub mod proc;
+pub mod rt;
 pub mod runtime;
 pub mod scenario_file;
 pub mod sim;

@@ -3,9 +3,11 @@
 //!
 //! Per wait strategy (lockstep): the real loop (`launcher::run`), the bare 4-hop loop over
 //! iceoryx2 through three `cpsloop bench-child` processes ([`floor`]), and the same loop over
-//! Unix datagram sockets ([`uds`]). Then the realtime loop at 1 kHz, `sim` throughput against
-//! lockstep throughput, the memory of one loop ([`memory`]), and the payload sweep
-//! ([`payload`]: the bare loop with frames of 64 B to 1 MiB, iceoryx2 against a Unix stream).
+//! Unix datagram sockets ([`uds`]). Then the realtime loop over a grid of rates × loads ×
+//! wait strategies, each run beside the wake-up floor measured during it ([`wakeup`]), `sim`
+//! throughput against lockstep throughput, the memory of one loop ([`memory`]), and the
+//! payload sweep ([`payload`]: the bare loop with frames of 64 B to 1 MiB, iceoryx2 against a
+//! Unix stream).
 //! Writes DIR/bench.json, DIR/bench.md and (with a sweep) DIR/bench.png atomically;
 //! [`check`] compares a run with a saved bench.json.
 
@@ -21,6 +23,7 @@ pub mod recording;
 pub mod report;
 pub mod table;
 pub mod uds;
+pub mod wakeup;
 pub mod zenoh;
 
 use std::path::PathBuf;
@@ -45,7 +48,8 @@ use report::{
 pub struct BenchArgs {
     /// Output folder for bench.json, bench.md and the runs' own outputs.
     pub out: PathBuf,
-    /// Lockstep steps per measurement (the default scenario's 40000).
+    /// Lockstep steps per measurement (the default scenario's 40000; 0: skip the lockstep
+    /// rows, the loop over Zenoh, the throughput and the recording's cost).
     pub steps: u64,
     /// Wait strategies to measure in lockstep.
     pub strategies: Vec<WaitStrategy>,
@@ -53,10 +57,15 @@ pub struct BenchArgs {
     pub spin_steps: u64,
     /// Wait strategies of the realtime loop.
     pub realtime_strategies: Vec<WaitStrategy>,
-    /// Steps of the realtime loop at `realtime_dt` each (0: skip it).
+    /// Steps of each realtime row (0: skip them).
     pub realtime_steps: u64,
-    /// Sample period of the realtime loop, seconds.
-    pub realtime_dt: f64,
+    /// Step rates of the realtime rows, Hz.
+    pub realtime_rates: Vec<f64>,
+    /// Hog threads beside the realtime loop, one row per count (0: none).
+    pub realtime_loads: Vec<usize>,
+    /// The realtime roles' and the floor's SCHED_FIFO priority (None: FIFO at 49 where
+    /// allowed, else SCHED_OTHER; 0: SCHED_OTHER), as `run --rt-priority`.
+    pub rt_priority: Option<u8>,
     /// Repetitions of the timed in-process sim.
     pub sim_repeats: u32,
     /// Steps of the lockstep run watched for memory (0: skip).
@@ -73,10 +82,17 @@ pub struct BenchArgs {
 
 impl BenchArgs {
     /// How many measurements [`run`] starts (each announced once through its `progress`):
-    /// four per lockstep strategy (with the loop over Zenoh, [`zenoh`]), one per realtime strategy, the sim's throughput, memory.
+    /// four per lockstep strategy (with the loop over Zenoh, [`zenoh`]) and the sim's
+    /// throughput (unless `steps` is 0), one per realtime row (rate × load × strategy),
+    /// memory, two per payload size.
     pub fn measurements(&self) -> u64 {
+        let lockstep = if self.steps > 0 {
+            4 * self.strategies.len() + 1
+        } else {
+            0
+        };
         let realtime = if self.realtime_steps > 0 {
-            self.realtime_strategies.len()
+            self.realtime_grid().len()
         } else {
             0
         };
@@ -85,8 +101,20 @@ impl BenchArgs {
         } else {
             0
         };
-        (4 * self.strategies.len() + realtime + 1 + usize::from(self.memory_steps > 0) + sweep)
-            as u64
+        (lockstep + realtime + usize::from(self.memory_steps > 0) + sweep) as u64
+    }
+
+    /// The realtime rows in the order they run: (rate, load, strategy), strategies innermost.
+    pub fn realtime_grid(&self) -> Vec<(f64, usize, WaitStrategy)> {
+        let mut grid = Vec::new();
+        for &rate in &self.realtime_rates {
+            for &load in &self.realtime_loads {
+                for &w in &self.realtime_strategies {
+                    grid.push((rate, load, w));
+                }
+            }
+        }
+        grid
     }
 }
 
@@ -101,9 +129,11 @@ impl Default for BenchArgs {
                 WaitStrategy::Hybrid,
             ],
             spin_steps: 2000,
-            realtime_strategies: vec![WaitStrategy::Event, WaitStrategy::Hybrid],
+            realtime_strategies: vec![crate::proc::DEFAULT_REALTIME_WAIT],
             realtime_steps: 3000,
-            realtime_dt: 0.001,
+            realtime_rates: vec![1000.0, 2000.0, 5000.0],
+            realtime_loads: vec![0, 2],
+            rt_priority: None,
             sim_repeats: 3,
             memory_steps: 5000,
             payload: vec![64, 1 << 10, 16 << 10, 256 << 10, 1 << 20],
@@ -307,7 +337,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     };
     let mut lockstep = Vec::new();
     for &w in &args.strategies {
-        if ctx.shutdown.requested() {
+        if ctx.shutdown.requested() || args.steps == 0 {
             break;
         }
         lockstep.push(lockstep_row(&ctx, w, progress));
@@ -321,17 +351,21 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         progress,
     );
     let mut realtime = Vec::new();
-    for &w in &args.realtime_strategies {
+    for (rate, load, w) in args.realtime_grid() {
         if ctx.shutdown.requested() || args.realtime_steps == 0 {
             break;
         }
-        realtime.push(realtime_row(&ctx, w, progress));
+        realtime.push(realtime_row(&ctx, rate, load, w, progress));
     }
-    progress("throughput: in-process sim");
-    let throughput = throughput(args, &lockstep)?;
+    let throughput = if args.steps > 0 {
+        progress("throughput: in-process sim");
+        throughput(args, &lockstep)?
+    } else {
+        None
+    };
     let memory = memory_row(&ctx, progress);
     let payload = payload_rows(&ctx, progress);
-    let recording = (!ctx.shutdown.requested()).then(|| {
+    let recording = (!ctx.shutdown.requested() && args.steps > 0).then(|| {
         let id = format!("bench-{}-rec", ctx.pid);
         recording::measure(&args.pin, args.steps, &id, &ctx.out)
     });
@@ -485,34 +519,36 @@ fn lockstep_row(ctx: &Ctx, w: WaitStrategy, progress: &mut dyn FnMut(&str)) -> S
     }
 }
 
-/// One wait strategy in realtime (a failure is a row that says so).
-fn realtime_row(ctx: &Ctx, w: WaitStrategy, progress: &mut dyn FnMut(&str)) -> RealtimeRow {
+/// One realtime row: the loop at `rate` Hz beside `load` hogs, and its floor (a failure is a
+/// row that says so).
+fn realtime_row(
+    ctx: &Ctx,
+    rate: f64,
+    load: usize,
+    w: WaitStrategy,
+    progress: &mut dyn FnMut(&str),
+) -> RealtimeRow {
     let args = ctx.args;
     let name = w.name();
     progress(&format!(
-        "realtime {name}: {} steps of {} s",
-        args.realtime_steps, args.realtime_dt
+        "realtime {name}: {} steps at {rate} Hz, load {load}, with its wake-up floor",
+        args.realtime_steps
     ));
-    real::realtime(
-        &args.pin,
-        w,
-        args.realtime_steps,
-        args.realtime_dt,
-        &format!("bench-{}-rt-{name}", ctx.pid),
-        &ctx.out.join(format!("realtime-{name}")),
-    )
-    .unwrap_or_else(|e| RealtimeRow {
-        strategy: name.into(),
-        dt: args.realtime_dt,
+    // Integral rates name the loop by their number; others by their period in ns.
+    let tag = if rate.fract() == 0.0 && rate < 1e9 {
+        format!("{rate}")
+    } else {
+        format!("{}ns", (1e9 / rate).round())
+    };
+    real::realtime(&real::RealtimeSpec {
+        pin: &args.pin,
+        wait: w,
         steps: args.realtime_steps,
-        steps_run: 0,
-        complete: false,
-        diverged: false,
-        deadline_misses: None,
-        lost_frames: 0,
-        rejected_frames: 0,
-        latency: None,
-        failure: Some(format!("{e:#}")),
+        rate_hz: rate,
+        load,
+        rt_priority: args.rt_priority,
+        loop_id: &format!("bench-{}-rt-{name}-{tag}-l{load}", ctx.pid),
+        out: &ctx.out.join(RealtimeRow::dir_name(name, rate, load)),
     })
 }
 
@@ -602,11 +638,15 @@ fn placement_of(pin: &PinSpec, wait: WaitStrategy) -> Result<Placement> {
 #[cfg(test)]
 mod tests {
     use super::BenchArgs;
+    use crate::ipc::WaitStrategy;
 
     #[test]
     fn the_default_bench_announces_every_measurement_it_counts() {
-        // 3 lockstep strategies × 4, 2 realtime, throughput, memory, 5 payload sizes × 2.
-        assert_eq!(BenchArgs::default().measurements(), 26);
+        // 3 lockstep strategies × 4, 3 rates × 2 loads × 1 realtime strategy, throughput,
+        // memory, 5 payload sizes × 2.
+        let default = BenchArgs::default();
+        assert_eq!(default.realtime_grid().len(), 6);
+        assert_eq!(default.measurements(), 30);
         let quick = BenchArgs {
             realtime_steps: 0,
             memory_steps: 0,
@@ -614,5 +654,18 @@ mod tests {
             ..BenchArgs::default()
         };
         assert_eq!(quick.measurements(), 13);
+        // Only the realtime grid: 2 rates × 3 loads × 2 strategies.
+        let realtime_only = BenchArgs {
+            steps: 0,
+            memory_steps: 0,
+            payload_steps: 0,
+            realtime_rates: vec![1000.0, 4000.0],
+            realtime_loads: vec![0, 1, 2],
+            realtime_strategies: vec![WaitStrategy::Event, WaitStrategy::Hybrid],
+            ..BenchArgs::default()
+        };
+        assert_eq!(realtime_only.measurements(), 12);
+        let first = realtime_only.realtime_grid()[0];
+        assert_eq!(first, (1000.0, 0, WaitStrategy::Event));
     }
 }

@@ -82,89 +82,24 @@ pub fn markdown(r: &BenchReport) -> String {
         r.pin, r.placement, r.placement_events
     );
     let f = &r.frame_bytes;
+    let lockstep = if r.lockstep.is_empty() {
+        "No lockstep rows.".to_string()
+    } else {
+        format!(
+            "Lockstep steps: {} (pure spin capped at {}: three spinning processes on two cores \
+             cost a scheduler tick per hop). Every step is recorded (no warm-up) in the loop \
+             and the floors alike.",
+            r.steps, r.spin_steps
+        )
+    };
     let _ = writeln!(
         s,
         "Frames: sensor {} B (plant → attacker → controller), command {} B, actuator {} B. \
-         Lockstep steps: {} (pure spin capped at {}: three spinning processes on two cores \
-         cost a scheduler tick per hop). Every step is recorded (no warm-up) in the loop and \
-         the floors alike.\n",
-        f.sensor, f.command, f.actuator, r.steps, r.spin_steps
+         {lockstep}\n",
+        f.sensor, f.command, f.actuator
     );
-    let _ = writeln!(s, "## Lockstep round trip (µs)\n");
-    let _ = writeln!(
-        s,
-        "| wait | path | count | p50 | p90 | p99 | p99.9 | max |\n|---|---|---|---|---|---|---|---|"
-    );
-    for row in &r.lockstep {
-        let w = &row.strategy;
-        loop_row(&mut s, w, "loop (3 roles + recorder)", &row.real_loop);
-        loop_row(&mut s, w, "floor iceoryx2", &row.floor_iceoryx2);
-        loop_row(&mut s, w, "floor Unix datagram", &row.floor_uds);
-    }
-    let _ = writeln!(s, "\n## Ratios\n");
-    let _ = writeln!(
-        s,
-        "| wait | loop/floor p50 | loop/floor p99 | UDS/iceoryx2 p50 | UDS/iceoryx2 p99 |\n|---|---|---|---|---|"
-    );
-    for row in &r.lockstep {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} |",
-            row.strategy,
-            x(row.loop_over_floor_p50),
-            x(row.loop_over_floor_p99),
-            x(row.uds_over_iceoryx2_p50),
-            x(row.uds_over_iceoryx2_p99)
-        );
-    }
-    let _ = writeln!(s, "\n## Hops, p50 / p99 (µs)\n");
-    let _ = writeln!(
-        s,
-        "| wait | path | plant → attacker | attacker → controller | controller → attacker | attacker → plant |\n|---|---|---|---|---|---|"
-    );
-    for row in &r.lockstep {
-        hop_row(&mut s, &row.strategy, "loop", &row.real_loop.hops);
-        hop_row(
-            &mut s,
-            &row.strategy,
-            "floor iceoryx2",
-            &row.floor_iceoryx2.hops,
-        );
-        hop_row(&mut s, &row.strategy, "floor UDS", &row.floor_uds.hops);
-    }
-    if !r.realtime.is_empty() {
-        let _ = writeln!(s, "\n## Realtime loop\n");
-        let _ = writeln!(
-            s,
-            "| wait | dt | steps run | deadline misses | lost | rejected | count | p50 | p90 | p99 | p99.9 | max | outcome |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-        );
-        for rt in &r.realtime {
-            let lat = rt
-                .latency
-                .as_ref()
-                .map_or("– | | | | | ".to_string(), stats_cells);
-            let outcome = match (&rt.failure, rt.diverged) {
-                (Some(f), _) => format!("failed: {f}"),
-                (None, true) => "diverged".into(),
-                (None, false) => "complete".into(),
-            };
-            let _ = writeln!(
-                s,
-                "| {} | {} s | {}/{} | {} | {} | {} | {lat} | {outcome} |",
-                rt.strategy,
-                rt.dt,
-                rt.steps_run,
-                rt.steps,
-                rt.deadline_misses.map_or("–".into(), |d| d.to_string()),
-                rt.lost_frames,
-                rt.rejected_frames
-            );
-        }
-        let _ = writeln!(
-            s,
-            "\nEach row's per-step latencies are in `realtime-<wait>/latency.csv` (`step,hop,ns`)."
-        );
-    }
+    lockstep_tables(&mut s, r);
+    realtime_table(&mut s, r);
     if let Some(t) = &r.throughput {
         let _ = writeln!(s, "\n## Throughput\n");
         let _ = writeln!(s, "| what | steps | wall | steps/s |\n|---|---|---|---|");
@@ -216,6 +151,119 @@ pub fn markdown(r: &BenchReport) -> String {
     payload_table(&mut s, r);
     let _ = writeln!(s, "\nBench wall time: {:.1} s.", r.wall_s);
     s
+}
+
+/// The lockstep rows: round trips, ratios and hops of each strategy (none when skipped).
+fn lockstep_tables(s: &mut String, r: &BenchReport) {
+    if r.lockstep.is_empty() {
+        return;
+    }
+    let _ = writeln!(s, "## Lockstep round trip (µs)\n");
+    let _ = writeln!(
+        s,
+        "| wait | path | count | p50 | p90 | p99 | p99.9 | max |\n|---|---|---|---|---|---|---|---|"
+    );
+    for row in &r.lockstep {
+        let w = &row.strategy;
+        loop_row(s, w, "loop (3 roles + recorder)", &row.real_loop);
+        loop_row(s, w, "floor iceoryx2", &row.floor_iceoryx2);
+        loop_row(s, w, "floor Unix datagram", &row.floor_uds);
+    }
+    let _ = writeln!(s, "\n## Ratios\n");
+    let _ = writeln!(
+        s,
+        "| wait | loop/floor p50 | loop/floor p99 | UDS/iceoryx2 p50 | UDS/iceoryx2 p99 |\n|---|---|---|---|---|"
+    );
+    for row in &r.lockstep {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            row.strategy,
+            x(row.loop_over_floor_p50),
+            x(row.loop_over_floor_p99),
+            x(row.uds_over_iceoryx2_p50),
+            x(row.uds_over_iceoryx2_p99)
+        );
+    }
+    let _ = writeln!(s, "\n## Hops, p50 / p99 (µs)\n");
+    let _ = writeln!(
+        s,
+        "| wait | path | plant → attacker | attacker → controller | controller → attacker | attacker → plant |\n|---|---|---|---|---|---|"
+    );
+    for row in &r.lockstep {
+        hop_row(s, &row.strategy, "loop", &row.real_loop.hops);
+        hop_row(s, &row.strategy, "floor iceoryx2", &row.floor_iceoryx2.hops);
+        hop_row(s, &row.strategy, "floor UDS", &row.floor_uds.hops);
+    }
+}
+
+/// The realtime rows: the loop at each rate and load beside the wake-up floor of the same run.
+fn realtime_table(s: &mut String, r: &BenchReport) {
+    if r.realtime.is_empty() {
+        return;
+    }
+    let _ = writeln!(s, "\n## Realtime loop against its wake-up floor\n");
+    let _ = writeln!(
+        s,
+        "| rate | load | wait | misses/steps | missing rows | lost | CPU % | scheduling | loop p50 / p99 / max | floor over budget/periods | floor p99 | floor max | outcome |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for rt in &r.realtime {
+        let rate = if rt.rate_hz > 0.0 {
+            rt.rate_hz
+        } else if rt.dt > 0.0 {
+            1.0 / rt.dt
+        } else {
+            0.0
+        };
+        let lat = rt.latency.as_ref().map_or("–".to_string(), |l| {
+            format!("{} / {} / {}", us(l.p50), us(l.p99), us(l.max))
+        });
+        let (budget, fp99, fmax) = match (&rt.floor, &rt.floor_failure) {
+            (Some(f), _) => (
+                format!("{}/{}", f.over_budget, f.periods),
+                us(f.p99_ns),
+                us(f.max_ns),
+            ),
+            (None, Some(why)) => (format!("– ({why})"), "–".into(), "–".into()),
+            (None, None) => ("–".into(), "–".into(), "–".into()),
+        };
+        let outcome = match (&rt.failure, rt.diverged) {
+            (Some(f), _) => format!("failed: {f}"),
+            (None, true) => "diverged".into(),
+            (None, false) if !rt.complete => {
+                format!("incomplete: {}/{} steps", rt.steps_run, rt.steps)
+            }
+            (None, false) => "complete".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {rate:.0} Hz | {} | {} | {}/{} | {} | {} | {} | {} | {lat} | {budget} | {fp99} | {fmax} | {outcome} |",
+            rt.load,
+            rt.strategy,
+            rt.deadline_misses.map_or("–".into(), |d| d.to_string()),
+            rt.steps_run + rt.missing_steps,
+            rt.missing_steps,
+            rt.lost_frames,
+            rt.cpu_percent.map_or("–".into(), |c| format!("{c:.1}")),
+            rt.scheduling
+                .as_deref()
+                .map_or("–".into(), super::wakeup::short_scheduling),
+        );
+    }
+    let floor = r.realtime.iter().find_map(|rt| rt.floor.as_ref());
+    let (threads, work) = floor.map_or((0, 0), |f| (f.threads, f.work_ns));
+    let _ = writeln!(
+        s,
+        "\nLatencies in µs. Misses: sample periods that ended before the plant had its actuator \
+         frame, of the steps stepped (recorded rows and missing ones); missing rows: steps \
+         whose telemetry was lost; lost: frames that never arrived. CPU %: the roles and the launcher per second of the run's wall clock, in percent of \
+         one core, the load's hogs and the floor's threads left out. Floor: the wake-up probe \
+         of `cpsloop rtcheck` ({threads} threads, one pinned per CPU, at the loop's rate and \
+         policy) in the bench process while the loop stepped, beside the same hogs; over \
+         budget: wake-ups later than the period less {} µs of work. Each row's per-step \
+         latencies are in `realtime-<wait>-<rate>hz-load<N>/latency.csv` (`step,hop,ns`).",
+        us(work)
+    );
 }
 
 /// The payload sweep: both transports per frame size, and how many times faster iceoryx2 is.
@@ -312,5 +360,65 @@ mod tests {
         let md = markdown(&fixture::report(Vec::new(), vec![row]));
         assert!(md.contains("| 256 KiB | iceoryx2 (zero-copy) | 10 | 30.0 | 30.0 | 90.0 |"));
         assert!(md.contains("| 256 KiB | 5.00× | 3.33× |"), "{md}");
+    }
+
+    #[test]
+    fn renders_realtime_rows_with_their_floor_and_failures() {
+        use super::super::report::{FloorRow, RealtimeRow};
+        let ok = RealtimeRow {
+            strategy: "event".into(),
+            dt: 0.0005,
+            steps: 100,
+            steps_run: 99,
+            complete: true,
+            deadline_misses: Some(3),
+            lost_frames: 2,
+            latency: fixture::at(40_000, 90_000).latency,
+            rate_hz: 2000.0,
+            load: 2,
+            scheduling: Some(
+                "plant=fifo:49,attacker=fifo:49,controller=fifo:49,launcher=other".into(),
+            ),
+            missing_steps: 1,
+            cpu_percent: Some(41.25),
+            floor: Some(FloorRow {
+                over_budget: 4,
+                periods: 200,
+                p50_ns: 5_000,
+                p99_ns: 60_000,
+                max_ns: 250_000,
+                scheduling: "fifo:49".into(),
+                threads: 2,
+                work_ns: 100_000,
+                cpu_s: 0.01,
+            }),
+            ..RealtimeRow::default()
+        };
+        // A row of a bench.json from before the grid: its rate is its dt's.
+        let old: RealtimeRow = serde_json::from_str(
+            r#"{"strategy":"hybrid","dt":0.001,"steps":100,"steps_run":0,"complete":false,
+                "diverged":false,"deadline_misses":null,"lost_frames":0,"rejected_frames":0,
+                "latency":null,"failure":"peer silent"}"#,
+        )
+        .expect("an old realtime row");
+        let mut report = fixture::report(Vec::new(), Vec::new());
+        report.realtime = vec![ok, old];
+        let md = markdown(&report);
+        assert!(
+            md.contains(
+                "| 2000 Hz | 2 | event | 3/100 | 1 | 2 | 41.2 | fifo:49, launcher other | \
+                 40.0 / 90.0 / 90.0 | 4/200 | 60.0 | 250.0 | complete |"
+            ),
+            "{md}"
+        );
+        assert!(
+            md.contains("| 1000 Hz | 0 | hybrid | –/0 | 0 | 0 | – | – | – | – | – | – | failed: peer silent |"),
+            "{md}"
+        );
+        assert!(md.contains("(2 threads, one pinned per CPU"), "{md}");
+        assert!(
+            !md.contains("## Lockstep") && md.contains("No lockstep rows."),
+            "{md}"
+        );
     }
 }

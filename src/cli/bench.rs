@@ -19,7 +19,8 @@ pub struct BenchArgs {
     /// Output folder for bench.json, bench.md and the runs' own outputs.
     #[arg(long, value_name = "DIR", default_value = "out/bench")]
     pub out: PathBuf,
-    /// Lockstep steps per measurement (the default scenario's 40000).
+    /// Lockstep steps per measurement (the default scenario's 40000; 0: skip the lockstep
+    /// rows, the loop over Zenoh, the sim's throughput and the recording's cost).
     #[arg(long, default_value_t = 40_000)]
     pub steps: u64,
     /// Wait strategies to measure in lockstep.
@@ -33,20 +34,37 @@ pub struct BenchArgs {
     /// Step cap for pure spin (three spinning processes on two cores cost ~4 ms per hop).
     #[arg(long, default_value_t = 2000)]
     pub spin_steps: u64,
-    /// Wait strategies of the realtime loop.
-    #[arg(
-        long,
-        value_enum,
-        value_delimiter = ',',
-        default_value = "event,hybrid"
-    )]
+    /// Wait strategies of the realtime rows.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "event")]
     pub realtime_strategies: Vec<WaitArg>,
-    /// Steps of the realtime loop at --realtime-dt each (0: skip it).
+    /// Steps of each realtime row (0: skip the realtime rows).
     #[arg(long, default_value_t = 3000)]
     pub realtime_steps: u64,
-    /// Sample period of the realtime loop, seconds.
-    #[arg(long, default_value_t = 0.001)]
-    pub realtime_dt: f64,
+    /// Step rates of the realtime rows, Hz: one row per rate × load × strategy, each beside
+    /// the wake-up floor (`cpsloop rtcheck`) measured during it at the same rate and policy.
+    #[arg(
+        long,
+        value_name = "HZ,...",
+        value_delimiter = ',',
+        value_parser = parse_rate,
+        default_value = "1000,2000,5000"
+    )]
+    pub realtime_rates: Vec<f64>,
+    /// CPU-bound hog threads beside the realtime loop (as `run --load`), one row per count
+    /// (`--load` is the same option).
+    #[arg(
+        long,
+        visible_alias = "load",
+        value_name = "N,...",
+        value_delimiter = ',',
+        value_parser = clap::value_parser!(u16).range(0..=256),
+        default_value = "0,2"
+    )]
+    pub realtime_loads: Vec<u16>,
+    /// The realtime roles' and the floor's SCHED_FIFO priority (1 to 98; 0: SCHED_OTHER), as
+    /// `run --rt-priority`. Default: FIFO at 49 where allowed, else SCHED_OTHER.
+    #[arg(long, value_name = "0..98", value_parser = clap::value_parser!(u8).range(0..=98))]
+    pub rt_priority: Option<u8>,
     /// Repetitions of the timed in-process sim.
     #[arg(long, default_value_t = 3)]
     pub sim_repeats: u32,
@@ -83,6 +101,17 @@ pub struct BenchArgs {
     pub tolerance: f64,
 }
 
+/// A step rate in Hz: above 0 and at most the wake-up probe's highest.
+fn parse_rate(text: &str) -> Result<f64, String> {
+    let max = cpsloop_runtime::rt::probe::MAX_RATE_HZ;
+    match text.trim().parse::<f64>() {
+        Ok(r) if r.is_finite() && r > 0.0 && r <= max => Ok(r),
+        _ => Err(format!(
+            "{text}: not a step rate; use a number of Hz above 0 and at most {max}, e.g. 1000"
+        )),
+    }
+}
+
 /// A tolerance in percent, as a fraction.
 fn parse_percent(text: &str) -> Result<f64, String> {
     match text.trim().trim_end_matches('%').parse::<f64>() {
@@ -104,7 +133,9 @@ impl From<&BenchArgs> for bench::BenchArgs {
             spin_steps: a.spin_steps,
             realtime_strategies: a.realtime_strategies.into_iter().map(Into::into).collect(),
             realtime_steps: a.realtime_steps,
-            realtime_dt: a.realtime_dt,
+            realtime_rates: a.realtime_rates,
+            realtime_loads: a.realtime_loads.into_iter().map(usize::from).collect(),
+            rt_priority: a.rt_priority,
             sim_repeats: a.sim_repeats,
             memory_steps: a.memory_steps,
             payload: a.payload,

@@ -9,6 +9,7 @@ mod record;
 mod replay;
 mod report;
 mod resilience;
+mod rtcheck;
 mod run;
 mod search;
 mod sim;
@@ -66,6 +67,9 @@ pub enum Command {
     /// One process of the bench's transport floor (spawned by `cpsloop bench`).
     #[command(hide = true)]
     BenchChild(bench::BenchChildArgs),
+    /// Measure this machine's wake-up floor: a cyclictest-like probe at the loop's policy and
+    /// priority, optionally beside a CPU load.
+    Rtcheck(rtcheck::RtcheckArgs),
     /// Remove the stale iceoryx2 resources that crashed runs left behind.
     Clean(clean::CleanArgs),
     /// Attack profiles: list the built-ins, show one as TOML, check a profile file, set one
@@ -92,6 +96,7 @@ impl Cli {
                     | Command::Basin(_)
                     | Command::Resilience(_)
                     | Command::Clean(_)
+                    | Command::Rtcheck(_)
             )
         )
     }
@@ -125,6 +130,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::Resilience(a)) => resilience::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::BenchChild(a)) => bench::child(a),
+        Some(Command::Rtcheck(a)) => rtcheck::run(a),
         Some(Command::Clean(a)) => clean::run(a),
         Some(Command::Attack { action }) => attack::run(action),
     }

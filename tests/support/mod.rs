@@ -135,6 +135,19 @@ pub fn rows_started(dir: &Path) -> bool {
         })
 }
 
+/// Whether the attacker of loop `loop_id` is past step 0, as `cpsloop attack status` reports
+/// ("next step N"). Unlike [`rows_started`] it does not depend on the launcher's trajectory
+/// writer, which defers rows in large batches (a slow transport fills one only after seconds).
+pub fn loop_stepping(loop_id: &str) -> bool {
+    let out = cpsloop(&["attack", "status", "--loop", loop_id]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    text.split("next step ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|n| n.parse::<u64>().ok())
+        .is_some_and(|n| n > 0)
+}
+
 /// Pids of the role process `role` of loop `loop_id` (`cpsloop-<role>` or `cpsloop <role>`).
 pub fn role_pids(role: &str, loop_id: &str) -> Vec<i32> {
     pids_with(&[loop_id])

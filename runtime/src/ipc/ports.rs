@@ -30,8 +30,11 @@ use super::roll_call::{Port, PortKind};
 use super::shutdown::Shutdown;
 use super::Ipc;
 
-/// Queue depth of the loop's data channels (lockstep has one frame in flight).
-pub const DATA_BUFFER: usize = 16;
+/// Queue depth of the loop's data channels. Lockstep has one frame in flight; in realtime a
+/// receiver that could not run for a while (a vCPU the host descheduled, a stall the wake-up
+/// floor of `cpsloop rtcheck` shows too) finds every frame of up to a second at 1 kHz still
+/// queued, and the trajectory keeps a row for each step instead of losing the overwritten ones.
+pub const DATA_BUFFER: usize = 1024;
 /// Queue depth of telemetry, in batches (512 × 16 = 8192 lockstep frames; the launcher drains
 /// it; what a full queue does is the publisher's [`Delivery`]).
 pub const TELEMETRY_BUFFER: usize = 512;
@@ -158,6 +161,12 @@ pub enum Delivery {
         timeout: Duration,
         shutdown: Shutdown,
     },
+    /// Never wait: a frame the launcher's full queue cannot take fails the send with
+    /// [`QueueFull`], and the sender keeps it to offer again after its next step
+    /// ([`crate::runtime::transport::batch::BatchTx`]'s backlog). Realtime: a starved
+    /// launcher neither holds up the plant's clock nor loses a row. Other subscribers (a
+    /// recorder) are dropped to, as under [`Delivery::Wait`].
+    Backlog,
     /// As [`Delivery::Wait`], for every subscriber: a replay of a recording
     /// (`replay FILE.mcap` without `--role`), which no loop waits on.
     WaitForAll {
@@ -193,6 +202,30 @@ fn wait_for_room(
         }
     }
 }
+
+/// The answer of a [`Delivery::Backlog`] publisher to a full queue: the launcher's fails the
+/// send at once (the frame is kept by the sender), any other subscriber's is dropped to.
+fn fail_at_once(
+    waited: Waited,
+) -> impl Fn(&BackpressureInfo) -> BackpressureAction + Send + 'static {
+    move |info| {
+        let launcher = waited
+            .lock()
+            .map(|w| w.contains(&info.receiver_port_id))
+            .unwrap_or(false);
+        if launcher {
+            BackpressureAction::DiscardDataAndFail
+        } else {
+            BackpressureAction::DiscardData
+        }
+    }
+}
+
+/// A [`Delivery::Backlog`] send the launcher's full queue could not take (the frame was not
+/// delivered to it; the sender keeps it).
+#[derive(Debug, thiserror::Error)]
+#[error("the launcher's {0:?} queue is full")]
+pub struct QueueFull(pub Channel);
 
 /// Publisher side of a channel.
 pub struct Tx<T: Debug + ZeroCopySend + Copy + 'static> {
@@ -244,6 +277,9 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
                     shutdown.clone(),
                     Some(waited.clone()),
                 )),
+            (Delivery::Backlog, true) => builder
+                .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+                .set_backpressure_handler(fail_at_once(waited.clone())),
             (Delivery::WaitForAll { timeout, shutdown }, true) => builder
                 .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
                 .set_backpressure_handler(wait_for_room(*timeout, shutdown.clone(), None)),
@@ -278,6 +314,21 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
 
     /// Sends one frame (copied into a loaned shared-memory sample), then notifies.
     pub fn send(&self, frame: T) -> Result<()> {
+        self.publish(frame)?;
+        if let Some(n) = &self.notifier {
+            n.notify()
+                .with_context(|| format!("notify on {:?}", self.channel))?;
+        }
+        Ok(())
+    }
+
+    /// Sends one frame without notifying: a receiver blocked on the channel's event takes it
+    /// at its next look (the realtime plant, at its sample deadline).
+    pub fn send_quiet(&self, frame: T) -> Result<()> {
+        self.publish(frame)
+    }
+
+    fn publish(&self, frame: T) -> Result<()> {
         let sample = self
             .publisher
             .loan_uninit()
@@ -286,10 +337,6 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
             .write_payload(frame)
             .send()
             .map_err(|e| self.send_error(e))?;
-        if let Some(n) = &self.notifier {
-            n.notify()
-                .with_context(|| format!("notify on {:?}", self.channel))?;
-        }
         Ok(())
     }
 
@@ -312,6 +359,9 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
                     self.channel
                 )
             }
+            (Delivery::Backlog, iceoryx2::port::SendError::UnableToDeliver) => {
+                anyhow::Error::new(QueueFull(self.channel))
+            }
             (_, e) => anyhow::Error::new(e).context(format!("send on {:?}", self.channel)),
         }
     }
@@ -331,7 +381,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Tx<T> {
         self.publisher
             .update_connections()
             .with_context(|| format!("update_connections on {:?}", self.channel))?;
-        if matches!(self.delivery, Delivery::Wait { .. }) {
+        if matches!(self.delivery, Delivery::Wait { .. } | Delivery::Backlog) {
             let launcher = launcher_subscribers(&self.service)?;
             if let Ok(mut w) = self.waited.lock() {
                 *w = launcher;

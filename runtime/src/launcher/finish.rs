@@ -10,8 +10,22 @@ use super::writer::DeferredRows;
 use super::{RunArgs, RunOutcome};
 use crate::ipc::cleanup::remove_dead_nodes;
 use crate::proc::Mode;
+use crate::rt::cpu::CpuMark;
+use crate::rt::load::Load;
 use crate::runtime::recorder::{self, stats, Recorder};
 use crate::summary::{LostFrames, Outage, Summary};
+
+/// What the supervision of a run leaves for its summary.
+pub(super) struct Ended<'a> {
+    pub outages: Vec<Outage>,
+    pub started: Instant,
+    /// The CPU clocks when the run started, and the hogs of `--load` (their CPU is not the
+    /// loop's).
+    pub cpu: CpuMark,
+    pub load: &'a Load,
+    /// The policy each process's step thread got (`plant=fifo:49,…,launcher=other`).
+    pub scheduling: Option<String>,
+}
 
 /// Stops and reaps the roles, drains the telemetry left, and writes the summary. A lockstep
 /// run that otherwise ended well fails if any step has no row.
@@ -19,9 +33,15 @@ pub(super) fn finish(
     mut l: Launch,
     args: &RunArgs,
     mut failure: Option<String>,
-    outages: Vec<Outage>,
-    started: Instant,
+    ended: Ended,
 ) -> Result<RunOutcome> {
+    let Ended {
+        outages,
+        started,
+        cpu,
+        load,
+        scheduling,
+    } = ended;
     l.children.stop_all(STOP_GRACE);
     // Whatever is still queued belongs to the outputs.
     l.ports.drain(&mut l.rec)?;
@@ -45,7 +65,14 @@ pub(super) fn finish(
     summary.telemetry_batch = Some(crate::proc::telemetry_batch(
         args.mode,
         args.telemetry_batch,
+        l.loaded.scenario.dt,
     ));
+    summary.scheduling = scheduling;
+    // The roles are reaped by now (stop_all), so their CPU is in the children's clock.
+    summary.cpu = Some(cpu.since(load.cpu_time()));
+    if args.load > 0 {
+        summary.load = Some(args.load);
+    }
     summary.recorder_nice = Some(args.recorder_nice);
     summary.netns = l.netns.describe();
     summary.write(&l.dir)?;

@@ -21,7 +21,7 @@ use crate::ipc::token::{token_path, RunToken, TokenFile};
 use crate::ipc::{create_node, Ipc, WaitStrategy};
 use crate::load::Loaded;
 use crate::output::ensure_dir;
-use crate::placement::{allowed_cpus, pin_process, PinnedThread, Placement, Process};
+use crate::placement::{allowed_cpus, pin_process, PinSpec, PinnedThread, Placement, Process};
 use crate::proc::Mode;
 use crate::runtime::recorder::Recorder;
 use crate::runtime::transport::zenoh_opts::LocalHub;
@@ -87,7 +87,14 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
         .clone()
         .unwrap_or_else(|| format!("run-{}", std::process::id()));
     validate_loop_id(&loop_id)?;
-    let wait = args.wait;
+    // Realtime roles block on events unless told otherwise: no busy-wait by default.
+    let wait = args
+        .wait
+        .or((args.mode == Mode::Realtime).then_some(crate::proc::DEFAULT_REALTIME_WAIT));
+    let rt_priority = roles_rt_priority(args, wait)?;
+    if args.mode == Mode::Realtime {
+        check_realtime_period(loaded.scenario.dt)?;
+    }
     if !args.restart.is_empty() && args.mode != Mode::Realtime {
         bail!(
             "--restart {}: only in --mode realtime (a lockstep loop cannot skip steps)",
@@ -101,10 +108,11 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
     check_reachable(&hub, args, &netns)?;
     netns.check_exist()?;
     let cpus = allowed_cpus().context("reading this process's CPUs")?;
-    let events = args.wait.is_some_and(|w| w.uses_events());
-    let placement = Placement::resolve(&args.pin, &cpus, events)?;
+    let events = wait.is_some_and(|w| w.uses_events());
+    let pin = run_pin(args, rt_priority, &cpus);
+    let placement = Placement::resolve(&pin, &cpus, events)?;
     // Before the launcher's threads start; the roles get `cpus` back (see RoleExe).
-    let pinned = pin_process(&placement, Process::Launcher, &args.pin)?;
+    let pinned = pin_process(&placement, Process::Launcher, &pin)?;
     let exe = RoleExe::current(&cpus)?.in_netns(netns.clone());
     let shutdown = Shutdown::install()?;
     // Before anything of the loop is touched (a second launcher would remove the first's
@@ -132,6 +140,9 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
     crate::output::write_atomic(&swap_log, b"")?;
     tracing::debug!("start-up: starting the roles");
     let mut role_args = role_args(args, &loop_id, &role_scenario, &abs(&swap_log)?);
+    if let Some(p) = rt_priority {
+        role_args.extend(["--rt-priority".into(), p.to_string()]);
+    }
     role_args.extend(["--pin".into(), placement.describe()]);
     let opts = args.transport.clone();
     let near = netns.clone();
@@ -159,6 +170,76 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
         transport,
         netns,
     })
+}
+
+/// The `--rt-priority` the roles get: none in lockstep (its roles stay SCHED_OTHER; the
+/// option is refused there); in realtime the priority asked for, FIFO where this machine
+/// allows it (tried once here, so the fallback warns once, not once per role), else 0
+/// (SCHED_OTHER).
+fn roles_rt_priority(args: &RunArgs, wait: Option<WaitStrategy>) -> Result<Option<u8>> {
+    use crate::rt::sched::{fallback_warning, fifo_allowed, RtRequest, SchedError};
+    if args.mode == Mode::Lockstep {
+        if let Some(p) = args.rt_priority {
+            bail!(
+                "--rt-priority {p}: only in --mode realtime (lockstep roles hand the CPU to each \
+                 other every step and stay SCHED_OTHER)"
+            );
+        }
+        return Ok(None);
+    }
+    let wait = wait.unwrap_or(crate::proc::DEFAULT_REALTIME_WAIT);
+    let Some(request) = crate::proc::step_thread::request_for(args.mode, wait, args.rt_priority)?
+    else {
+        return Ok(None);
+    };
+    let Some(priority) = request.fifo_priority() else {
+        return Ok(Some(0));
+    };
+    match (fifo_allowed(priority), request) {
+        (Ok(()), _) => Ok(Some(priority)),
+        (Err(e), RtRequest::Auto) => {
+            tracing::warn!("{}", fallback_warning(&e));
+            Ok(Some(0))
+        }
+        (Err(source), RtRequest::Priority(_)) => {
+            Err(SchedError::Refused { priority, source }.into())
+        }
+    }
+}
+
+/// The shortest sample period a realtime loop is started with: 200 µs (5 kHz). Measured, not
+/// guessed: on the 2-vCPU machine of docs/PERFORMANCE.md ("Realtime") the loop's round trip
+/// is ≈ 50–90 µs at the median and up to ≈ 130 µs at p99, so 5 kHz runs with a handful of
+/// misses in 4000 periods and 10 kHz (100 µs) misses one period in seven.
+/// `cpsloop bench --steps 0 --realtime-rates …` measures another machine.
+pub const MIN_REALTIME_PERIOD_S: f64 = 200e-6;
+
+/// Refuses a realtime period the step path cannot meet ([`MIN_REALTIME_PERIOD_S`]).
+pub fn check_realtime_period(dt: f64) -> Result<()> {
+    if dt < MIN_REALTIME_PERIOD_S {
+        bail!(
+            "dt = {dt} s ({:.0} Hz): too short for --mode realtime; allowed at least {} s \
+             ({:.0} Hz): the loop's measured round trip (≈ 50–130 µs, docs/PERFORMANCE.md \
+             \"Realtime\") leaves a shorter period no time to answer. Use lockstep, which \
+             has no wall-clock period",
+            1.0 / dt,
+            MIN_REALTIME_PERIOD_S,
+            1.0 / MIN_REALTIME_PERIOD_S
+        );
+    }
+    Ok(())
+}
+
+/// Where a run's processes are placed: `--pin auto` in realtime is chosen from what is free
+/// ([`super::realtime_placement`]: FIFO roles together on the least busy CPU, SCHED_OTHER
+/// roles unpinned); lockstep keeps the measured placement, and a list is always the user's.
+fn run_pin(args: &RunArgs, rt_priority: Option<u8>, cpus: &[usize]) -> PinSpec {
+    match (&args.pin, args.mode) {
+        (PinSpec::Auto, Mode::Realtime) => {
+            super::realtime_placement::choose_now(rt_priority.is_some_and(|p| p > 0), cpus)
+        }
+        (pin, _) => pin.clone(),
+    }
 }
 
 /// Fails when a role outside the attacker's network namespace has Zenoh channels and no

@@ -9,6 +9,7 @@ mod finish;
 mod launch;
 pub mod lock;
 pub mod netns;
+pub mod realtime_placement;
 pub mod role_exe;
 mod stall;
 pub mod supervisor;
@@ -58,6 +59,12 @@ pub struct RunArgs {
     pub transport: crate::runtime::transport::zenoh_opts::TransportOpts,
     /// Roles started in a network namespace (`--netns ROLE=NAME`, see [`netns`]).
     pub netns: Vec<(crate::runtime::RoleName, String)>,
+    /// Realtime: the roles' SCHED_FIFO priority (None: FIFO where allowed, else SCHED_OTHER
+    /// with one warning; 0: SCHED_OTHER), see [`crate::rt::sched`].
+    pub rt_priority: Option<u8>,
+    /// CPU-bound threads at normal priority started beside the loop for its duration
+    /// (`--load N`, see [`crate::rt::load`]): "under load", reproducibly.
+    pub load: usize,
 }
 
 impl Default for RunArgs {
@@ -77,6 +84,8 @@ impl Default for RunArgs {
             recorder_nice: crate::priority::DEFAULT_RECORDER_NICE,
             transport: Default::default(),
             netns: Vec::new(),
+            rt_priority: None,
+            load: 0,
         }
     }
 }
@@ -108,6 +117,9 @@ pub fn run_tapped(
     make_tap: Option<MakeTap>,
 ) -> Result<RunOutcome> {
     let started = Instant::now();
+    let cpu = crate::rt::cpu::CpuMark::now();
+    // Before the roles start, so that they start under the load too.
+    let load = crate::rt::load::Load::start(args.load)?;
     let mut launch = launch::start(args)?;
     if let Some(make) = make_tap {
         // No telemetry is drained before supervision starts: the tap sees every step.
@@ -115,5 +127,17 @@ pub fn run_tapped(
     }
     let mut watch = watch::Watch::new(args);
     let failure = watch.supervise(&mut launch, progress)?;
-    finish::finish(launch, args, failure, watch.outages, started)
+    let scheduling = watch.scheduling.take();
+    finish::finish(
+        launch,
+        args,
+        failure,
+        finish::Ended {
+            outages: watch.outages,
+            started,
+            cpu,
+            load: &load,
+            scheduling,
+        },
+    )
 }

@@ -67,7 +67,10 @@ pub(super) fn silent_role(
             .find(|(r, _)| *r == role)
             .map(|(_, t)| t.elapsed())
     };
-    if quiet(RoleName::Plant)? > silence {
+    // A plant that is stopped or silent itself is named by the no-progress check: the others
+    // fall silent because it does (realtime telemetry comes in batches of ≈ 20 ms, so the
+    // plant's last batch may have arrived after the attacker's).
+    if stopped(RoleName::Plant) || quiet(RoleName::Plant)? > silence {
         return None;
     }
     let attacker = quiet(RoleName::Attacker)?;
@@ -115,6 +118,9 @@ mod tests {
             name(silent_role(&seen(1500, 1500), s, none)),
             Some(RoleName::Attacker)
         );
+        // A stopped plant silences both: not theirs to be named for.
+        let plant_stopped = |r| r == RoleName::Plant;
+        assert_eq!(name(silent_role(&seen(1500, 1500), s, plant_stopped)), None);
         // Unless it is the controller whose process is stopped.
         let controller_stopped = |r| r == RoleName::Controller;
         assert_eq!(

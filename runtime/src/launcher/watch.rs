@@ -21,6 +21,10 @@ use crate::summary::Outage;
 /// lockstep is ≈ 20 batches of 16 frames per role, in queues of
 /// [`crate::ipc::ports::TELEMETRY_BUFFER`] batches).
 const IDLE_POLL: Duration = Duration::from_millis(2);
+/// The same in realtime, whose roles send a batch per ≈ 20 ms of samples (a queue of
+/// [`crate::ipc::ports::TELEMETRY_BUFFER`] batches lasts seconds): fewer wake-ups of a
+/// launcher that must not take the loop's CPU.
+const IDLE_POLL_REALTIME: Duration = Duration::from_millis(20);
 /// Batches drained from one queue at once above which the launcher drains again without
 /// sleeping (it fell behind: a quarter of the queue).
 const BUSY_DRAIN: usize = crate::ipc::ports::TELEMETRY_BUFFER / 4;
@@ -78,6 +82,31 @@ pub(super) struct Watch<'a> {
     restarts: u32,
     /// When each role's telemetry last arrived (from the loop's first telemetry on).
     seen: Option<[(RoleName, Instant); 3]>,
+    /// The policy of each process's step thread, read once the loop runs.
+    pub scheduling: Option<String>,
+}
+
+/// `plant=fifo:49,attacker=fifo:49,controller=fifo:49,launcher=other`: each role's main
+/// thread (its step thread) as the kernel reports it, and the launcher's own.
+fn scheduling_of(l: &Launch) -> String {
+    use crate::rt::sched;
+    let mut entries: Vec<(&str, sched::Scheduling)> = l
+        .children
+        .pids()
+        .into_iter()
+        .map(|(role, pid)| {
+            let got = i32::try_from(pid)
+                .ok()
+                .and_then(|p| sched::of_pid(p).ok())
+                .unwrap_or(sched::Scheduling::Unknown(-1));
+            (role, got)
+        })
+        .collect();
+    // In the loop's order, whatever order the roles were started or restarted in.
+    let order = [RoleName::Plant, RoleName::Attacker, RoleName::Controller];
+    entries.sort_by_key(|(role, _)| order.iter().position(|r| r.name() == *role));
+    entries.push(("launcher", sched::this_thread()));
+    sched::describe(&entries)
 }
 
 impl<'a> Watch<'a> {
@@ -99,6 +128,7 @@ impl<'a> Watch<'a> {
             outages: Vec::new(),
             restarts: 0,
             seen: None,
+            scheduling: None,
         }
     }
 
@@ -134,8 +164,15 @@ impl<'a> Watch<'a> {
             check!(self.no_progress());
             // Between drains the launcher sleeps unless a queue was filling up: spinning here
             // would take the CPU it shares with the plant and the controller.
+            if self.scheduling.is_none() && l.rec.rows > 0 {
+                // A row means every role is past its first step, its policy applied.
+                self.scheduling = Some(scheduling_of(l));
+            }
             if drained.most < BUSY_DRAIN {
-                std::thread::sleep(IDLE_POLL);
+                std::thread::sleep(match self.args.mode {
+                    Mode::Lockstep => IDLE_POLL,
+                    Mode::Realtime => IDLE_POLL_REALTIME,
+                });
             }
         };
         if let Some(o) = self.outage.take() {

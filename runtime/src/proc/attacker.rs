@@ -14,7 +14,6 @@ use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Tx};
 use crate::runtime::role::AttackerRole;
 use crate::runtime::runner::{drive, AttackerPorts, AttackerRunner};
-use crate::runtime::transport::batch::BatchTx;
 use crate::runtime::transport::zenoh_opts::DATA_CHANNELS;
 use crate::runtime::transport::zenoh_ports::DataPorts;
 use crate::runtime::RoleName;
@@ -104,13 +103,14 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     ports.telemetry.update_connections()?;
     let dt = loaded.scenario.dt;
     let ports = AttackerPorts {
-        telemetry: BatchTx::new(ports.telemetry, args.telemetry_batch()),
+        telemetry: args.telemetry(ports.telemetry, dt, &shutdown),
         sensor_true: ports.sensor_true,
         sensor_attacked: ports.sensor_attacked,
         command: ports.command,
         actuator: ports.actuator,
     };
     let mut runner = AttackerRunner::new(attacker, dt, args.mode, ports, swaps, now_ns);
+    let _sched = super::step_thread::enter(args)?;
     let done = drive(&mut runner, &args.timing(), &shutdown);
     if !args.transport.faults.is_empty() {
         // The attacker's own count: no telemetry field carries it.

@@ -14,7 +14,6 @@ use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Tx};
 use crate::runtime::runner::{drive, ControllerRunner};
-use crate::runtime::transport::batch::BatchTx;
 use crate::runtime::transport::zenoh_ports::DataPorts;
 use crate::runtime::RoleName;
 
@@ -62,9 +61,10 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     let mut controller = ControllerRunner::new(
         s,
         args.mode,
-        (rx, tx, BatchTx::new(tel, args.telemetry_batch())),
+        (rx, tx, args.telemetry(tel, s.dt, &shutdown)),
         now_ns,
     )?;
+    let _sched = super::step_thread::enter(args)?;
     drive(&mut controller, &args.timing(), &shutdown)?;
     if let Some(why) = controller.unexpected_stop() {
         // The plant stops the loop when its launcher terminates the roles: then this role's

@@ -6,6 +6,7 @@ pub mod config_check;
 pub mod connect;
 pub mod controller;
 pub mod plant;
+pub mod step_thread;
 
 use std::time::Duration;
 
@@ -19,6 +20,7 @@ use crate::ipc::token::RunToken;
 use crate::ipc::WaitStrategy;
 use crate::load::ScenarioOpts;
 use crate::placement::{pin_process, placement_here, PinSpec, Process};
+use crate::runtime::transport::batch::BatchTx;
 use crate::runtime::{RoleName, DEFAULT_TIMEOUT_S};
 
 pub use crate::runtime::Mode;
@@ -40,8 +42,22 @@ pub fn launcher_pid() -> Result<Option<rustix::process::Pid>> {
     Ok(Some(pid))
 }
 
-/// Wait strategy used when none is given (measured fastest that does not starve on 2 cores).
+/// Wait strategy used in lockstep when none is given (measured fastest that does not starve
+/// on 2 cores).
 pub const DEFAULT_WAIT: WaitStrategy = WaitStrategy::Hybrid;
+
+/// Wait strategy of a realtime loop when none is given: frame waits block on the channel's
+/// futex and the plant sleeps to its sample deadline (no busy-wait; docs/PERFORMANCE.md,
+/// "Realtime").
+pub const DEFAULT_REALTIME_WAIT: WaitStrategy = WaitStrategy::Event;
+
+/// The wait strategy of a loop in `mode` when the user named none.
+pub fn default_wait(mode: Mode) -> WaitStrategy {
+    match mode {
+        Mode::Lockstep => DEFAULT_WAIT,
+        Mode::Realtime => DEFAULT_REALTIME_WAIT,
+    }
+}
 
 /// Shortest wait for the peers before step 0 ([`RoleArgs::connect_timeout`]).
 pub const CONNECT_TIMEOUT_MIN: Duration = Duration::from_secs(5);
@@ -67,6 +83,9 @@ pub struct RoleArgs {
     pub telemetry_batch: Option<usize>,
     /// The transport of each data channel (iceoryx2 unless asked).
     pub transport: crate::runtime::transport::zenoh_opts::TransportOpts,
+    /// Realtime: the step thread's SCHED_FIFO priority (`--rt-priority`; None: FIFO where
+    /// allowed, see [`crate::rt::sched`]). Lockstep roles stay SCHED_OTHER.
+    pub rt_priority: Option<u8>,
 }
 
 impl RoleArgs {
@@ -84,6 +103,7 @@ impl RoleArgs {
             pin: PinSpec::Auto,
             telemetry_batch: None,
             transport: Default::default(),
+            rt_priority: None,
         }
     }
 }
@@ -109,32 +129,55 @@ impl RoleArgs {
         }
     }
 
-    /// Telemetry frames per send ([`telemetry_batch`]).
-    pub fn telemetry_batch(&self) -> usize {
-        telemetry_batch(self.mode, self.telemetry_batch)
+    /// Telemetry frames per send at sample period `dt` ([`telemetry_batch`]).
+    pub fn telemetry_batch(&self, dt: f64) -> usize {
+        telemetry_batch(self.mode, self.telemetry_batch, dt)
     }
 
     /// What this role's telemetry does when the launcher's queue is full: lockstep waits (at
-    /// most the role's timeout) so no step goes unrecorded; realtime drops (the plant keeps
-    /// the wall clock) and the launcher reports the missing steps.
+    /// most the role's timeout) so no step goes unrecorded; realtime never waits on the step
+    /// path and keeps what the queue refuses ([`Delivery::Backlog`]), so a starved launcher
+    /// loses no row either.
     pub fn telemetry_delivery(&self, shutdown: &Shutdown) -> Delivery {
         match self.mode {
             Mode::Lockstep => Delivery::Wait {
                 timeout: self.timeout(),
                 shutdown: shutdown.clone(),
             },
-            Mode::Realtime => Delivery::Discard,
+            Mode::Realtime => Delivery::Backlog,
+        }
+    }
+
+    /// This role's telemetry channel over `tx` at sample period `dt`: batched, and in
+    /// realtime with a backlog for what the launcher's full queue refuses.
+    pub fn telemetry<B, X>(&self, tx: X, dt: f64, shutdown: &Shutdown) -> BatchTx<B, X>
+    where
+        B: cpsloop_common::frames::TelemetryBatch,
+        X: crate::runtime::transport::FrameTx<B>,
+    {
+        let len = self.telemetry_batch(dt);
+        match self.mode {
+            Mode::Lockstep => BatchTx::new(tx, len),
+            Mode::Realtime => BatchTx::with_backlog(tx, len, self.timeout(), shutdown.clone()),
         }
     }
 }
 
+/// Realtime telemetry covers at most this much of the run per send when no batch is given:
+/// the launcher hears from each role at least this often (it watches for silent roles).
+pub const REALTIME_BATCH_SPAN_S: f64 = 0.02;
+
 /// Telemetry frames per send: `given` (clamped to 1..=[`TELEMETRY_BATCH`]), else
-/// [`TELEMETRY_BATCH`] in lockstep and 1 in realtime (whose launcher watches each role's
-/// telemetry to see it is alive).
-pub fn telemetry_batch(mode: Mode, given: Option<usize>) -> usize {
+/// [`TELEMETRY_BATCH`] in lockstep and in realtime as many as [`REALTIME_BATCH_SPAN_S`] of
+/// samples at period `dt` (16 at 1 kHz; 1 at 50 Hz and slower).
+pub fn telemetry_batch(mode: Mode, given: Option<usize>, dt: f64) -> usize {
     given
         .unwrap_or(match mode {
             Mode::Lockstep => TELEMETRY_BATCH,
+            Mode::Realtime if dt.is_finite() && dt > 0.0 => (REALTIME_BATCH_SPAN_S / dt)
+                .floor()
+                .min(TELEMETRY_BATCH as f64)
+                as usize,
             Mode::Realtime => 1,
         })
         .clamp(1, TELEMETRY_BATCH)

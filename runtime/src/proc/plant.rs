@@ -12,7 +12,6 @@ use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Tx};
 use crate::runtime::runner::{drive, PlantRunner};
-use crate::runtime::transport::batch::BatchTx;
 use crate::runtime::transport::zenoh_ports::DataPorts;
 use crate::runtime::RoleName;
 
@@ -60,9 +59,10 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     let mut plant = PlantRunner::new(
         s,
         args.mode,
-        (tx, rx, BatchTx::new(tel, args.telemetry_batch())),
+        (tx, rx, args.telemetry(tel, s.dt, &shutdown)),
         now_ns,
     )?;
+    let _sched = super::step_thread::enter(args)?;
     drive(&mut plant, &args.timing(), &shutdown)?;
     if let Some(why) = plant.failure() {
         bail!("{why}");

@@ -197,6 +197,16 @@ pub struct Summary {
     pub telemetry_batch: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recorder_nice: Option<i32>,
+    /// The scheduling policy each process's step thread actually got, as the kernel reports
+    /// it (`plant=fifo:49,attacker=fifo:49,controller=fifo:49,launcher=other`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scheduling: Option<String>,
+    /// The CPU the loop used: its roles and its launcher (the `--load` hogs left out).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cpu: Option<crate::rt::cpu::CpuUse>,
+    /// CPU-bound threads run beside the loop (`--load N`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load: Option<usize>,
     /// The roles `run` started in a network namespace, role → namespace (`--netns`).
     #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub netns: std::collections::BTreeMap<String, String>,

@@ -71,6 +71,8 @@ pub struct AttackerRunner<SR, ST, CR, AT, T, W> {
     joined: bool,
     /// Realtime: commands that answered a sample before the one in progress.
     late_commands: u64,
+    /// Realtime: an actuator frame has woken the plant (the first one must).
+    woke_plant: bool,
     /// The `number` the next command should carry (None before the first).
     next_command: Option<u32>,
     held_v: f64,
@@ -108,6 +110,7 @@ where
             expected: 0,
             joined: false,
             late_commands: 0,
+            woke_plant: false,
             next_command: None,
             held_v: 0.0,
             phase: Phase::Sensor,
@@ -162,7 +165,15 @@ where
     ) -> Result<()> {
         let out = self.role.on_command(xa, v);
         let frame = out.frame(seq, step, event, stamps, (self.now)());
-        self.ports.actuator.send(&frame)?;
+        if self.mode == Mode::Realtime && !event && self.woke_plant {
+            // The held command: the plant takes it at its sample deadline, not woken for it
+            // (one wake-up a period fewer); an event, and the first frame (the plant waits
+            // for it to start its clock), wake it.
+            self.ports.actuator.send_quiet(&frame)?;
+        } else {
+            self.ports.actuator.send(&frame)?;
+            self.woke_plant = true;
+        }
         self.t.record = out.record;
         self.t.push_forward(Forward {
             seq,
@@ -300,7 +311,10 @@ where
                     self.held_v = c.v;
                     self.forward(xa, c.v, c.seq, c.step, true, c.stamps, recv)?;
                 } else if Instant::now() < until && !self.ports.sensor_true.has_pending()? {
-                    return Ok(Poll::Pending(Wait::Moment));
+                    return Ok(Poll::Pending(Wait::Deadline {
+                        port: 1,
+                        deadline: until,
+                    }));
                 }
                 self.pending = Some(self.t);
                 self.phase = Phase::Sensor;

@@ -21,6 +21,8 @@ use anyhow::Result;
 
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::{WaitError, WaitStrategy};
+use crate::rt::deadline::{pause, Pause};
+use crate::rt::sleep::{sleep_for, sleep_until};
 use crate::runtime::{Mode, RoleName};
 
 pub use attacker::{AttackerPorts, AttackerRunner, NoSwaps, SwapRequests};
@@ -37,10 +39,9 @@ pub enum Wait {
         what: &'static str,
         peer: RoleName,
     },
-    /// Frames on `port` until the wall clock passes `deadline` (the realtime sample period).
+    /// Frames on `port` until the wall clock passes `deadline` (the plant's sample period,
+    /// the realtime attacker's wait for an event between two samples).
     Deadline { port: usize, deadline: Instant },
-    /// A moment (the realtime attacker between an answer and the next sample).
-    Moment,
 }
 
 /// The outcome of one poll.
@@ -116,13 +117,20 @@ pub struct Timing {
     pub timeout: Duration,
 }
 
-/// Yielding polls before sleeping ones (hybrid): enough for a peer's whole step on two cores.
+/// Yielding polls before sleeping ones (hybrid, lockstep): enough for a peer's whole step on
+/// two cores.
 const YIELDS: u32 = 2000;
-/// Sleep between polls once a hybrid wait has yielded [`YIELDS`] times (an idle role stops
-/// burning a core).
+/// Sleep between polls of a hybrid wait once it has yielded [`YIELDS`] times (an idle role
+/// stops burning a core); in realtime a hybrid wait polls at this interval from the start.
 const IDLE_SLEEP: Duration = Duration::from_micros(50);
-/// Longest block on an event listener before the timeout and shutdown are checked.
+/// Longest block on an event listener (or sleep) before the timeout and shutdown are checked.
 const EVENT_SLICE: Duration = Duration::from_millis(50);
+/// How long before a deadline a waiting role stops sleeping and polls. Zero: a role sleeps
+/// to the deadline itself. A miss is an answer later than a whole period, and the wake-up
+/// latency of a FIFO thread here is tens of µs at p99 when the host runs the VM
+/// (docs/PERFORMANCE.md, "Realtime"): a spin would buy sampling jitter, not periods, for
+/// the price of a core. No spinning variant was measured.
+const DEADLINE_SPIN: Duration = Duration::ZERO;
 
 /// A wait in progress.
 struct Waiting {
@@ -163,7 +171,9 @@ pub fn drive(step: &mut impl Step, timing: &Timing, shutdown: &Shutdown) -> Resu
     }
 }
 
-/// One pause of a wait, by strategy; fails when a frame wait passes the timeout.
+/// One pause of a wait, by strategy; fails when a frame wait passes the timeout. Only
+/// `spin` busy-waits; `event` blocks in the kernel (on the channel's futex, or sleeps to an
+/// absolute deadline) and `hybrid` yields (lockstep, at first) or sleeps between polls.
 fn idle(step: &impl Step, w: Wait, s: &mut Waiting, timing: &Timing) -> Result<(), WaitError> {
     let timeout = timing.timeout;
     let expired = |s: &Waiting, what: &'static str| -> Result<(), WaitError> {
@@ -181,7 +191,8 @@ fn idle(step: &impl Step, w: Wait, s: &mut Waiting, timing: &Timing) -> Result<(
                 .min(timeout.saturating_sub(s.since.elapsed()))
                 .max(Duration::from_micros(100));
             if !step.block(port, slice)? {
-                std::hint::spin_loop();
+                // A channel without an event source (a transport that cannot block).
+                sleep_for(IDLE_SLEEP);
             }
             expired(s, what)
         }
@@ -193,36 +204,38 @@ fn idle(step: &impl Step, w: Wait, s: &mut Waiting, timing: &Timing) -> Result<(
             Ok(())
         }
         (Wait::Frame { what, .. }, WaitStrategy::Hybrid) => {
-            if s.polls < YIELDS {
+            if s.polls < YIELDS && timing.mode == Mode::Lockstep {
                 std::thread::yield_now();
             } else {
-                std::thread::sleep(IDLE_SLEEP);
+                sleep_for(IDLE_SLEEP);
             }
             s.polls = s.polls.saturating_add(1);
-            if s.polls % 256 == 0 || s.polls > YIELDS {
+            if s.polls % 256 == 0 || s.polls > YIELDS || timing.mode == Mode::Realtime {
                 expired(s, what)?;
             }
             Ok(())
         }
-        (Wait::Deadline { port, deadline }, WaitStrategy::Event) => {
-            // Socket receive timeouts have scheduler-tick granularity (ms): blocking on the
-            // listener would overshoot the sample deadline, and a timeout that rounds to zero
-            // blocks forever. Keep the wall clock with short sleeps instead; the listener still
-            // wakes the plant for long remaining periods.
-            let remaining = deadline.saturating_duration_since(Instant::now());
-            if remaining < Duration::from_millis(20)
-                || !step.block(port, remaining - Duration::from_millis(10))?
-            {
-                std::thread::sleep(remaining.min(IDLE_SLEEP));
-            }
-            Ok(())
-        }
-        (Wait::Deadline { .. } | Wait::Moment, WaitStrategy::Spin) => {
+        (Wait::Deadline { .. }, WaitStrategy::Spin) => {
             spin(s);
             Ok(())
         }
-        (Wait::Deadline { .. } | Wait::Moment, _) => {
-            std::thread::yield_now();
+        (Wait::Deadline { port, deadline }, strategy) => {
+            let slice = match strategy {
+                WaitStrategy::Event => EVENT_SLICE,
+                _ => IDLE_SLEEP,
+            };
+            match pause(Instant::now(), deadline, DEADLINE_SPIN, slice) {
+                Pause::Due => {}
+                Pause::Spin => std::hint::spin_loop(),
+                Pause::Sleep(d) => {
+                    // Woken by a frame (the runner takes it and waits again) or at the end
+                    // of the slice; without an event source, a sleep to the same instant.
+                    let blocked = strategy == WaitStrategy::Event && step.block(port, d)?;
+                    if !blocked {
+                        sleep_until(Instant::now() + d);
+                    }
+                }
+            }
             Ok(())
         }
     }

@@ -2,6 +2,9 @@
 //! Lockstep: waits for the answer to each sample. Realtime: advances on the wall clock at the
 //! sample period and applies the newest actuator frame that arrived in time; it counts the
 //! frames that came after their period (late) and the samples no frame ever answered (lost).
+//! The realtime clock starts when the loop is closed: sample 0 waits for its first answer
+//! (as long as a lockstep frame may take), and its period begins when that answer arrives,
+//! so the roles' start-up (joining, locking memory) is never counted as missed periods.
 
 use std::time::{Duration, Instant};
 
@@ -14,6 +17,7 @@ use cpsloop_common::metrics::beyond_bound;
 use cpsloop_common::scenario::Scenario;
 
 use super::{check_seq, Poll, Step, Wait};
+use crate::rt::deadline::period_end;
 use crate::runtime::role::{PlantRole, PlantStop};
 use crate::runtime::transport::{FrameRx, FrameTx};
 use crate::runtime::{Mode, RoleName};
@@ -25,8 +29,9 @@ enum Phase {
     /// The sensor frame of step k (sampled at `t`) is out; its answer is awaited.
     Answer {
         t: f64,
-        /// Realtime: the end of the sample period, and the newest answer so far.
-        deadline: Instant,
+        /// Realtime: the end of the sample period (None for sample 0 until its first answer
+        /// starts the clock), and the newest answer so far.
+        deadline: Option<Instant>,
         best: Option<(ActuatorFrame, u64)>,
     },
     Done,
@@ -44,7 +49,7 @@ pub struct PlantRunner<S, A, T> {
     period: Duration,
     /// Hop stamps (CLOCK_MONOTONIC ns; a clock of zeros in-process).
     now: fn() -> u64,
-    /// The realtime clock's origin: the first poll.
+    /// The realtime clock's origin: when the first answer to sample 0 arrived.
     started: Option<Instant>,
     k: u64,
     /// Realtime: the lowest sample no actuator frame has answered yet, in order (a frame
@@ -161,13 +166,12 @@ where
                 FLAG_STOP_DIVERGED,
             );
         }
-        let started = *self.started.get_or_insert_with(Instant::now);
         let frame = self.role.sensor_frame(k, t, x, (self.now)());
         self.sensor.send(&frame)?;
         self.flush()?;
         self.phase = Phase::Answer {
             t,
-            deadline: period_end(started, self.period, k),
+            deadline: self.started.map(|s| period_end(s, self.period, k)),
             best: None,
         };
         Ok(Poll::Progress)
@@ -220,30 +224,6 @@ fn tally(unanswered: &mut u64, k: u64, seq: u64) -> (u64, u64) {
     (late, lost)
 }
 
-/// The end of sample period `k` of a realtime run that started at `started`:
-/// `started + (k + 1)·period`, exact in nanoseconds for any k, and the latest representable
-/// instant rather than an overflow for a run too long to end.
-fn period_end(started: Instant, period: Duration, k: u64) -> Instant {
-    let total = period.as_nanos().saturating_mul(u128::from(k) + 1);
-    let secs = u64::try_from(total / 1_000_000_000).unwrap_or(u64::MAX);
-    // The remainder is below 1e9, so it fits.
-    let nanos = (total % 1_000_000_000) as u32;
-    started
-        .checked_add(Duration::new(secs, nanos))
-        .unwrap_or_else(|| far_future(started))
-}
-
-/// An instant about a century after `from` (or as late as the clock can represent).
-fn far_future(from: Instant) -> Instant {
-    let mut step = Duration::from_secs(100 * 365 * 86_400);
-    loop {
-        if let Some(t) = from.checked_add(step) {
-            return t;
-        }
-        step /= 2;
-    }
-}
-
 impl<S, A, T> Step for PlantRunner<S, A, T>
 where
     S: FrameTx<SensorFrame>,
@@ -279,11 +259,26 @@ where
                         *best = Some((a, (self.now)()));
                     }
                 }
-                if Instant::now() < *deadline {
-                    return Ok(Poll::Pending(Wait::Deadline {
-                        port: 0,
-                        deadline: *deadline,
-                    }));
+                let deadline = match (*deadline, best.is_some()) {
+                    (Some(d), _) => d,
+                    (None, false) => {
+                        return Ok(Poll::Pending(Wait::Frame {
+                            port: 0,
+                            what: "the first actuator frame (the loop closing)",
+                            peer: RoleName::Attacker,
+                        }));
+                    }
+                    (None, true) => {
+                        // The loop is closed: the clock starts, sample 0's period with it.
+                        let now = Instant::now();
+                        self.started = Some(now);
+                        let d = period_end(now, self.period, 0);
+                        *deadline = Some(d);
+                        d
+                    }
+                };
+                if Instant::now() < deadline {
+                    return Ok(Poll::Pending(Wait::Deadline { port: 0, deadline }));
                 }
                 let (t, best) = (*t, best.take());
                 if best.is_none() {
@@ -328,20 +323,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn period_ends_are_exact_multiples_of_the_period() {
-        let t0 = Instant::now();
-        let p = Duration::from_micros(1000);
-        assert_eq!(period_end(t0, p, 0), t0 + p);
-        assert_eq!(period_end(t0, p, 2999), t0 + Duration::from_secs(3));
-        // Beyond u32 steps (49 days at 1 kHz) the old `k as u32` wrapped around.
-        let k = u64::from(u32::MAX) + 10;
-        assert_eq!(
-            period_end(t0, p, k) - t0,
-            Duration::from_micros(1000 * (k + 1))
-        );
-    }
-
-    #[test]
     fn late_and_lost_answers_are_told_apart() {
         let mut next = 0;
         // Sample 0 answered in time (twice: forward and event), 1 late, 2 and 3 never, 4 in
@@ -358,12 +339,5 @@ mod tests {
         // The first answers of a run lost: counted once a later one comes.
         let mut fresh = 0;
         assert_eq!(tally(&mut fresh, 3, 3), (0, 3));
-    }
-
-    #[test]
-    fn a_run_too_long_to_end_does_not_overflow() {
-        let t0 = Instant::now();
-        let end = period_end(t0, Duration::from_secs(u64::MAX / 4), u64::MAX);
-        assert!(end > t0 + Duration::from_secs(86_400 * 365));
     }
 }

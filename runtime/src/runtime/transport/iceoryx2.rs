@@ -7,12 +7,25 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use iceoryx2::prelude::ZeroCopySend;
 
-use super::{FrameRx, FrameTx};
+use super::{FrameRx, FrameTx, Offer};
+use crate::ipc::ports::QueueFull;
 use crate::ipc::{Rx, Tx};
 
 impl<T: Debug + ZeroCopySend + Copy + 'static> FrameTx<T> for Tx<T> {
     fn send(&self, frame: &T) -> Result<()> {
         Tx::send(self, *frame)
+    }
+
+    fn send_quiet(&self, frame: &T) -> Result<()> {
+        Tx::send_quiet(self, *frame)
+    }
+
+    fn offer(&self, frame: &T) -> Result<Offer> {
+        match Tx::send(self, *frame) {
+            Ok(()) => Ok(Offer::Sent),
+            Err(e) if e.downcast_ref::<QueueFull>().is_some() => Ok(Offer::Full),
+            Err(e) => Err(e),
+        }
     }
 }
 

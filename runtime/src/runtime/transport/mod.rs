@@ -22,9 +22,27 @@ use std::time::Duration;
 
 use anyhow::Result;
 
+/// What became of a frame offered to a channel that may be full.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Offer {
+    Sent,
+    /// The receiver's queue was full: the frame was not delivered, the sender keeps it.
+    Full,
+}
+
 /// Sends frames of type T on one channel.
 pub trait FrameTx<T> {
     fn send(&self, frame: &T) -> Result<()>;
+    /// Sends `frame` unless the receiver's queue is full (a telemetry channel that never
+    /// waits); a channel that is never full sends.
+    fn offer(&self, frame: &T) -> Result<Offer> {
+        self.send(frame).map(|()| Offer::Sent)
+    }
+    /// Sends `frame` without waking a receiver that blocks on this channel: it takes the frame
+    /// when it next looks (a transport without events sends as usual).
+    fn send_quiet(&self, frame: &T) -> Result<()> {
+        self.send(frame)
+    }
     /// Sends what a batching transport holds back (the runner calls it when its role ends).
     fn flush(&self) -> Result<()> {
         Ok(())

@@ -94,6 +94,13 @@ impl<T: DataFrame> FrameTx<T> for DataTx<T> {
             Self::Faulty(t) => t.send(frame),
         }
     }
+    fn send_quiet(&self, frame: &T) -> Result<()> {
+        match self {
+            Self::Iceoryx2(t) => FrameTx::send_quiet(t, frame),
+            Self::Zenoh(t) => t.send(frame),
+            Self::Faulty(t) => t.send(frame),
+        }
+    }
     fn dropped_on_purpose(&self) -> u64 {
         match self {
             Self::Faulty(t) => t.dropped_on_purpose(),
