@@ -90,6 +90,9 @@ fi
 "$bin" report "$out/run-tuned" --no-baseline --out "$out/figures-run" "${size[@]}"
 cp "$out/figures-run/latency.png" "$figs/latency.png"
 
+# The docs' long examples (sh,runnable-slow blocks), run as written.
+cargo test --release --test it -- --ignored doc_commands::slow_runnable_blocks_run 2>&1 | tee -a "$log"
+
 echo
 echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)" | tee -a "$log"
 echo "wrote $out/ and $figs/; console output in $log"

@@ -7,9 +7,9 @@
 //! ```
 
 use anyhow::{Context, Result};
-use cpsloop::load::ScenarioOpts;
-use cpsloop::sim::simulate;
 use cpsloop_attacker::{CommandOut, CustomComponent, StepView};
+use cpsloop_runtime::load::ScenarioOpts;
+use cpsloop_runtime::sim::simulate;
 
 /// x̌1 += rate · (t − start) and v ← gain · v from `start` on.
 #[derive(Debug, Clone)]

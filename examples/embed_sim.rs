@@ -8,10 +8,10 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use cpsloop::load::ScenarioOpts;
-use cpsloop::sim::{run_sim, SimControl};
-use cpsloop::summary::Summary;
-use cpsloop::traj_opts::TrajectoryOpts;
+use cpsloop_runtime::load::ScenarioOpts;
+use cpsloop_runtime::sim::{run_sim, SimControl};
+use cpsloop_runtime::summary::Summary;
+use cpsloop_runtime::traj_opts::TrajectoryOpts;
 
 /// Loads the default scenario (every option left at its default), runs it in one process and
 /// writes `dir/trajectory.csv` and `dir/summary.json`.

@@ -14,8 +14,8 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context, Result};
-use cpsloop::swap::client::load_token;
 use cpsloop_common::frames::{ProfileRequest, ProfileResponse, SWAP_AT_NEXT};
+use cpsloop_runtime::swap::client::load_token;
 use iceoryx2::prelude::*;
 
 /// One client: sends a request, waits for its answer (at most 1 s), and again, until `until`.

@@ -1,5 +1,6 @@
 //! The `cpsloop` command: thin edges around the libraries (argument parsing, logging, exit codes).
 
+mod cli;
 mod cmd;
 
 use clap::Parser;
@@ -14,7 +15,7 @@ fn main() -> std::process::ExitCode {
         unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     }
     // A role started by hand says what it waits for; one started by `run` stays quiet.
-    cpsloop::logging::init(!cli.started_by_hand());
+    cpsloop_runtime::logging::init(!cli.started_by_hand());
     match cmd::dispatch(cli) {
         Ok(code) => code,
         Err(e) => {

@@ -14,6 +14,7 @@ use crate::CommandOut;
 /// What a custom component sees of one step.
 #[derive(Debug, Clone, Copy)]
 pub struct StepView<'a> {
+    /// The step k.
     pub step: u64,
     /// t_k = k · dt.
     pub t: f64,
@@ -68,51 +69,75 @@ fn active(window: &Option<Window>, t: f64) -> bool {
 pub enum Component {
     /// x̌_i = (1 + a_i) x_i (Assumption 1).
     SensorScale {
+        /// a_i(t, x), one compiled expression per state.
         a: Vec<Expr>,
+        /// Where the component acts (None: the whole run).
         window: Option<Window>,
     },
     /// x̌_i += b_i.
     SensorBias {
+        /// b_i(t, x), one compiled expression per state.
         b: Vec<Expr>,
+        /// Where the component acts (None: the whole run).
         window: Option<Window>,
     },
     /// x̌_i = (1 + a_i) x_i, a_i uniform in [lo, hi] drawn every `hold` steps.
     RandomScale {
+        /// Lower end of the uniform draw of a_i.
         lo: f64,
+        /// Upper end of the uniform draw of a_i.
         hi: f64,
+        /// Steps each draw is held.
         hold: u64,
+        /// Where the component acts (None: the whole run).
         window: Option<Window>,
+        /// The component's seeded random stream.
         rng: SplitMix64,
+        /// The a_i of the current draw.
         a: [f64; MAX_ORDER],
         /// Steps since the last draw (None: nothing drawn yet).
         age: Option<u64>,
     },
     /// Records during `record`, replays cyclically during `play`.
     Replay {
+        /// When the frames are recorded.
         record: Window,
+        /// When the recorded frames are sent instead of the live ones.
         play: Window,
+        /// The recorded frames.
         log: FrameLog,
+        /// Frames played so far.
         played: usize,
     },
     /// Holds frames back by `steps`.
     Delay {
+        /// Sample steps the frames are held back.
         steps: usize,
+        /// The channel delayed.
         channel: DelayChannel,
+        /// Where the component acts (None: the whole run).
         window: Option<Window>,
+        /// The frames held back.
         ring: FrameRing,
         /// Step of the newest command in `ring` (command delays may see a step twice).
         newest_step: Option<u64>,
     },
     /// Drops command frames with `probability` inside the window.
     Dos {
+        /// Probability that a command frame is dropped.
         probability: f64,
+        /// Where the component acts (None: the whole run).
         window: Option<Window>,
+        /// The component's seeded random stream.
         rng: SplitMix64,
+        /// Whether the current step's command frame is dropped (drawn once per step).
         drop_now: bool,
     },
     /// ϱ_u += rho.
     ActuatorInject {
+        /// ϱ_u as a compiled expression of t, step, x1..xn and v.
         rho: Box<Expr>,
+        /// Where the component acts (None: the whole run).
         window: Option<Window>,
     },
     /// A component written in Rust ([`CustomComponent`]).

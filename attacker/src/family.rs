@@ -8,22 +8,43 @@ use cpsloop_common::profile::{AttackComponent, AttackProfileSpec, PerState, Wind
 /// Why a family could not be generated at a point.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FamilyError {
+    /// The name is none of the families (the second string lists them).
     #[error("unknown attack family `{0}`; known: {1}")]
     Unknown(String, String),
+    /// The magnitude is outside the family's range.
     #[error("family `{family}`: magnitude m = {m}: {allowed}")]
     Magnitude {
+        /// The family's name.
         family: &'static str,
+        /// The magnitude given.
         m: f64,
+        /// The magnitudes accepted.
         allowed: &'static str,
     },
+    /// The frequency is not a finite number > 0.
     #[error("family `{family}`: frequency ω = {omega}: a finite number > 0")]
-    Frequency { family: &'static str, omega: f64 },
+    Frequency {
+        /// The family's name.
+        family: &'static str,
+        /// The frequency given.
+        omega: f64,
+    },
+    /// A frequency was given to a family that has none.
     #[error("family `{family}` has no frequency (ω = {omega} given)")]
-    NoFrequency { family: &'static str, omega: f64 },
+    NoFrequency {
+        /// The family's name.
+        family: &'static str,
+        /// The frequency given.
+        omega: f64,
+    },
+    /// What the family's profile depends on (horizon, actuator slope) is not a finite number > 0.
     #[error("family `{family}`: {what} = {value}: a finite number > 0")]
     Context {
+        /// The family's name.
         family: &'static str,
+        /// What is wrong (`horizon` or `actuator slope`).
         what: &'static str,
+        /// Its value.
         value: f64,
     },
 }
@@ -43,27 +64,41 @@ pub struct FamilyContext {
 /// The axis a family is swept along by default.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Axis {
+    /// Swept in the magnitude m.
     Magnitude,
+    /// Swept in the frequency ω.
     Frequency,
 }
 
 /// One attack family.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Family {
+    /// `sensor-gain`: x̌_i = (1 − m(1 + cos ωt)/2) x_i, a slowly varying sensor gain inside
+    /// Assumption 1.
     SensorGain,
+    /// `sensor-fast`: x̌_i = (1 + m sin ωt) x_i, a fast-varying sensor gain.
     SensorFast,
+    /// `actuator-inject`: ϱ_u = m sin ωt, an injection that does not vanish at x = 0.
     ActuatorInject,
+    /// `actuator-state`: ϱ_u = m cos(ωt) x_1 sin(x_2), the paper's injection scaled.
     ActuatorState,
+    /// `actuator-gain`: ϱ_u = −m φ v, the actuator's linear part scaled by (1 − m) (outside the
+    /// paper's model).
     ActuatorGain,
+    /// `bias`: x̌_i = x_i + m, false data on every sensor.
     Bias,
+    /// `replay`: x̌ recorded early in the run and replayed over the last fraction m of it.
     Replay,
+    /// `dos`: each command frame dropped with probability m.
     Dos,
 }
 
 /// A point of a family: magnitude m and, for families with a frequency, ω in rad/s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Point {
+    /// Magnitude m.
     pub m: f64,
+    /// Frequency ω in rad/s (None: the family's default, or none).
     pub omega: Option<f64>,
 }
 
@@ -81,6 +116,7 @@ fn check_m(
 }
 
 impl Family {
+    /// Every family, in the order of studies and tables.
     pub const ALL: [Family; 8] = [
         Self::SensorGain,
         Self::SensorFast,
@@ -92,6 +128,7 @@ impl Family {
         Self::Dos,
     ];
 
+    /// The name as written on the command line and in tables.
     pub fn name(self) -> &'static str {
         match self {
             Self::SensorGain => "sensor-gain",
@@ -105,6 +142,7 @@ impl Family {
         }
     }
 
+    /// The family named `name` (surrounding spaces ignored).
     pub fn parse(name: &str) -> Result<Self, FamilyError> {
         Self::ALL
             .into_iter()
@@ -145,6 +183,7 @@ impl Family {
         }
     }
 
+    /// The axis a study of the family sweeps by default: ω for `sensor-fast`, m otherwise.
     pub fn axis(self) -> Axis {
         match self {
             Self::SensorFast => Axis::Frequency,
@@ -310,168 +349,4 @@ impl Family {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::{Attacker, CompileContext, CompiledProfile};
-
-    const CTX: FamilyContext = FamilyContext {
-        horizon: 40.0,
-        dt: 1e-3,
-        actuator_slope: 0.5,
-    };
-
-    fn at(m: f64, omega: Option<f64>) -> Point {
-        Point { m, omega }
-    }
-
-    fn compile(spec: &AttackProfileSpec) -> CompiledProfile {
-        let ctx = CompileContext {
-            n: 2,
-            dt: 1e-3,
-            horizon: 40.0,
-            seed: 1,
-        };
-        CompiledProfile::compile(spec, &ctx).unwrap_or_else(|e| panic!("{}: {e}", spec.name))
-    }
-
-    /// x̌ and (v, ϱ_u) at step k of a fresh attacker fed x and command v.
-    fn apply(spec: &AttackProfileSpec, k: u64, x: [f64; 2], v: f64) -> ([f64; 2], f64, f64) {
-        let mut a = Attacker::new(compile(spec), 2);
-        let mut last = ([0.0; 2], 0.0, 0.0);
-        for j in 0..=k {
-            let xa = a.on_sensor(j, j as f64 * 1e-3, &x);
-            let out = a.on_command(v);
-            last = ([xa[0], xa[1]], out.v, out.rho_u);
-        }
-        last
-    }
-
-    #[test]
-    fn every_family_at_zero_is_no_attack_and_every_default_point_compiles() {
-        for f in Family::ALL {
-            let zero = f.profile(at(0.0, None), &CTX).unwrap();
-            assert!(zero.components.is_empty(), "{}", f.name());
-            assert_eq!(apply(&zero, 3, [0.3, -0.2], 1.5), ([0.3, -0.2], 1.5, 0.0));
-            for m in f.default_magnitudes() {
-                for w in f.default_omegas(CTX.dt) {
-                    compile(&f.profile(at(m, Some(w)), &CTX).unwrap());
-                }
-                if f.default_omega().is_none() {
-                    compile(&f.profile(at(m, None), &CTX).unwrap());
-                }
-            }
-            assert_eq!(Family::parse(f.name()), Ok(f));
-        }
-    }
-
-    #[test]
-    fn generated_components_have_the_stated_expressions() {
-        let p = Family::SensorGain.profile(at(0.9, None), &CTX).unwrap();
-        assert_eq!(p.name, "sensor-gain-m0.9-w1");
-        assert_eq!(
-            p.components,
-            vec![AttackComponent::SensorScale {
-                a: PerState::All("-0.9*(1 + cos(1*t))/2".into()),
-                window: None
-            }]
-        );
-        // At t = 0 the gain is 1 − m.
-        let (xa, _, _) = apply(&p, 0, [1.0, -2.0], 0.0);
-        assert!((xa[0] - 0.1).abs() < 1e-12 && (xa[1] + 0.2).abs() < 1e-12);
-
-        let p = Family::SensorFast
-            .profile(at(0.5, Some(628.3)), &CTX)
-            .unwrap();
-        assert!(
-            matches!(&p.components[..], [AttackComponent::SensorScale { a: PerState::All(a), .. }] if a == "0.5*sin(628.3*t)")
-        );
-
-        let p = Family::ActuatorInject.profile(at(2.0, None), &CTX).unwrap();
-        assert!(
-            matches!(&p.components[..], [AttackComponent::ActuatorInject { rho, window: None }] if rho == "2*sin(3*t)")
-        );
-
-        let p = Family::ActuatorState.profile(at(1.0, None), &CTX).unwrap();
-        assert!(
-            matches!(&p.components[..], [AttackComponent::ActuatorInject { rho, .. }] if rho == "1*cos(1*t)*x1*sin(x2)")
-        );
-
-        // ϱ_u = −m·φ·v: with φ = 0.5 and m = 2, φv + ϱ_u = −φv (reversed).
-        let p = Family::ActuatorGain.profile(at(2.0, None), &CTX).unwrap();
-        assert!(p.description.ends_with("(outside the paper's model)"));
-        let (_, v, rho) = apply(&p, 2, [0.1, 0.1], 3.0);
-        assert_eq!((v, rho), (3.0, -3.0));
-
-        let p = Family::Bias.profile(at(0.1, None), &CTX).unwrap();
-        let (xa, _, _) = apply(&p, 1, [0.5, 0.0], 0.0);
-        assert_eq!(xa, [0.6, 0.1]);
-
-        let p = Family::Replay.profile(at(0.5, None), &CTX).unwrap();
-        assert_eq!(
-            p.components,
-            vec![AttackComponent::Replay {
-                record: Window {
-                    start: 5.0,
-                    end: Some(9.0)
-                },
-                play: Window {
-                    start: 24.5,
-                    end: None
-                },
-            }]
-        );
-
-        // Whole-run replay on any horizon: play starts exactly where the recording ends.
-        for horizon in [4.0, 40.0, 7.3] {
-            let ctx = FamilyContext { horizon, ..CTX };
-            let p = Family::Replay.profile(at(1.0, None), &ctx).unwrap();
-            CompiledProfile::compile(
-                &p,
-                &CompileContext {
-                    n: 2,
-                    dt: 1e-3,
-                    horizon,
-                    seed: 1,
-                },
-            )
-            .unwrap();
-        }
-
-        let p = Family::Dos.profile(at(1.0, None), &CTX).unwrap();
-        let mut a = Attacker::new(compile(&p), 2);
-        a.on_sensor(0, 0.0, &[0.0, 0.0]);
-        assert!(a.on_command(1.0).dropped);
-    }
-
-    #[test]
-    fn the_fast_sweep_reaches_ten_samples_per_period() {
-        let w = Family::SensorFast.default_omegas(1e-3);
-        assert_eq!(w, vec![1.0, 10.0, 30.0, 100.0, 300.0, 628.3]);
-        assert_eq!(Family::SensorFast.axis(), Axis::Frequency);
-        assert!(Family::Bias.default_omegas(1e-3).is_empty());
-    }
-
-    #[test]
-    fn bad_points_name_the_family_the_value_and_the_range() {
-        let e = Family::SensorGain.profile(at(1.0, None), &CTX).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "family `sensor-gain`: magnitude m = 1: a number in [0, 1) (Assumption 1: the gain stays > 0)"
-        );
-        let e = Family::Dos.profile(at(1.5, None), &CTX).unwrap_err();
-        assert!(e.to_string().contains("[0, 1]"), "{e}");
-        let e = Family::Bias.profile(at(-0.1, None), &CTX).unwrap_err();
-        assert!(e.to_string().contains("≥ 0"), "{e}");
-        let e = Family::Bias.profile(at(0.1, Some(2.0)), &CTX).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "family `bias` has no frequency (ω = 2 given)"
-        );
-        let e = Family::ActuatorInject
-            .profile(at(1.0, Some(f64::NAN)), &CTX)
-            .unwrap_err();
-        assert!(e.to_string().contains("ω = NaN"), "{e}");
-        let e = Family::parse("gain").unwrap_err();
-        assert!(e.to_string().contains("sensor-gain, sensor-fast"), "{e}");
-    }
-}
+mod tests;

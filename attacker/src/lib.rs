@@ -6,6 +6,7 @@
 //! (drop: the plant keeps its held command). Profiles can be swapped at a definite step: a
 //! swap due at step K takes effect before sensor frame K is processed, so no frame is dropped
 //! or duplicated by it.
+#![warn(missing_docs)]
 
 pub mod builtin;
 mod check;
@@ -67,7 +68,9 @@ pub struct CommandOut {
 /// A swap that took effect.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AppliedSwap {
+    /// The step k from which the profile is in force.
     pub step: u64,
+    /// t_k of that step.
     pub t: f64,
     /// Index of the profile (in [`Attacker::profile_names`]).
     pub index: u32,
@@ -104,6 +107,8 @@ pub struct Attacker {
 }
 
 impl Attacker {
+    /// The attacker of a loop of order n, with `profile` in force from step 0 (index 0 of the
+    /// records' `profile` column).
     pub fn new(profile: CompiledProfile, n: usize) -> Self {
         Self {
             n,
@@ -125,6 +130,7 @@ impl Attacker {
         &self.profile.name
     }
 
+    /// Index of the profile in force in the records' `profile` column.
     pub fn profile_index(&self) -> u32 {
         self.profile_index
     }

@@ -14,7 +14,7 @@ pub struct FrameRing {
 }
 
 impl FrameRing {
-    pub fn new(width: usize, capacity: usize) -> Self {
+    pub(crate) fn new(width: usize, capacity: usize) -> Self {
         let capacity = capacity.max(1);
         Self {
             width,
@@ -72,7 +72,7 @@ pub struct FrameLog {
 }
 
 impl FrameLog {
-    pub fn new(width: usize, capacity: usize) -> Self {
+    pub(crate) fn new(width: usize, capacity: usize) -> Self {
         Self {
             width,
             capacity,
@@ -92,10 +92,12 @@ impl FrameLog {
         true
     }
 
+    /// Frames stored.
     pub fn len(&self) -> usize {
         self.len
     }
 
+    /// True when no frame is stored.
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }

@@ -6,10 +6,12 @@ use crate::profile::CompiledProfile;
 /// A profile and the step from which it is in force.
 #[derive(Debug, Clone)]
 pub struct ScheduledSwap {
-    pub step: u64,
+    /// The step from which the profile is in force.
+    pub(crate) step: u64,
     /// Its index in the records' `profile` column, given when it was scheduled.
-    pub index: u32,
-    pub profile: CompiledProfile,
+    pub(crate) index: u32,
+    /// The profile.
+    pub(crate) profile: CompiledProfile,
 }
 
 /// Pending swaps, sorted by step, at most one per step (a later one at the same step replaces
@@ -56,10 +58,12 @@ impl Schedule {
         }
     }
 
+    /// Swaps pending.
     pub fn len(&self) -> usize {
         self.pending.len()
     }
 
+    /// True when no swap is pending.
     pub fn is_empty(&self) -> bool {
         self.pending.is_empty()
     }

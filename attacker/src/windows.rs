@@ -11,14 +11,17 @@ use cpsloop_common::profile::{AttackComponent, AttackProfileSpec, Window};
 #[derive(Debug, Clone, PartialEq)]
 pub struct PastWindow {
     /// 1-based position of the component in the profile.
-    pub component: usize,
-    pub kind: &'static str,
+    pub(crate) component: usize,
+    /// The component's `kind`.
+    pub(crate) kind: &'static str,
     /// `window`, or `record` / `play` of a replay.
-    pub key: &'static str,
-    pub start: f64,
-    pub end: f64,
+    pub(crate) key: &'static str,
+    /// Start of the window, in seconds.
+    pub(crate) start: f64,
+    /// End of the window, in seconds.
+    pub(crate) end: f64,
     /// When the profile comes into force.
-    pub t_now: f64,
+    pub(crate) t_now: f64,
 }
 
 impl fmt::Display for PastWindow {

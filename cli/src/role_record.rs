@@ -9,7 +9,7 @@ use anyhow::Result;
 use cpsloop_record::live::thread::{spawn, RoleRecording};
 use cpsloop_runtime::ipc::token::RunToken;
 use cpsloop_runtime::proc::{run_role, RoleArgs};
-use cpsloop_runtime::runtime::RoleName;
+use cpsloop_runtime::RoleName;
 
 /// Runs `role` with `args`, recording its loop into `record` when given.
 pub fn run_role_recording(role: RoleName, args: &RoleArgs, record: Option<PathBuf>) -> Result<()> {

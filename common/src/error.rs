@@ -16,6 +16,8 @@ pub struct ConfigError {
 }
 
 impl ConfigError {
+    /// One error for `key`: `value` is shown as written (empty for none), `allowed` says what would
+    /// be accepted; both are folded onto one line.
     pub fn new(
         key: impl Into<String>,
         value: impl fmt::Display,
@@ -41,13 +43,15 @@ impl ConfigError {
 pub struct ConfigErrors(pub Vec<ConfigError>);
 
 impl ConfigErrors {
+    /// Adds one error.
     pub fn push(&mut self, e: ConfigError) {
         self.0.push(e);
     }
+    /// True when no error was found.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
-    pub fn into_result(self) -> Result<(), ConfigErrors> {
+    pub(crate) fn into_result(self) -> Result<(), ConfigErrors> {
         if self.0.is_empty() {
             Ok(())
         } else {

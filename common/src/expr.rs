@@ -16,23 +16,39 @@ pub const MAX_EXPR_CHARS: usize = 4096;
 /// Why an expression was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExprError {
+    /// The text does not parse as an expression.
     #[error("syntax error in `{text}`{}: {message}", .position.map(|p| format!(" at character {}", p + 1)).unwrap_or_default())]
     Syntax {
+        /// The expression as written.
         text: String,
         /// 0-based character index (shown 1-based).
         position: Option<usize>,
+        /// What the parser objected to.
         message: String,
     },
+    /// The expression reads a variable it may not use (e.g. x2 in f_{σ,1}, which strict feedback
+    /// forbids).
     #[error("unknown variable `{name}` in `{text}`; allowed: {allowed}")]
     UnknownVariable {
+        /// The expression as written.
         text: String,
+        /// The variable it reads.
         name: String,
+        /// The variables it may read, comma-separated.
         allowed: String,
     },
+    /// The expression reads more than [`MAX_EXPR_VARS`] distinct variables.
     #[error("`{text}` uses more than {MAX_EXPR_VARS} variables")]
-    TooManyVariables { text: String },
+    TooManyVariables {
+        /// The expression as written.
+        text: String,
+    },
+    /// The expression is longer than [`MAX_EXPR_CHARS`] characters.
     #[error("expression of {chars} characters: at most {MAX_EXPR_CHARS}")]
-    TooLong { chars: usize },
+    TooLong {
+        /// Its length in characters.
+        chars: usize,
+    },
 }
 
 /// A compiled expression whose variables are bound to positions of a caller's value table.
@@ -104,6 +120,7 @@ impl Expr {
         self.flat.eval(&buf[..self.slots.len()]).unwrap_or(f64::NAN)
     }
 
+    /// The expression's source text, as compiled.
     pub fn text(&self) -> &str {
         &self.text
     }

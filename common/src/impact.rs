@@ -17,8 +17,9 @@ use crate::telemetry::TrajectoryRow;
 pub struct Segment {
     /// Index of the profile in force (0: the launch profile, then one per swap).
     pub profile: u32,
-    /// The segment's first recorded step and its time.
+    /// The segment's first recorded step.
     pub from_step: u64,
+    /// The time t of that step.
     pub from_t: f64,
     /// Recorded steps in the segment.
     pub steps: u64,
@@ -82,6 +83,7 @@ impl ImpactAccumulator {
         }
     }
 
+    /// The metrics of the rows recorded so far.
     pub fn finish(&self) -> AttackImpact {
         self.impact.clone()
     }

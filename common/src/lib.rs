@@ -2,6 +2,7 @@
 //! controller presets of the paper's section IV, attack-profile specifications, compiled
 //! user expressions, the `#[repr(C)]` frames sent between processes, per-step telemetry and the
 //! run metrics of `summary.json`. Pure: no I/O besides parsing strings the caller read.
+#![warn(missing_docs)]
 
 pub mod error;
 pub mod expr;

@@ -23,18 +23,26 @@ pub fn beyond_bound(x: &[f64], bound: f64) -> bool {
 pub struct RunMetrics {
     /// Rows recorded.
     pub steps_run: u64,
+    /// ETM events: samples at which a new command v was transmitted (the first sample always is).
     pub transmissions: u64,
+    /// IAE = ∫|x_1| dt over the recorded rows.
     pub iae: f64,
+    /// ISE = ∫x_1² dt over the recorded rows.
     pub ise: f64,
+    /// Control effort ∫v² dt of the command in force.
     pub control_effort: f64,
     /// None when the run diverged or recorded no row at t ≥ T/2 (it never measured the
     /// second half): 0 would read as perfect regulation.
     pub max_abs_x_last_half: Option<f64>,
-    /// None when fewer than two transmissions happened.
+    /// Shortest time between successive transmissions; None when fewer than two happened.
     pub min_inter_event_s: Option<f64>,
+    /// Mean time between successive transmissions; None when fewer than two happened.
     pub mean_inter_event_s: Option<f64>,
+    /// True when the state left the divergence bound (or stopped being finite).
     pub diverged: bool,
+    /// The step at which it diverged.
     pub diverged_step: Option<u64>,
+    /// The time t at which it diverged.
     pub diverged_t: Option<f64>,
     /// Residual |x − x̌| and the run per attack profile in force.
     pub attack_impact: AttackImpact,
@@ -113,6 +121,7 @@ impl MetricsAccumulator {
         self.m.diverged_t = Some(t);
     }
 
+    /// The metrics of the rows recorded so far (the last-half maximum dropped if the run diverged).
     pub fn finish(&self) -> RunMetrics {
         let mut m = self.m.clone();
         if m.diverged {

@@ -11,12 +11,16 @@ pub enum Channel {
     Command,
     /// attacker → plant: command + injected ϱ_u.
     Actuator,
+    /// plant → launcher and recorder: the plant's telemetry batches.
     TelemetryPlant,
+    /// attacker → launcher and recorder: the attacker's telemetry batches.
     TelemetryAttacker,
+    /// controller → launcher and recorder: the controller's telemetry batches.
     TelemetryController,
 }
 
 impl Channel {
+    /// Every channel, data channels first.
     pub const ALL: [Channel; 7] = [
         Self::SensorTrue,
         Self::SensorAttacked,
@@ -48,6 +52,7 @@ impl Channel {
         }
     }
 
+    /// The channel's part of the service name, after `cpsloop/<loop id>/`.
     pub fn suffix(self) -> &'static str {
         match self {
             Self::SensorTrue => "sensor/true",

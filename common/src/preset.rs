@@ -18,7 +18,9 @@ pub enum Xi1Init {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FuzzyParams {
+    /// Rule centres c_l, one per rule l (the same in every input).
     pub centres: Vec<f64>,
+    /// Width w of the Gaussian memberships μ_l(z) = exp(−(z − c_l)²/w).
     pub width: f64,
 }
 
@@ -38,6 +40,7 @@ pub struct EtmParams {
     pub fixed_mu: f64,
     /// Relative part of the `relative` strategy: |ν − v| ≥ relative_delta |v| + relative_mu.
     pub relative_delta: f64,
+    /// Absolute part of the `relative` strategy's threshold.
     pub relative_mu: f64,
 }
 
@@ -66,39 +69,51 @@ pub struct ControllerParams {
     pub sigma: Vec<f64>,
     /// k_i, i = 1..n: FLS bound constants (18)(78).
     pub k: Vec<f64>,
-    /// r_{i1}, r_{i2} (i = 1..n; only the first n − 1 drive a compensating signal (7)), r_{i3}
-    /// (i = 1..n − 1) of the regularised W_i.
+    /// r_{i1} of the compensating signals (7), i = 1..n (only the first n − 1 drive a Λ_i; the
+    /// n-th is kept as printed, unused: docs/EQUATIONS.md note 10).
     pub r1: Vec<f64>,
+    /// r_{i2} of the finite-time term −r_{i2} [Λ_i]^{2q−1} of (7), i = 1..n (the n-th unused).
     pub r2: Vec<f64>,
+    /// r_{i3}, i = 1..n − 1, of the regularised W_i Λ_i in (7).
     pub r3: Vec<f64>,
     /// p̄ ≥ 2 of q = (2p̄ − 1)/(2p̄ + 1).
     pub p_bar: f64,
     /// ε_Λ regularising W_i Λ_i = (|ž_i Λ_i| + r_{i3} e_i²) Λ_i / (Λ_i² + ε_Λ)
     /// (docs/EQUATIONS.md note 2).
     pub eps_lambda: f64,
-    /// Finite-time command filter (6) gains η_{i0}, η_{i1}, i = 1..n − 1.
+    /// Finite-time command filter (6) gains η_{i0}, i = 1..n − 1 (the square-root term).
     pub eta0: Vec<f64>,
+    /// Finite-time command filter (6) gains η_{i1}, i = 1..n − 1 (the sign term).
     pub eta1: Vec<f64>,
-    /// Disturbance observer (49)(55)(56): σ_{n1}, k_{n1}, m_1, b_1.
+    /// Disturbance observer: σ_{n1}, the leakage of φ̂_1 in (55).
     pub sigma_n1: f64,
+    /// Disturbance observer: k_{n1} of (49) and (55).
     pub k_n1: f64,
+    /// Disturbance observer: gain m_1 of (49), (55) and Υ̂_1 = m_1 (h_1 − η_1) of (56).
     pub m1: f64,
+    /// Disturbance observer: gain b_1 of (49) and (56).
     pub b1: f64,
-    /// γ_1 of (77) and φ_0 of (78).
+    /// γ_1 of the tanh terms of (77).
     pub gamma1: f64,
+    /// φ_0, the known gain dividing the observer term −Υ̂_1/φ_0 of (78).
     pub phi0: f64,
-    /// Initial adaptive estimates Θ̂_i(0) (i = 1..n), φ̂_1(0).
+    /// Initial adaptive estimates Θ̂_i(0), i = 1..n.
     pub theta0: Vec<f64>,
+    /// Initial observer estimate φ̂_1(0).
     pub phi_hat0: f64,
     /// Initial Nussbaum arguments Φ_i(0), i = 1..n (docs/EQUATIONS.md note 8).
     pub big_phi0: Vec<f64>,
     /// Initial compensating signals Λ_i(0), i = 1..n − 1.
     pub lambda0: Vec<f64>,
-    /// ξ_1(0) choice and η_1(0) (docs/EQUATIONS.md note 9).
+    /// How ξ_1(0) is chosen (docs/EQUATIONS.md note 9).
     pub xi1_init: Xi1Init,
+    /// η_1(0), the observer state of (56).
     pub eta1_0: f64,
+    /// The fuzzy basis ψ shared by every step and the observer.
     pub fuzzy: FuzzyParams,
+    /// The event-trigger constants.
     pub etm: EtmParams,
+    /// The parameters only the non-resilient baseline uses.
     pub baseline: BaselineParams,
 }
 

@@ -12,12 +12,15 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Window {
+    /// Start of the window, in seconds (included).
     pub start: f64,
+    /// End of the window, in seconds (excluded); None: until the end of the run.
     #[serde(default)]
     pub end: Option<f64>,
 }
 
 impl Window {
+    /// True when t lies in [start, end).
     pub fn contains(&self, t: f64) -> bool {
         t >= self.start && self.end.is_none_or(|e| t < e)
     }
@@ -28,7 +31,9 @@ impl Window {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum PerState {
+    /// One expression for every state.
     All(String),
+    /// One expression per state, x_1 first.
     Each(Vec<String>),
 }
 
@@ -51,47 +56,66 @@ pub enum AttackComponent {
     SensorScale {
         /// a_i, one expression per state (or one for all).
         a: PerState,
+        /// Where the component acts (None: the whole run).
         #[serde(default)]
         window: Option<Window>,
     },
     /// Additive false-data injection x̌_i += b_i(t, x).
     SensorBias {
+        /// b_i, one expression per state (or one for all).
         b: PerState,
+        /// Where the component acts (None: the whole run).
         #[serde(default)]
         window: Option<Window>,
     },
     /// Seeded random scale x̌_i = (1 + a_i) x_i, a_i uniform in [lo, hi], drawn anew every
     /// `period` seconds (default: every step), independently per state.
     RandomScale {
+        /// Lower end of the uniform draw of a_i.
         lo: f64,
+        /// Upper end of the uniform draw of a_i.
         hi: f64,
+        /// Seconds between draws (None: a new draw every step).
         #[serde(default)]
         period: Option<f64>,
+        /// Where the component acts (None: the whole run).
         #[serde(default)]
         window: Option<Window>,
     },
     /// Replay: records the sensor frames (as the earlier components left them) during
     /// `record`, and sends them again, in a loop, during `play`, whatever the true state does.
-    Replay { record: Window, play: Window },
+    Replay {
+        /// When the frames are recorded.
+        record: Window,
+        /// When the recorded frames are sent instead of the live ones.
+        play: Window,
+    },
     /// Holds frames back by `steps` sample steps (sensor or command channel).
     Delay {
+        /// Sample steps the frames are held back.
         steps: u64,
+        /// The channel delayed.
         #[serde(default)]
         channel: DelayChannel,
+        /// Where the component acts (None: the whole run).
         #[serde(default)]
         window: Option<Window>,
     },
     /// Denial of service on the command channel: each command frame is dropped with the
     /// seeded `probability` (default 1: all) inside the window; the plant keeps its held v.
     Dos {
+        /// Probability that a command frame is dropped (default 1).
         #[serde(default = "one")]
         probability: f64,
+        /// Where the component acts (None: the whole run).
         #[serde(default)]
         window: Option<Window>,
     },
     /// Actuator injection ϱ_u(t, x, v), added on the actuator channel.
     ActuatorInject {
+        /// ϱ_u as an expression of t, step, x1..xn and v.
         rho: String,
+        /// Where the component acts (None: the whole run).
         #[serde(default)]
         window: Option<Window>,
     },
@@ -120,12 +144,15 @@ impl AttackComponent {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AttackProfileSpec {
+    /// The profile's name (the trajectory's `profile` column and the swap reports use it).
     pub name: String,
+    /// One line saying what the profile does.
     #[serde(default)]
     pub description: String,
     /// Set to true by profiles that deliberately violate Assumption 1 (1 + a_i ≤ 0 somewhere).
     #[serde(default)]
     pub outside_assumption1: bool,
+    /// The components in the order they act (`[[component]]` tables).
     #[serde(default, rename = "component")]
     pub components: Vec<AttackComponent>,
 }
@@ -136,6 +163,7 @@ impl AttackProfileSpec {
         toml::from_str(text)
     }
 
+    /// The profile as TOML text; empty if it cannot be serialised.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).unwrap_or_default()
     }

@@ -19,12 +19,15 @@ use crate::MAX_ORDER;
     type_name("cpsloop::PlantRecord.v1")
 )]
 pub struct PlantRecord {
+    /// The step k (= the sequence number in lockstep).
     pub step: u64,
+    /// t_k = k · dt.
     pub t: f64,
     /// σ(t_k) ∈ 1..M.
     pub mode: u32,
     /// System order n (entries of `x` past n are zero).
     pub n: u32,
+    /// x(t_k), the true state (entries past n are zero).
     pub x: [f64; MAX_ORDER],
     /// Hysteresis output u_s(v) after the command of this step was applied.
     pub u_s: f64,
@@ -41,6 +44,7 @@ pub struct PlantRecord {
     type_name("cpsloop::AttackRecord.v1")
 )]
 pub struct AttackRecord {
+    /// The step k.
     pub step: u64,
     /// x̌_k, what the controller received.
     pub x_attacked: [f64; MAX_ORDER],
@@ -61,6 +65,7 @@ pub struct AttackRecord {
     type_name("cpsloop::ControllerRecord.v1")
 )]
 pub struct ControllerRecord {
+    /// The step k.
     pub step: u64,
     /// ν(t_k), the control law (77) before the event trigger.
     pub nu: f64,
@@ -78,17 +83,22 @@ pub struct ControllerRecord {
     pub lambda: [f64; MAX_ORDER],
     /// α_i^f (filtered virtual controls), i = 1..n − 1.
     pub alpha_f: [f64; MAX_ORDER],
-    /// φ̂_1, Υ̂_1 and h_1 of the disturbance observer.
+    /// φ̂_1, the disturbance observer's adaptive estimate (55).
     pub phi_hat: f64,
+    /// Υ̂_1 = m_1 (h_1 − η_1), the observer's disturbance estimate (56).
     pub upsilon: f64,
+    /// h_1 = ž_n − ξ_1 (48).
     pub h1: f64,
 }
 
 /// One trajectory row: the three records of one step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct TrajectoryRow {
+    /// The plant's record of the step.
     pub plant: PlantRecord,
+    /// The attacker's record of the step.
     pub attack: AttackRecord,
+    /// The controller's record of the step.
     pub controller: ControllerRecord,
 }
 

@@ -50,11 +50,12 @@ pub fn matched_gains(p: &ControllerParams, n: usize, big_phi_star: &[f64]) -> Ve
 /// States of the baseline.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BaselineState {
-    pub started: bool,
+    /// False until the first sample has been processed (filter initialisation).
+    pub(crate) started: bool,
     /// Θ̂_i, i = 1..n.
-    pub theta: [f64; MAX_ORDER],
+    pub(crate) theta: [f64; MAX_ORDER],
     /// Filters (6), i = 1..n − 1.
-    pub filters: [CommandFilter; MAX_ORDER],
+    pub(crate) filters: [CommandFilter; MAX_ORDER],
 }
 
 /// The baseline controller (without the event trigger).

@@ -13,13 +13,16 @@ use crate::odd_power::odd_power;
 /// Constants of one compensating signal (7).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CompensatingGains {
-    pub r1: f64,
-    pub r2: f64,
-    pub r3: f64,
+    /// r_{i1} of the linear term −r_{i1} Λ_i of (7).
+    pub(crate) r1: f64,
+    /// r_{i2} of the finite-time term −r_{i2} [Λ_i]^{2q−1} of (7).
+    pub(crate) r2: f64,
+    /// r_{i3} of W_i Λ_i = (|ž_i Λ_i| + r_{i3} e_i²) Λ_i / (Λ_i² + ε_Λ).
+    pub(crate) r3: f64,
     /// 2q − 1 with q = (2p̄ − 1)/(2p̄ + 1) (1/5 for p̄ = 2).
-    pub exponent: f64,
+    pub(crate) exponent: f64,
     /// ε_Λ of the regularised W_i (note 2).
-    pub eps: f64,
+    pub(crate) eps: f64,
 }
 
 /// W_i Λ_i, regularised (note 2 to (7)).

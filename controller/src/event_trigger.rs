@@ -22,8 +22,10 @@ use cpsloop_common::scenario::EtmKind;
 /// (δ, μ) of (74) used inside ν (77).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Regime {
-    pub delta: f64,
-    pub mu: f64,
+    /// δ of (74): δ_1 in the small-command regime, else 0.
+    pub(crate) delta: f64,
+    /// μ of (74): μ_1 in the small-command regime, else μ_2.
+    pub(crate) mu: f64,
 }
 
 /// Event trigger: strategy, constants, the command in force and the number of transmissions.

@@ -19,30 +19,40 @@
 /// Constants of the observer (49)(55)(56).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObserverGains {
-    pub b1: f64,
-    pub m1: f64,
-    pub k_n1: f64,
-    pub sigma_n1: f64,
+    /// b_1 of (49) and (56).
+    pub(crate) b1: f64,
+    /// m_1 of (49), (55) and Υ̂_1 = m_1 (h_1 − η_1) (56).
+    pub(crate) m1: f64,
+    /// k_{n1} of (49) and (55).
+    pub(crate) k_n1: f64,
+    /// σ_{n1}, the leakage of φ̂_1 in (55).
+    pub(crate) sigma_n1: f64,
 }
 
 /// States ξ_1, φ̂_1, η_1.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct DisturbanceObserver {
-    pub xi1: f64,
-    pub phi_hat: f64,
-    pub eta1: f64,
+    /// ξ_1 of (49); h_1 = ž_n − ξ_1 (48).
+    pub(crate) xi1: f64,
+    /// φ̂_1, the adaptive estimate of (55).
+    pub(crate) phi_hat: f64,
+    /// η_1 of (56).
+    pub(crate) eta1: f64,
 }
 
 /// Signals of one observer evaluation and the derivatives of its states.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ObserverOutput {
     /// h_1 (48).
-    pub h1: f64,
+    pub(crate) h1: f64,
     /// Υ̂_1 (56).
-    pub upsilon: f64,
-    pub xi1_dot: f64,
-    pub phi_hat_dot: f64,
-    pub eta1_dot: f64,
+    pub(crate) upsilon: f64,
+    /// ξ̇_1 (49).
+    pub(crate) xi1_dot: f64,
+    /// φ̂̇_1, the projection of ι_1 (55).
+    pub(crate) phi_hat_dot: f64,
+    /// η̇_1 (56).
+    pub(crate) eta1_dot: f64,
 }
 
 /// The projection of (55): φ̂̇_1 = ι_1 when ι_1 ≤ 0, else 0.

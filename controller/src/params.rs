@@ -11,28 +11,44 @@ use crate::observer::ObserverGains;
 /// The validated, fixed-size parameters of one controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gains {
-    pub n: usize,
-    pub dt: f64,
-    pub c: [f64; MAX_ORDER],
-    pub sigma: [f64; MAX_ORDER],
-    pub k: [f64; MAX_ORDER],
+    /// Plant order n.
+    pub(crate) n: usize,
+    /// Sample period dt, the Euler step of every internal state.
+    pub(crate) dt: f64,
+    /// c_i, i = 1..n: gains of the virtual controls (18)(34)(42) and of α_n (78).
+    pub(crate) c: [f64; MAX_ORDER],
+    /// σ_i, i = 1..n: leakage of Θ̂_i (20)(80).
+    pub(crate) sigma: [f64; MAX_ORDER],
+    /// k_i, i = 1..n: the FLS constants of the s_i/(2k_i²) terms (18)(78).
+    pub(crate) k: [f64; MAX_ORDER],
     /// Λ_i constants (7), i = 1..n − 1.
-    pub comp: [CompensatingGains; MAX_ORDER],
-    /// Filter (6) gains, i = 1..n − 1.
-    pub eta0: [f64; MAX_ORDER],
-    pub eta1: [f64; MAX_ORDER],
-    pub observer: ObserverGains,
-    pub gamma1: f64,
-    pub phi0: f64,
-    pub theta0: [f64; MAX_ORDER],
-    pub big_phi0: [f64; MAX_ORDER],
-    pub lambda0: [f64; MAX_ORDER],
-    pub phi_hat0: f64,
-    pub xi1_init: Xi1Init,
-    pub eta1_0: f64,
-    pub assumed_gain: f64,
+    pub(crate) comp: [CompensatingGains; MAX_ORDER],
+    /// Filter (6) gains η_{i0}, i = 1..n − 1 (the square-root term).
+    pub(crate) eta0: [f64; MAX_ORDER],
+    /// Filter (6) gains η_{i1}, i = 1..n − 1 (the sign term).
+    pub(crate) eta1: [f64; MAX_ORDER],
+    /// Disturbance-observer constants (49)(55)(56).
+    pub(crate) observer: ObserverGains,
+    /// γ_1 of the tanh terms of (77).
+    pub(crate) gamma1: f64,
+    /// φ_0 of the observer term −Υ̂_1/φ_0 of (78).
+    pub(crate) phi0: f64,
+    /// Θ̂_i(0), i = 1..n.
+    pub(crate) theta0: [f64; MAX_ORDER],
+    /// Φ_i(0), i = 1..n (docs/EQUATIONS.md note 8).
+    pub(crate) big_phi0: [f64; MAX_ORDER],
+    /// Λ_i(0), i = 1..n − 1.
+    pub(crate) lambda0: [f64; MAX_ORDER],
+    /// φ̂_1(0).
+    pub(crate) phi_hat0: f64,
+    /// How ξ_1(0) is chosen (docs/EQUATIONS.md note 9).
+    pub(crate) xi1_init: Xi1Init,
+    /// η_1(0).
+    pub(crate) eta1_0: f64,
+    /// φ̄, the actuator gain the baseline assumes.
+    pub(crate) assumed_gain: f64,
     /// The baseline's gains: `baseline.c` when given, else c.
-    pub baseline_c: [f64; MAX_ORDER],
+    pub(crate) baseline_c: [f64; MAX_ORDER],
 }
 
 fn bad(name: impl Into<String>, value: f64, expected: &'static str) -> ControllerError {

@@ -41,16 +41,17 @@ use crate::Evaluation;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ResilientState {
     /// False until the first sample has been processed (filter and ξ_1 initialisation).
-    pub started: bool,
+    pub(crate) started: bool,
     /// Θ̂_i, i = 1..n.
-    pub theta: [f64; MAX_ORDER],
+    pub(crate) theta: [f64; MAX_ORDER],
     /// Φ_i, i = 1..n.
-    pub big_phi: [f64; MAX_ORDER],
+    pub(crate) big_phi: [f64; MAX_ORDER],
     /// Λ_i, i = 1..n − 1.
-    pub lambda: [f64; MAX_ORDER],
+    pub(crate) lambda: [f64; MAX_ORDER],
     /// Filters (6), i = 1..n − 1.
-    pub filters: [CommandFilter; MAX_ORDER],
-    pub observer: DisturbanceObserver,
+    pub(crate) filters: [CommandFilter; MAX_ORDER],
+    /// The disturbance observer's states ξ_1, φ̂_1, η_1 (49)(55)(56).
+    pub(crate) observer: DisturbanceObserver,
 }
 
 /// The resilient controller (without the event trigger).

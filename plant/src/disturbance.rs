@@ -6,8 +6,10 @@ use cpsloop_common::scenario::DisturbanceSpec;
 use crate::dynamics::{var_names, VarTable};
 use crate::error::PlantError;
 
+/// The external disturbance d(t, x̄_n) on ẋ_n of model (1).
 #[derive(Debug, Clone)]
 pub enum Disturbance {
+    /// No disturbance: d = 0.
     None,
     /// Section IV: d = 0.5 sin(x1 x2) sin(3t) (n = 2).
     Paper,
@@ -16,6 +18,8 @@ pub enum Disturbance {
 }
 
 impl Disturbance {
+    /// Builds d for order n: the paper's needs n = 2; an expression is compiled against [t,
+    /// x1..xn].
     pub fn new(spec: &DisturbanceSpec, n: usize) -> Result<Self, PlantError> {
         match spec {
             DisturbanceSpec::None => Ok(Self::None),

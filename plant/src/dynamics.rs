@@ -25,13 +25,17 @@ pub fn var_names(n: usize) -> Vec<String> {
         .collect()
 }
 
+/// The mode dynamics f_{σ,i} of model (1).
 #[derive(Debug, Clone)]
 pub enum Dynamics {
     /// Section IV (n = 2, M = 2), reading the subscripts as f_{σ,i}:
     /// σ=1: f_1 = x1 sin x1, f_2 = x2 cos x1; σ=2: f_1 = x1 cos x1, f_2 = x1 x2 + x2 sin x1.
     Paper,
     /// `modes[s][i]` = f_{s+1,i+1}(t, x1..x_{i+1}).
-    Expr { modes: Vec<Vec<Expr>> },
+    Expr {
+        /// One list of n compiled expressions per mode.
+        modes: Vec<Vec<Expr>>,
+    },
 }
 
 impl Dynamics {

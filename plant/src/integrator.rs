@@ -41,13 +41,13 @@ where
 /// Model (1) in one mode with the actuator output u_s and the injection ϱ_u held.
 #[derive(Debug, Clone, Copy)]
 pub struct StrictFeedback<'a> {
-    pub dynamics: &'a Dynamics,
-    pub disturbance: &'a Disturbance,
-    pub n: usize,
+    pub(crate) dynamics: &'a Dynamics,
+    pub(crate) disturbance: &'a Disturbance,
+    pub(crate) n: usize,
     /// σ, held over the sample period.
-    pub mode: u32,
-    pub u_s: f64,
-    pub rho_u: f64,
+    pub(crate) mode: u32,
+    pub(crate) u_s: f64,
+    pub(crate) rho_u: f64,
 }
 
 impl StrictFeedback<'_> {

@@ -20,16 +20,20 @@ pub struct RunInfo {
     pub command: &'static str,
     /// `lockstep` or `realtime`: in lockstep every step carries a command frame.
     pub mode: &'static str,
+    /// The loop id (`run --loop`); None for `sim` and a loop without one.
     pub loop_id: Option<String>,
+    /// Maps the roles' CLOCK_MONOTONIC stamps to wall time.
     pub clock: WallOffset,
     /// The `cpsloop.run` metadata record.
     pub run: BTreeMap<String, String>,
     /// The `cpsloop.scenario` metadata record.
     pub scenario: BTreeMap<String, String>,
+    /// The text of every profile the run may put in force.
     pub profiles: ProfileTexts,
 }
 
 impl RunInfo {
+    /// The run information of `loaded`, with the metadata records built from it and the build.
     pub fn new(
         command: &'static str,
         mode: &'static str,

@@ -10,9 +10,10 @@ use anyhow::{Context, Result};
 
 use super::messages::{LatencyMsg, HOPS};
 
+/// The file's name in a run folder.
 pub const FILE: &str = "latency.csv";
 
-pub struct LatencyCsv {
+pub(crate) struct LatencyCsv {
     path: PathBuf,
     tmp: PathBuf,
     out: Option<BufWriter<File>>,

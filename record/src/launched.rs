@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use cpsloop_runtime::launcher::{self, RunArgs, RunOutcome};
 use cpsloop_runtime::load::Loaded;
-use cpsloop_runtime::runtime::tap::Tap;
+use cpsloop_runtime::tap::Tap;
 
 use super::info::{wall_offset, RunInfo};
 use super::latency_csv;

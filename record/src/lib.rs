@@ -6,6 +6,7 @@
 //! Messages are JSON with a JSON Schema each. The writing runs on a thread of the recording
 //! process (the launcher, `sim`, `cpsloop record --loop`), or on a low-priority thread of a
 //! role started with `--record FILE.mcap` ([`live`]), never on a role's step path.
+#![warn(missing_docs)]
 
 pub mod export;
 pub mod info;

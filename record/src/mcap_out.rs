@@ -21,7 +21,7 @@ pub struct McapOut {
     /// Channel id and next sequence number per topic, in [`topics::ALL`] order.
     channels: Vec<(u16, u32)>,
     json: Vec<u8>,
-    pub messages: u64,
+    pub(crate) messages: u64,
 }
 
 /// The chunks' zstd level. On a 40000-step lockstep run (320002 messages, 87 MB of JSON) the
@@ -105,7 +105,11 @@ impl McapOut {
         r
     }
 
-    pub fn metadata(&mut self, name: &str, metadata: BTreeMap<String, String>) -> Result<()> {
+    pub(crate) fn metadata(
+        &mut self,
+        name: &str,
+        metadata: BTreeMap<String, String>,
+    ) -> Result<()> {
         let m = Metadata {
             name: name.into(),
             metadata,

@@ -14,6 +14,8 @@ pub struct ProfileTexts {
 }
 
 impl ProfileTexts {
+    /// The texts of `loaded`'s launch profile and timeline; hot swaps are read from `swap_log` when
+    /// asked for.
     pub fn of(loaded: &Loaded, swap_log: Option<PathBuf>) -> Self {
         let mut known = vec![loaded.profile.to_toml()];
         known.extend(loaded.timeline.iter().map(|p| p.to_toml()));

@@ -20,53 +20,91 @@ use super::topics;
 /// Why a recording cannot be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
+    /// The file cannot be read.
     #[error("reading {path}: {error}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The I/O error.
         error: std::io::Error,
     },
+    /// The file does not start with the MCAP magic bytes.
     #[error("{path}: not an MCAP file (it does not start with the MCAP magic bytes)")]
-    NotMcap { path: PathBuf },
+    NotMcap {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The MCAP is corrupt or ends early.
     #[error(
         "{path}: corrupt or truncated MCAP after {messages} messages: {error} (a recording \
          whose writer was killed is read up to its last complete chunk with `--partial`)"
     )]
     Corrupt {
+        /// The file.
         path: PathBuf,
+        /// Messages read before the problem.
         messages: u64,
+        /// What the MCAP reader found.
         error: mcap::McapError,
     },
+    /// A message does not decode as its channel's message type.
     #[error("{path}: message {sequence} on {topic} is not a valid {topic} message: {error}")]
     Message {
+        /// The file.
         path: PathBuf,
+        /// The message's topic.
         topic: String,
+        /// Its sequence number on that topic.
         sequence: u32,
+        /// Why it does not decode.
         error: serde_json::Error,
     },
+    /// A metadata record every cpsloop recording has is missing.
     #[error("{path}: no `{name}` metadata: not a cpsloop recording")]
-    NoMetadata { path: PathBuf, name: &'static str },
+    NoMetadata {
+        /// The file.
+        path: PathBuf,
+        /// The missing record's name.
+        name: &'static str,
+    },
+    /// The messages contradict each other (e.g. a step missing from a channel).
     #[error("{path}: {what}")]
-    Inconsistent { path: PathBuf, what: String },
+    Inconsistent {
+        /// The file.
+        path: PathBuf,
+        /// What is inconsistent.
+        what: String,
+    },
 }
 
 /// A recording, decoded.
 #[derive(Debug, Default)]
 pub struct Recording {
+    /// The file read.
     pub path: PathBuf,
+    /// The `cpsloop.run` metadata record (mode, version, order n, …).
     pub run: BTreeMap<String, String>,
     /// `scenario.toml` (and `attack.toml`) of the run.
     pub scenario: BTreeMap<String, String>,
     /// `summary.json` of the run (absent in a partial recording).
     pub summary: Option<String>,
+    /// Messages of sensor/true, in order.
     pub sensor_true: Vec<SensorMsg>,
+    /// Messages of sensor/attacked, in order.
     pub sensor_attacked: Vec<SensorMsg>,
+    /// Messages of command, in order.
     pub command: Vec<CommandMsg>,
+    /// Messages of actuator, in order.
     pub actuator: Vec<ActuatorMsg>,
     /// The plant's telemetry, its final frame (flags & 1) included.
     pub plant: Vec<PlantMsg>,
+    /// The attacker's telemetry.
     pub attacker: Vec<AttackerMsg>,
+    /// The controller's telemetry.
     pub controller: Vec<ControllerMsg>,
+    /// The profiles that came into force.
     pub profiles: Vec<ProfileMsg>,
+    /// The latency of each step.
     pub latency: Vec<LatencyMsg>,
     /// Set when the file ended early and `partial` reading was asked for: why.
     pub truncated: Option<String>,
@@ -231,7 +269,7 @@ impl Recording {
     }
 }
 
-pub fn plant_record(p: &PlantMsg) -> PlantRecord {
+pub(crate) fn plant_record(p: &PlantMsg) -> PlantRecord {
     PlantRecord {
         step: p.step,
         t: p.t.0,
@@ -243,7 +281,7 @@ pub fn plant_record(p: &PlantMsg) -> PlantRecord {
     }
 }
 
-pub fn controller_record(c: &ControllerMsg) -> ControllerRecord {
+pub(crate) fn controller_record(c: &ControllerMsg) -> ControllerRecord {
     ControllerRecord {
         step: c.step,
         nu: c.nu.0,

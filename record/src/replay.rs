@@ -6,10 +6,10 @@
 use anyhow::{bail, Result};
 use cpsloop_common::frames::{CommandFrame, ControllerTelemetry, SensorFrame};
 use cpsloop_common::MAX_ORDER;
-use cpsloop_runtime::runtime::runner::{ControllerRunner, Poll, Step};
-use cpsloop_runtime::runtime::transport::memory::Queue;
-use cpsloop_runtime::runtime::transport::{FrameRx, FrameTx};
-use cpsloop_runtime::runtime::Mode;
+use cpsloop_runtime::runner::{ControllerRunner, Poll, Step};
+use cpsloop_runtime::transport::memory::Queue;
+use cpsloop_runtime::transport::{FrameRx, FrameTx};
+use cpsloop_runtime::Mode;
 
 use super::messages::{CommandMsg, SensorMsg};
 use super::num::{array, Num};
@@ -20,9 +20,17 @@ use cpsloop_runtime::load::Loaded;
 #[derive(Debug, Clone, PartialEq)]
 pub enum Verdict {
     /// Every output equals the recording.
-    Identical { steps: u64 },
+    Identical {
+        /// Steps compared.
+        steps: u64,
+    },
     /// The first output that differs.
-    Differs { step: u64, what: String },
+    Differs {
+        /// The step at which it differs.
+        step: u64,
+        /// What differs, recorded against replayed.
+        what: String,
+    },
 }
 
 impl std::fmt::Display for Verdict {

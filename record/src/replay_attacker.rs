@@ -7,11 +7,11 @@ use anyhow::{bail, Result};
 use cpsloop_common::frames::{
     ActuatorFrame, AttackerTelemetry, CommandFrame, SensorFrame, ACTUATOR_DROPPED, FLAG_STOP,
 };
-use cpsloop_runtime::runtime::role::{AttackerRole, SwapAt};
-use cpsloop_runtime::runtime::runner::{AttackerPorts, AttackerRunner, Poll, Step, SwapRequests};
-use cpsloop_runtime::runtime::transport::memory::Queue;
-use cpsloop_runtime::runtime::transport::{FrameRx, FrameTx};
-use cpsloop_runtime::runtime::Mode;
+use cpsloop_runtime::role::{AttackerRole, SwapAt};
+use cpsloop_runtime::runner::{AttackerPorts, AttackerRunner, Poll, Step, SwapRequests};
+use cpsloop_runtime::transport::memory::Queue;
+use cpsloop_runtime::transport::{FrameRx, FrameTx};
+use cpsloop_runtime::Mode;
 
 use super::messages::CommandMsg;
 use super::read::Recording;
@@ -68,34 +68,20 @@ fn pump(r: &mut Runner) -> Result<()> {
     Ok(())
 }
 
+/// The attacker's queues: true state in, attacked state out, command in, actuator frame
+/// out, telemetry out.
+type Queues = (
+    Queue<SensorFrame>,
+    Queue<SensorFrame>,
+    Queue<CommandFrame>,
+    Queue<ActuatorFrame>,
+    Queue<AttackerTelemetry>,
+);
+
 /// Replays the attacker of `rec` built from `loaded`.
 pub fn attacker(rec: &Recording, loaded: &Loaded) -> Result<Verdict> {
-    if rec.mode() != "lockstep" {
-        bail!(
-            "{}: replay --role attacker needs a lockstep recording (this one is {})",
-            rec.path.display(),
-            rec.mode()
-        );
-    }
+    let steps = replayable_steps(rec)?;
     let n = loaded.scenario.plant.order;
-    let steps = rec.sensor_true.len();
-    if rec.command.len() != steps || rec.attacker.len() != steps || rec.actuator.len() != steps {
-        bail!(
-            "{}: {steps} true-state frames, {} commands, {} actuator frames, {} attacker \
-             telemetry messages: one of each per step expected",
-            rec.path.display(),
-            rec.command.len(),
-            rec.actuator.len(),
-            rec.attacker.len()
-        );
-    }
-    let known = 1 + loaded.timeline.len() as u32;
-    let swaps = rec
-        .profiles
-        .iter()
-        .filter(|p| p.index >= known)
-        .map(|p| (p.step, p.text.clone().unwrap_or_default()))
-        .collect();
     let q = (
         Queue::<SensorFrame>::default(),
         Queue::<SensorFrame>::default(),
@@ -103,60 +89,10 @@ pub fn attacker(rec: &Recording, loaded: &Loaded) -> Result<Verdict> {
         Queue::<ActuatorFrame>::default(),
         Queue::<AttackerTelemetry>::default(),
     );
-    let mut runner: Runner = AttackerRunner::new(
-        AttackerRole::from_loaded(loaded)?,
-        loaded.scenario.dt,
-        Mode::Lockstep,
-        AttackerPorts {
-            sensor_true: q.0.clone(),
-            sensor_attacked: q.1.clone(),
-            command: q.2.clone(),
-            actuator: q.3.clone(),
-            telemetry: q.4.clone(),
-        },
-        RecordedSwaps {
-            swaps,
-            next_step: 0,
-            error: None,
-        },
-        || 0,
-    );
+    let mut runner = start(rec, loaded, &q)?;
     for k in 0..steps {
-        let step = rec.sensor_true[k].step;
-        q.0.send(&sensor_frame(&rec.sensor_true[k], n))?;
-        pump(&mut runner)?;
-        let Some(xa) = q.1.try_recv()? else {
-            return Ok(differs(
-                step,
-                "the attacker forwarded no attacked-state frame",
-            ));
-        };
-        if let Some(what) = first_difference("x̌", &xa.x[..n], &rec.sensor_attacked[k].x) {
-            return Ok(differs(step, &what));
-        }
-        q.2.send(&command(&rec.command[k]))?;
-        pump(&mut runner)?;
-        let Some(a) = q.3.try_recv()? else {
-            return Ok(differs(step, "the attacker forwarded no actuator frame"));
-        };
-        let want = &rec.actuator[k];
-        if let Some(what) = first_difference(
-            "actuator (v, rho_u)",
-            &[a.v, a.rho_u],
-            &[want.v, want.rho_u],
-        ) {
-            return Ok(differs(step, &what));
-        }
-        let dropped = a.event & ACTUATOR_DROPPED != 0;
-        if want.dropped.is_some_and(|d| d != dropped) {
-            let what = format!("actuator frame dropped = {dropped} (recorded {})", !dropped);
-            return Ok(differs(step, &what));
-        }
-        // The telemetry of step k goes out with the attacked frame of step k + 1.
-        if k > 0 {
-            if let Some(v) = telemetry_difference(&q.4, rec, k - 1, n)? {
-                return Ok(v);
-            }
+        if let Some(v) = replay_step(rec, &q, &mut runner, k, n)? {
+            return Ok(v);
         }
     }
     q.0.send(&SensorFrame {
@@ -174,6 +110,111 @@ pub fn attacker(rec: &Recording, loaded: &Loaded) -> Result<Verdict> {
     Ok(Verdict::Identical {
         steps: steps as u64,
     })
+}
+
+/// The number of steps of a lockstep recording with one true-state frame, command, actuator
+/// frame and attacker telemetry message per step; an error for any other recording.
+fn replayable_steps(rec: &Recording) -> Result<usize> {
+    if rec.mode() != "lockstep" {
+        bail!(
+            "{}: replay --role attacker needs a lockstep recording (this one is {})",
+            rec.path.display(),
+            rec.mode()
+        );
+    }
+    let steps = rec.sensor_true.len();
+    if rec.command.len() != steps || rec.attacker.len() != steps || rec.actuator.len() != steps {
+        bail!(
+            "{}: {steps} true-state frames, {} commands, {} actuator frames, {} attacker \
+             telemetry messages: one of each per step expected",
+            rec.path.display(),
+            rec.command.len(),
+            rec.actuator.len(),
+            rec.attacker.len()
+        );
+    }
+    Ok(steps)
+}
+
+/// A fresh attacker's runner on the queues `q`, with the recorded hot swaps to put in.
+fn start(rec: &Recording, loaded: &Loaded, q: &Queues) -> Result<Runner> {
+    let known = 1 + loaded.timeline.len() as u32;
+    let swaps = rec
+        .profiles
+        .iter()
+        .filter(|p| p.index >= known)
+        .map(|p| (p.step, p.text.clone().unwrap_or_default()))
+        .collect();
+    Ok(AttackerRunner::new(
+        AttackerRole::from_loaded(loaded)?,
+        loaded.scenario.dt,
+        Mode::Lockstep,
+        AttackerPorts {
+            sensor_true: q.0.clone(),
+            sensor_attacked: q.1.clone(),
+            command: q.2.clone(),
+            actuator: q.3.clone(),
+            telemetry: q.4.clone(),
+        },
+        RecordedSwaps {
+            swaps,
+            next_step: 0,
+            error: None,
+        },
+        || 0,
+    ))
+}
+
+/// Feeds step `k`'s true state and command in and compares what comes out (and the
+/// telemetry of step k − 1, which goes out with the attacked frame of step k) with the
+/// recording: None while everything matches.
+fn replay_step(
+    rec: &Recording,
+    q: &Queues,
+    runner: &mut Runner,
+    k: usize,
+    n: usize,
+) -> Result<Option<Verdict>> {
+    let step = rec.sensor_true[k].step;
+    q.0.send(&sensor_frame(&rec.sensor_true[k], n))?;
+    pump(runner)?;
+    let Some(xa) = q.1.try_recv()? else {
+        return Ok(Some(differs(
+            step,
+            "the attacker forwarded no attacked-state frame",
+        )));
+    };
+    if let Some(what) = first_difference("x̌", &xa.x[..n], &rec.sensor_attacked[k].x) {
+        return Ok(Some(differs(step, &what)));
+    }
+    q.2.send(&command(&rec.command[k]))?;
+    pump(runner)?;
+    let Some(a) = q.3.try_recv()? else {
+        return Ok(Some(differs(
+            step,
+            "the attacker forwarded no actuator frame",
+        )));
+    };
+    let want = &rec.actuator[k];
+    if let Some(what) = first_difference(
+        "actuator (v, rho_u)",
+        &[a.v, a.rho_u],
+        &[want.v, want.rho_u],
+    ) {
+        return Ok(Some(differs(step, &what)));
+    }
+    let dropped = a.event & ACTUATOR_DROPPED != 0;
+    if want.dropped.is_some_and(|d| d != dropped) {
+        let what = format!("actuator frame dropped = {dropped} (recorded {})", !dropped);
+        return Ok(Some(differs(step, &what)));
+    }
+    // The telemetry of step k goes out with the attacked frame of step k + 1.
+    if k > 0 {
+        if let Some(v) = telemetry_difference(&q.4, rec, k - 1, n)? {
+            return Ok(Some(v));
+        }
+    }
+    Ok(None)
 }
 
 fn differs(step: u64, what: &str) -> Verdict {

@@ -8,12 +8,12 @@ use anyhow::{bail, Result};
 use cpsloop_common::frames::{
     ActuatorFrame, PlantTelemetry, SensorFrame, ACTUATOR_DROPPED, ACTUATOR_EVENT, TELEMETRY_LAST,
 };
-use cpsloop_runtime::runtime::runner::{PlantRunner, Poll, Step};
-use cpsloop_runtime::runtime::transport::memory::Queue;
-use cpsloop_runtime::runtime::transport::{FrameRx, FrameTx};
-use cpsloop_runtime::runtime::Mode;
+use cpsloop_runtime::runner::{PlantRunner, Poll, Step};
+use cpsloop_runtime::transport::memory::Queue;
+use cpsloop_runtime::transport::{FrameRx, FrameTx};
+use cpsloop_runtime::Mode;
 
-use super::messages::PlantMsg;
+use super::messages::{ActuatorMsg, PlantMsg};
 use super::read::Recording;
 use super::replay::{first_difference, Verdict};
 use cpsloop_runtime::load::Loaded;
@@ -42,6 +42,26 @@ fn plant_difference(got: &PlantTelemetry, want: &PlantMsg, n: usize) -> Option<S
 
 /// Replays the plant of `rec` built from `loaded`.
 pub fn plant(rec: &Recording, loaded: &Loaded) -> Result<Verdict> {
+    check_inputs_known(rec)?;
+    let n = loaded.scenario.plant.order;
+    let want: Vec<&PlantMsg> = rec.plant_steps().collect();
+    if rec.actuator.len() != want.len() || rec.sensor_true.len() != want.len() {
+        bail!(
+            "{}: {} actuator frames, {} true-state frames, {} plant records: one of each per \
+             step expected",
+            rec.path.display(),
+            rec.actuator.len(),
+            rec.sensor_true.len(),
+            want.len()
+        );
+    }
+    let (frames, records) = run(rec, loaded)?;
+    Ok(compare(rec, &want, &frames, &records, n))
+}
+
+/// Refuses a realtime recording, and one whose profiles may drop actuator frames when it does
+/// not carry which were dropped.
+fn check_inputs_known(rec: &Recording) -> Result<()> {
     if rec.mode() != "lockstep" {
         bail!(
             "{}: replay --role plant needs a lockstep recording (this one is {})",
@@ -64,18 +84,12 @@ pub fn plant(rec: &Recording, loaded: &Loaded) -> Result<Verdict> {
             p.step
         );
     }
-    let n = loaded.scenario.plant.order;
-    let want: Vec<&PlantMsg> = rec.plant_steps().collect();
-    if rec.actuator.len() != want.len() || rec.sensor_true.len() != want.len() {
-        bail!(
-            "{}: {} actuator frames, {} true-state frames, {} plant records: one of each per \
-             step expected",
-            rec.path.display(),
-            rec.actuator.len(),
-            rec.sensor_true.len(),
-            want.len()
-        );
-    }
+    Ok(())
+}
+
+/// Runs a fresh plant on every recorded actuator frame: the true-state frames it sent and its
+/// telemetry records (its final frame left out).
+fn run(rec: &Recording, loaded: &Loaded) -> Result<(Vec<SensorFrame>, Vec<PlantTelemetry>)> {
     let (sensor, actuator, telemetry) = (
         Queue::<SensorFrame>::default(),
         Queue::<ActuatorFrame>::default(),
@@ -102,38 +116,54 @@ pub fn plant(rec: &Recording, loaded: &Loaded) -> Result<Verdict> {
         while let Poll::Progress = runner.poll()? {}
         frames.extend(sensor.try_recv()?);
         drain(&mut records)?;
-        actuator.send(&ActuatorFrame {
-            seq: a.seq,
-            step: a.step,
-            v: a.v.0,
-            rho_u: a.rho_u.0,
-            event: if a.event { ACTUATOR_EVENT } else { 0 }
-                | if a.dropped == Some(true) {
-                    ACTUATOR_DROPPED
-                } else {
-                    0
-                },
-            ..Default::default()
-        })?;
+        actuator.send(&actuator_frame(a))?;
     }
     while let Poll::Progress = runner.poll()? {}
     drain(&mut records)?;
-    for (k, (s, w)) in rec.sensor_true.iter().zip(&want).enumerate() {
+    Ok((frames, records))
+}
+
+/// The actuator frame of a recorded actuator message.
+fn actuator_frame(a: &ActuatorMsg) -> ActuatorFrame {
+    ActuatorFrame {
+        seq: a.seq,
+        step: a.step,
+        v: a.v.0,
+        rho_u: a.rho_u.0,
+        event: if a.event { ACTUATOR_EVENT } else { 0 }
+            | if a.dropped == Some(true) {
+                ACTUATOR_DROPPED
+            } else {
+                0
+            },
+        ..Default::default()
+    }
+}
+
+/// The replayed true-state frames and plant records against the recorded ones, step by step.
+fn compare(
+    rec: &Recording,
+    want: &[&PlantMsg],
+    frames: &[SensorFrame],
+    records: &[PlantTelemetry],
+    n: usize,
+) -> Verdict {
+    for (k, (s, w)) in rec.sensor_true.iter().zip(want).enumerate() {
         let Some(got) = frames.get(k) else {
-            return Ok(differs(s.step, "the plant sent no true-state frame".into()));
+            return differs(s.step, "the plant sent no true-state frame".into());
         };
         let t = first_difference("true-state t", &[got.t], &[s.t]);
         if let Some(what) = t.or_else(|| first_difference("true-state x", &got.x[..n], &s.x)) {
-            return Ok(differs(s.step, what));
+            return differs(s.step, what);
         }
         let Some(got) = records.get(k) else {
-            return Ok(differs(w.step, "the plant sent no record".into()));
+            return differs(w.step, "the plant sent no record".into());
         };
         if let Some(what) = plant_difference(got, w, n) {
-            return Ok(differs(w.step, what));
+            return differs(w.step, what);
         }
     }
-    Ok(Verdict::Identical {
+    Verdict::Identical {
         steps: want.len() as u64,
-    })
+    }
 }

@@ -9,7 +9,7 @@ use std::thread::JoinHandle;
 
 use anyhow::{anyhow, bail, Context, Result};
 use cpsloop_common::frames::{AttackerTelemetry, ControllerTelemetry, PlantTelemetry};
-use cpsloop_runtime::runtime::tap::Tap;
+use cpsloop_runtime::tap::Tap;
 
 use super::info::RunInfo;
 use super::latency_csv::LatencyCsv;
@@ -37,7 +37,9 @@ enum Msg {
 
 /// What to write.
 pub struct Outputs {
+    /// The MCAP file to write (None: none).
     pub mcap: Option<PathBuf>,
+    /// The `latency.csv` to write (None: none).
     pub latency_csv: Option<PathBuf>,
     /// Nice value of the writer thread (`run --recorder-nice`; see
     /// `cpsloop_runtime::priority`).
@@ -47,8 +49,11 @@ pub struct Outputs {
 /// What a finished recording wrote.
 #[derive(Debug, Clone)]
 pub struct Written {
+    /// The MCAP file written and its size in bytes.
     pub mcap: Option<(PathBuf, u64)>,
+    /// Messages written into it.
     pub messages: u64,
+    /// The `latency.csv` written.
     pub latency_csv: Option<PathBuf>,
 }
 

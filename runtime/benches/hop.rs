@@ -16,7 +16,7 @@ use cpsloop_common::naming::Channel;
 use cpsloop_runtime::ipc::ports::futex_event::FutexIpc;
 use cpsloop_runtime::ipc::ports::open_pubsub;
 use cpsloop_runtime::ipc::{create_node, Ipc, Rx, Tx};
-use cpsloop_runtime::runtime::transport::{FrameRx, FrameTx};
+use cpsloop_runtime::transport::{FrameRx, FrameTx};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use iceoryx2::prelude::*;
 

@@ -9,8 +9,8 @@ use anyhow::{Context, Result};
 use cpsloop_attacker::builtin_profile;
 use cpsloop_common::scenario::ControllerKind;
 
-use crate::runtime::Loaded;
 use crate::sim::simulate;
+use crate::Loaded;
 
 /// Φ at the last sample of the resilient run of `loaded` (with no attack and no timeline when
 /// `unattacked`), or None when that run diverges.

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-pub use crate::runtime::Loaded;
+pub use crate::Loaded;
 use anyhow::{bail, Context, Result};
 use cpsloop_attacker::{builtin, builtin_profile, parse_profile};
 use cpsloop_common::profile::AttackProfileSpec;

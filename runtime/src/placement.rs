@@ -13,7 +13,7 @@ use std::fmt;
 
 use crate::ipc::WaitStrategy;
 use crate::proc::DEFAULT_WAIT;
-use crate::runtime::RoleName;
+use crate::RoleName;
 
 /// The `--pin` option.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]

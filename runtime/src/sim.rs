@@ -9,11 +9,11 @@ use cpsloop_common::metrics::RunMetrics;
 use cpsloop_common::telemetry::TrajectoryRow;
 
 use crate::output::ensure_dir;
-use crate::runtime::recorder::RowFn;
-use crate::runtime::runner::memory::InProcess;
-use crate::runtime::Loaded;
+use crate::recorder::RowFn;
+use crate::runner::memory::InProcess;
 use crate::summary::Summary;
 use crate::traj_opts::TrajectoryOpts;
+use crate::Loaded;
 
 /// What a sim produced besides its rows.
 #[derive(Debug, Clone)]
@@ -36,7 +36,7 @@ pub struct SimControl<'a> {
 }
 
 /// A second consumer of a sim's joined telemetry (a recording), see [`run_sim_tapped`].
-pub type SimTap = Option<Box<dyn crate::runtime::tap::Tap>>;
+pub type SimTap = Option<Box<dyn crate::tap::Tap>>;
 
 /// Steps between two calls of [`SimControl::progress`].
 pub const PROGRESS_EVERY: u64 = 4096;

@@ -2,5 +2,5 @@
 //! runtime and the shared options only, not the reports, benches or sweeps of `cpsloop`.
 
 fn main() -> std::process::ExitCode {
-    cpsloop_cli::role_binary_main(cpsloop_runtime::runtime::RoleName::Controller)
+    cpsloop_cli::role_binary_main(cpsloop_runtime::RoleName::Controller)
 }

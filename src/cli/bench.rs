@@ -5,9 +5,9 @@ use std::path::PathBuf;
 use clap::Args;
 use cpsloop_runtime::placement::PinSpec;
 
-use crate::bench::{self, Role, Transport};
-use crate::runtime::DEFAULT_TIMEOUT_S;
+use cpsloop_bench::{self as bench, Role, Transport};
 use cpsloop_cli::{mirror_enum, WaitArg};
+use cpsloop_runtime::DEFAULT_TIMEOUT_S;
 
 mirror_enum!(TransportArg => Transport { Iceoryx2, Uds });
 

@@ -6,16 +6,16 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::cli::ScenarioArgs;
 use anyhow::{Context, Result};
 use clap::Args;
-use cpsloop::ablation::{departures, restore};
-use cpsloop::cli::ScenarioArgs;
-use cpsloop::ensemble::{run_states, EnsembleStats, Starts};
-use cpsloop::output::{ensure_dir, write_atomic};
-use cpsloop::parallel::default_jobs;
-use cpsloop::sim::simulate;
 use cpsloop_common::metrics::RunMetrics;
 use cpsloop_common::preset::ControllerParams;
+use cpsloop_lab::ablation::{departures, restore};
+use cpsloop_lab::ensemble::{run_states, EnsembleStats, Starts};
+use cpsloop_lab::parallel::default_jobs;
+use cpsloop_runtime::output::{ensure_dir, write_atomic};
+use cpsloop_runtime::sim::simulate;
 
 #[derive(Debug, Clone, Args)]
 pub struct AblateArgs {
@@ -144,7 +144,7 @@ pub fn run(args: AblateArgs) -> Result<ExitCode> {
             Some(b) => format!("{b:.4}"),
             None => "–".to_string(),
         };
-        let d = |v: Option<cpsloop::ensemble::Dist>, k| {
+        let d = |v: Option<cpsloop_lab::ensemble::Dist>, k| {
             v.map_or("–".into(), |d| {
                 format!(
                     "{} [{}, {}]",

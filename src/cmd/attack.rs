@@ -6,14 +6,14 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use cpsloop::load::profile_text;
-use cpsloop::swap::client::{load_token, request_status, request_swap, SwapReply};
-use cpsloop::swap::SwapAt;
-use cpsloop::text::count;
 use cpsloop_attacker::windows::windows_in_past;
 use cpsloop_attacker::{builtin, builtin_profile, compile_text, parse_profile, CompileContext};
 use cpsloop_common::error::Sig;
 use cpsloop_common::scenario::Scenario;
+use cpsloop_runtime::load::profile_text;
+use cpsloop_runtime::swap::client::{load_token, request_status, request_swap, SwapReply};
+use cpsloop_runtime::swap::SwapAt;
+use cpsloop_runtime::text::count;
 
 #[derive(Debug, Subcommand)]
 pub enum AttackAction {

@@ -5,15 +5,15 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
+use crate::cli::EtmArg;
 use anyhow::{Context, Result};
 use clap::Args;
-use cpsloop::basin::figures::heatmaps;
-use cpsloop::basin::table::{basin_csv, basin_md};
-use cpsloop::basin::{parse_range, BasinGrid, BasinMap};
-use cpsloop::cli::EtmArg;
-use cpsloop::report::plot;
-use cpsloop::sweep::{parse_controllers, prepare, run_cells, split_list, total_runs, Grid};
-use cpsloop::text::count;
+use cpsloop_lab::basin::figures::heatmaps;
+use cpsloop_lab::basin::table::{basin_csv, basin_md};
+use cpsloop_lab::basin::{parse_range, BasinGrid, BasinMap};
+use cpsloop_lab::report::plot;
+use cpsloop_lab::sweep::{parse_controllers, prepare, run_cells, split_list, total_runs, Grid};
+use cpsloop_runtime::text::count;
 
 use super::sweep::{progress, write_all, CommonArgs};
 

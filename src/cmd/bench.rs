@@ -4,19 +4,19 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
-pub use cpsloop::cli::{BenchArgs, BenchChildArgs};
+pub use crate::cli::{BenchArgs, BenchChildArgs};
 
 pub fn run(cli: BenchArgs) -> Result<ExitCode> {
-    let args = cpsloop::bench::BenchArgs::from(&cli);
+    let args = cpsloop_bench::BenchArgs::from(&cli);
     // The baseline is read first: a bad --check FILE fails before minutes of measuring.
     let baseline = match &cli.check {
-        Some(path) => Some((path, cpsloop::bench::load_report(path)?)),
+        Some(path) => Some((path, cpsloop_bench::load_report(path)?)),
         None => None,
     };
     // On a terminal a bar over the measurements, each named as it starts; else one line each.
-    let bar = cpsloop::progress::bar(args.measurements(), "measurements");
+    let bar = cpsloop_lab::progress::bar(args.measurements(), "measurements");
     let mut started = 0;
-    let report = cpsloop::bench::run(&args, &mut |line| {
+    let report = cpsloop_bench::run(&args, &mut |line| {
         if bar.is_hidden() {
             eprintln!("bench: {line}");
         } else {
@@ -27,18 +27,18 @@ pub fn run(cli: BenchArgs) -> Result<ExitCode> {
     });
     bar.finish_and_clear();
     let report = report?;
-    println!("{}", cpsloop::bench::table::markdown(&report));
+    println!("{}", cpsloop_bench::table::markdown(&report));
     println!("wrote {0}/bench.json and {0}/bench.md", args.out.display());
     let Some((path, before)) = baseline else {
         return Ok(ExitCode::SUCCESS);
     };
-    let rows = cpsloop::bench::check::compare(&before, &report, cli.tolerance);
-    let md = cpsloop::bench::check::markdown(&rows, &path.display().to_string(), cli.tolerance);
+    let rows = cpsloop_bench::check::compare(&before, &report, cli.tolerance);
+    let md = cpsloop_bench::check::markdown(&rows, &path.display().to_string(), cli.tolerance);
     println!("{md}");
     let check_md = args.out.join("check.md");
-    cpsloop::output::write_atomic(&check_md, md.as_bytes())?;
+    cpsloop_runtime::output::write_atomic(&check_md, md.as_bytes())?;
     println!("wrote {}", check_md.display());
-    let regressed = cpsloop::bench::check::regressions(&rows);
+    let regressed = cpsloop_bench::check::regressions(&rows);
     if regressed > 0 {
         eprintln!(
             "bench --check: {regressed} ratio(s) regressed beyond {:.0} % against {}",
@@ -51,8 +51,8 @@ pub fn run(cli: BenchArgs) -> Result<ExitCode> {
 }
 
 pub fn child(args: BenchChildArgs) -> Result<ExitCode> {
-    let args = cpsloop::bench::BenchChildArgs::from(args);
+    let args = cpsloop_bench::BenchChildArgs::from(args);
     let role = args.role.name();
-    cpsloop::bench::child(&args).map_err(|e| e.context(format!("bench-child {role}")))?;
+    cpsloop_bench::child(&args).map_err(|e| e.context(format!("bench-child {role}")))?;
     Ok(ExitCode::SUCCESS)
 }

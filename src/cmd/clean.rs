@@ -6,8 +6,8 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Args;
-use cpsloop::ipc::cleanup::{alive_nodes, loop_services, remove_dead_nodes};
-use cpsloop::output::remove_stale_temporaries;
+use cpsloop_runtime::ipc::cleanup::{alive_nodes, loop_services, remove_dead_nodes};
+use cpsloop_runtime::output::remove_stale_temporaries;
 
 #[derive(Debug, Clone, Args)]
 pub struct CleanArgs {

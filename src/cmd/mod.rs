@@ -19,7 +19,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
-use cpsloop::runtime::RoleName;
+use cpsloop_runtime::RoleName;
 
 /// Event-triggered adaptive finite-time control of a switched cyber-physical system under
 /// deception attacks (the paper's scheme), as an in-process simulation or three processes.
@@ -37,11 +37,11 @@ pub enum Command {
     /// Run the loop as three processes over iceoryx2 (what `cargo run --release` does).
     Run(run::RunCmd),
     /// Run the plant role alone (what `run` spawns).
-    Plant(cpsloop::cli::RoleCli),
+    Plant(crate::cli::RoleCli),
     /// Run the attacker role alone (what `run` spawns).
-    Attacker(cpsloop::cli::RoleCli),
+    Attacker(crate::cli::RoleCli),
     /// Run the controller role alone (what `run` spawns).
-    Controller(cpsloop::cli::RoleCli),
+    Controller(crate::cli::RoleCli),
     /// Record a running loop into an MCAP file, as an extra subscriber of its telemetry
     /// (like `ros2 bag record`); missed steps are counted and reported.
     Record(record::RecordLoopArgs),
@@ -108,13 +108,13 @@ impl Cli {
         matches!(
             self.command,
             Some(Command::Plant(_) | Command::Attacker(_) | Command::Controller(_))
-        ) && cpsloop::logging::role_started_by_hand()
+        ) && cpsloop_runtime::logging::role_started_by_hand()
     }
 }
 
 pub fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        None => run::run(&cpsloop::launcher::RunArgs::default()),
+        None => run::run(&cpsloop_runtime::launcher::RunArgs::default()),
         Some(Command::Run(a)) => run::run_cli(a),
         Some(Command::Plant(a)) => role(RoleName::Plant, a),
         Some(Command::Attacker(a)) => role(RoleName::Attacker, a),
@@ -137,9 +137,9 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
 }
 
 /// `cpsloop <role>`: as the role binaries (with its own recorder under `--record FILE.mcap`).
-fn role(role: RoleName, a: cpsloop::cli::RoleCli) -> Result<ExitCode> {
+fn role(role: RoleName, a: crate::cli::RoleCli) -> Result<ExitCode> {
     match a.record {
-        Some(Some(_)) => Ok(cpsloop::cli::role_main(role, a)),
+        Some(Some(_)) => Ok(crate::cli::role_main(role, a)),
         _ => run::role(role, &a.into()),
     }
 }

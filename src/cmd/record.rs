@@ -6,15 +6,15 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use cpsloop::foxglove::LiveInfo;
-use cpsloop::launcher::RunArgs;
-use cpsloop::load::Loaded;
-use cpsloop::record::info::{wall_offset, RunInfo};
-use cpsloop::record::latency_csv;
-use cpsloop::record::profiles::ProfileTexts;
-use cpsloop::record::sink::Recording;
-use cpsloop::record::Outputs;
-use cpsloop::runtime::tap::Tap;
+use cpsloop_foxglove::LiveInfo;
+use cpsloop_record::info::{wall_offset, RunInfo};
+use cpsloop_record::latency_csv;
+use cpsloop_record::profiles::ProfileTexts;
+use cpsloop_record::sink::Recording;
+use cpsloop_record::Outputs;
+use cpsloop_runtime::launcher::RunArgs;
+use cpsloop_runtime::load::Loaded;
+use cpsloop_runtime::tap::Tap;
 
 /// The recording of a sim into `path` (no latency: the in-process loop has no transport).
 pub fn start_sim(loaded: &Loaded, path: &Path) -> Result<(Recording, Box<dyn Tap>)> {
@@ -47,7 +47,7 @@ pub fn start_run(
         Some(path) => format!("--record {}", path.display()),
         None => format!("--latency-csv {}", dir.join(latency_csv::FILE).display()),
     };
-    cpsloop::record::launched::start("run", args, loaded, dir, out.mcap, out.latency_csv)
+    cpsloop_record::launched::start("run", args, loaded, dir, out.mcap, out.latency_csv)
         .context(what)
 }
 
@@ -76,14 +76,14 @@ pub struct RecordLoopArgs {
     #[arg(long = "loop", value_name = "ID")]
     pub loop_id: String,
     /// The MCAP file to write (the same topics as `run --record`).
-    #[arg(long, value_name = "FILE.mcap", value_parser = cpsloop::cli::parse_mcap_path)]
+    #[arg(long, value_name = "FILE.mcap", value_parser = crate::cli::parse_mcap_path)]
     pub out: PathBuf,
     /// Stop after this many seconds (default: at the loop's end or on Ctrl-C).
     #[arg(long, value_name = "S", value_parser = parse_duration)]
     pub duration: Option<f64>,
     /// The loop's mode (as its roles were given it).
     #[arg(long, value_enum, default_value = "lockstep")]
-    pub mode: cpsloop::cli::ModeArg,
+    pub mode: crate::cli::ModeArg,
     /// The loop's token file (default /tmp/iceoryx2/cpsloop-<ID>.token; read only when the
     /// loop's roles were started by a launcher).
     #[arg(long, value_name = "FILE")]
@@ -94,7 +94,7 @@ pub struct RecordLoopArgs {
     /// The scenario recorded when the loop's plant publishes none (a launcher's loop, or one
     /// joined after step 0).
     #[command(flatten)]
-    pub scenario: cpsloop::cli::ScenarioArgs,
+    pub scenario: crate::cli::ScenarioArgs,
     #[command(flatten)]
     pub live: super::run::FoxgloveArgs,
 }
@@ -109,14 +109,14 @@ fn parse_duration(arg: &str) -> Result<f64, String> {
 
 /// `cpsloop record --loop ID --out FILE.mcap`: attaches, records, reports what it missed.
 pub fn record_loop(a: RecordLoopArgs) -> Result<ExitCode> {
-    use cpsloop::record::live::{self, StopWhen, TokenSource};
+    use cpsloop_record::live::{self, StopWhen, TokenSource};
     // Served (and, with --foxglove-wait, waited for) before the loop is attached to.
     let mut server = super::run::start_live(&a.live)?;
-    let shutdown = cpsloop::ipc::shutdown::Shutdown::install()?;
+    let shutdown = cpsloop_runtime::ipc::shutdown::Shutdown::install()?;
     let token_file = a
         .token_file
         .clone()
-        .unwrap_or_else(|| cpsloop::ipc::token::token_path(&a.loop_id));
+        .unwrap_or_else(|| cpsloop_runtime::ipc::token::token_path(&a.loop_id));
     let timeout = Duration::from_secs_f64(a.timeout.clamp(0.001, 86_400.0));
     let att = live::attach(
         &a.loop_id,
@@ -130,10 +130,10 @@ pub fn record_loop(a: RecordLoopArgs) -> Result<ExitCode> {
         duration: a.duration.map(Duration::from_secs_f64),
         role_ended: None,
     };
-    let mode: cpsloop::runtime::Mode = a.mode.into();
+    let mode: cpsloop_runtime::Mode = a.mode.into();
     let live_tap = match server.as_mut() {
         Some(s) => {
-            let info = LiveInfo::now(mode == cpsloop::runtime::Mode::Lockstep, &loaded, None);
+            let info = LiveInfo::now(mode == cpsloop_runtime::Mode::Lockstep, &loaded, None);
             Some(Box::new(s.tap(info).context("--foxglove")?) as Box<dyn Tap>)
         }
         None => None,

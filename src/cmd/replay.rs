@@ -6,8 +6,8 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use cpsloop::record::replay::{self, Verdict};
-use cpsloop::record::{export, Recording};
+use cpsloop_record::replay::{self, Verdict};
+use cpsloop_record::{export, Recording};
 use toml::Value;
 
 #[derive(Debug, Clone, Args)]
@@ -32,7 +32,7 @@ pub struct ReplayArgs {
     pub timeout: f64,
     /// Change a key of the recorded scenario for the replayed role (e.g. a controller
     /// parameter, to see where its outputs part from the recording); repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = cpsloop::load::parse_set)]
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = cpsloop_runtime::load::parse_set)]
     pub set: Vec<(String, Value)>,
     /// Read a recording whose writer was killed up to its last complete chunk.
     #[arg(long)]
@@ -55,8 +55,8 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode> {
     let _ = std::fs::remove_dir_all(&dir);
     let loaded = loaded?;
     let verdict = match role.as_str() {
-        "attacker" => cpsloop::record::replay_attacker::attacker(&rec, &loaded)?,
-        "plant" => cpsloop::record::replay_plant::plant(&rec, &loaded)?,
+        "attacker" => cpsloop_record::replay_attacker::attacker(&rec, &loaded)?,
+        "plant" => cpsloop_record::replay_plant::plant(&rec, &loaded)?,
         _ => replay::controller(&rec, &loaded)?,
     };
     println!(
@@ -72,9 +72,9 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode> {
 
 /// Publishes the recording's telemetry on loop `--loop`.
 fn republish(rec: &Recording, args: &ReplayArgs) -> Result<ExitCode> {
-    use cpsloop::record::republish::{republish, Republish};
+    use cpsloop_record::republish::{republish, Republish};
     let loop_id = args.loop_id.clone().unwrap_or_default();
-    let shutdown = cpsloop::ipc::shutdown::Shutdown::install()?;
+    let shutdown = cpsloop_runtime::ipc::shutdown::Shutdown::install()?;
     let r = Republish {
         loop_id,
         speed: args.speed,

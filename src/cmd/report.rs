@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Args;
-use cpsloop::report::{render, BaselineSource, ReportOptions};
+use cpsloop_lab::report::{render, BaselineSource, ReportOptions};
 
 #[derive(Debug, Clone, Args)]
 pub struct ReportArgs {
@@ -29,10 +29,10 @@ pub struct ReportArgs {
     #[arg(long, value_name = "FIGDIR")]
     pub out: Option<PathBuf>,
     /// Image width in pixels.
-    #[arg(long, default_value_t = cpsloop::report::DEFAULT_SIZE.0)]
+    #[arg(long, default_value_t = cpsloop_lab::report::DEFAULT_SIZE.0)]
     pub width: u32,
     /// Image height in pixels.
-    #[arg(long, default_value_t = cpsloop::report::DEFAULT_SIZE.1)]
+    #[arg(long, default_value_t = cpsloop_lab::report::DEFAULT_SIZE.1)]
     pub height: u32,
 }
 
@@ -46,14 +46,14 @@ pub fn run(args: ReportArgs) -> Result<ExitCode> {
 
 /// The figures of a recording: drawn from the run folder it holds.
 fn from_recording(args: ReportArgs) -> Result<ExitCode> {
-    let rec = cpsloop::record::Recording::read(&args.dir, false)?;
+    let rec = cpsloop_record::Recording::read(&args.dir, false)?;
     let out = args.out.clone().unwrap_or_else(|| {
         let stem = args.dir.file_stem().unwrap_or_default().to_string_lossy();
         args.dir.with_file_name(format!("{stem}-figures"))
     });
     let dir = super::replay::scratch_dir()?;
     let drawn =
-        cpsloop::record::export::run_folder(&rec, &dir).and_then(|()| draw(&args, &dir, &out));
+        cpsloop_record::export::run_folder(&rec, &dir).and_then(|()| draw(&args, &dir, &out));
     let _ = std::fs::remove_dir_all(&dir);
     drawn
 }

@@ -7,15 +7,15 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
-use cpsloop::ensemble::Starts;
-use cpsloop::load::{parse_set, ControllerKind, ScenarioOpts};
-use cpsloop::output::{ensure_dir, write_atomic};
-use cpsloop::resilience::{
+use cpsloop_attacker::Family;
+use cpsloop_lab::ensemble::Starts;
+use cpsloop_lab::resilience::{
     all_controllers, controller_name, csv, figures, json, markdown, run_count, run_study,
     FamilyPlan, Row, Study,
 };
-use cpsloop::text::count;
-use cpsloop_attacker::Family;
+use cpsloop_runtime::load::{parse_set, ControllerKind, ScenarioOpts};
+use cpsloop_runtime::output::{ensure_dir, write_atomic};
+use cpsloop_runtime::text::count;
 use indicatif::ProgressBar;
 use toml::Value;
 
@@ -155,11 +155,11 @@ fn superscript(n: usize) -> String {
 }
 
 fn progress(total: usize) -> ProgressBar {
-    cpsloop::progress::bar(total as u64, "runs")
+    cpsloop_lab::progress::bar(total as u64, "runs")
 }
 
 pub fn run(args: ResilienceArgs) -> Result<ExitCode> {
-    if args.samples == 0 || args.samples > cpsloop::ensemble::MAX_STARTS {
+    if args.samples == 0 || args.samples > cpsloop_lab::ensemble::MAX_STARTS {
         bail!("--samples {}: from 1 to 1000000", args.samples);
     }
     let positive = |name: &str, v: f64| {
@@ -200,7 +200,7 @@ pub fn run(args: ResilienceArgs) -> Result<ExitCode> {
     };
     let jobs = args
         .jobs
-        .unwrap_or_else(cpsloop::parallel::default_jobs)
+        .unwrap_or_else(cpsloop_lab::parallel::default_jobs)
         .max(1);
     let total = run_count(&base, &study)?;
     let bar = progress(total);

@@ -117,7 +117,7 @@ pub fn run(args: RtcheckArgs) -> Result<ExitCode> {
     if let Some(path) = &args.json {
         let mut bytes = serde_json::to_vec_pretty(&json).context("encoding the report")?;
         bytes.push(b'\n');
-        cpsloop::output::write_atomic(path, &bytes)
+        cpsloop_runtime::output::write_atomic(path, &bytes)
             .with_context(|| format!("writing {}", path.display()))?;
         println!("wrote {}", path.display());
     }

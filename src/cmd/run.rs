@@ -6,18 +6,18 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use cpsloop::foxglove::{LiveInfo, Options, Server};
-use cpsloop::launcher::{self, MakeTap, RunArgs};
-use cpsloop::load::Loaded;
-use cpsloop::proc::{self, Mode, RoleArgs};
-use cpsloop::runtime::tap::{Fanout, Tap};
-use cpsloop::runtime::RoleName;
+use cpsloop_foxglove::{LiveInfo, Options, Server};
+use cpsloop_runtime::launcher::{self, MakeTap, RunArgs};
+use cpsloop_runtime::load::Loaded;
+use cpsloop_runtime::proc::{self, Mode, RoleArgs};
+use cpsloop_runtime::tap::{Fanout, Tap};
+use cpsloop_runtime::RoleName;
 
 /// `cpsloop run`: the loop's options and its live view.
 #[derive(Debug, clap::Args)]
 pub struct RunCmd {
     #[command(flatten)]
-    pub run: cpsloop::cli::RunCli,
+    pub run: crate::cli::RunCli,
     #[command(flatten)]
     pub foxglove: FoxgloveArgs,
     /// Write the per-step latencies into DIR/latency.csv (step, hop, ns) without recording
@@ -34,7 +34,7 @@ pub struct FoxgloveArgs {
     /// on the network watch. Same topics and schemas as --record; docs/foxglove-layout.json
     /// opens both.
     #[arg(long, value_name = "ADDR", num_args = 0..=1,
-          default_missing_value = cpsloop::foxglove::DEFAULT_ADDR_TEXT, value_parser = parse_addr)]
+          default_missing_value = cpsloop_foxglove::DEFAULT_ADDR_TEXT, value_parser = parse_addr)]
     pub foxglove: Option<SocketAddr>,
     /// Show at most HZ steps per second live (and as many ETM events between them; a profile
     /// swap always shows). Display only: the outputs keep every step.
@@ -48,7 +48,7 @@ pub struct FoxgloveArgs {
 }
 
 fn parse_addr(s: &str) -> Result<SocketAddr, String> {
-    cpsloop::foxglove::parse_addr(s).map_err(|e| e.to_string())
+    cpsloop_foxglove::parse_addr(s).map_err(|e| e.to_string())
 }
 
 fn parse_wait(s: &str) -> Result<f64, String> {
@@ -128,7 +128,7 @@ fn run_recorded(
     mut live: Option<Server>,
 ) -> Result<ExitCode> {
     // The length is known once the scenario is loaded.
-    let bar = cpsloop::progress::bar(0, "steps");
+    let bar = cpsloop_lab::progress::bar(0, "steps");
     let mut recording = None;
     let tapped = outputs.any() || live.is_some();
     let mut make_tap = |loaded: &Loaded, dir: &Path| -> Result<Box<dyn Tap>> {

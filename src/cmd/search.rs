@@ -8,14 +8,14 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
+use crate::cli::ScenarioArgs;
 use anyhow::{Context, Result};
 use clap::Args;
-use cpsloop::cli::ScenarioArgs;
-use cpsloop::ensemble::Starts;
-use cpsloop::load::ControllerKind;
-use cpsloop::output::{ensure_dir, write_atomic};
-use cpsloop::parallel::default_jobs;
-use cpsloop::search::{best, search, Bench, Candidate, SearchConfig, Space, Targets};
+use cpsloop_lab::ensemble::Starts;
+use cpsloop_lab::parallel::default_jobs;
+use cpsloop_lab::search::{best, search, Bench, Candidate, SearchConfig, Space, Targets};
+use cpsloop_runtime::load::ControllerKind;
+use cpsloop_runtime::output::{ensure_dir, write_atomic};
 use indicatif::{ProgressBar, ProgressStyle};
 
 #[derive(Debug, Clone, Args)]
@@ -64,7 +64,7 @@ fn load_space(name: &str) -> Result<Space> {
     let text = std::fs::read_to_string(name).with_context(|| {
         format!(
             "--space {name}: neither a built-in space ({}) nor a readable file",
-            cpsloop::search::builtin_names().join(", ")
+            cpsloop_lab::search::builtin_names().join(", ")
         )
     })?;
     Space::parse(&text).with_context(|| format!("--space {name}"))

@@ -3,12 +3,12 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::cli::{RecordArgs, ScenarioArgs, TrajectoryArgs};
 use anyhow::Result;
 use clap::Args;
-use cpsloop::cli::{RecordArgs, ScenarioArgs, TrajectoryArgs};
-use cpsloop::ipc::shutdown::Shutdown;
-use cpsloop::sim::{run_sim_tapped, SimControl};
-use cpsloop::traj_opts::TrajectoryOpts;
+use cpsloop_runtime::ipc::shutdown::Shutdown;
+use cpsloop_runtime::sim::{run_sim_tapped, SimControl};
+use cpsloop_runtime::traj_opts::TrajectoryOpts;
 
 #[derive(Debug, Clone, Default, Args)]
 pub struct SimArgs {
@@ -35,7 +35,7 @@ pub fn run(args: SimArgs) -> Result<ExitCode> {
         }
         None => (None, None),
     };
-    let bar = cpsloop::progress::bar(loaded.scenario.steps, "steps");
+    let bar = cpsloop_lab::progress::bar(loaded.scenario.steps, "steps");
     let summary = run_sim_tapped(
         &loaded,
         &dir,

@@ -7,15 +7,15 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use cpsloop::load::{parse_set, ScenarioOpts};
-use cpsloop::output::{ensure_dir, write_atomic};
-use cpsloop::parallel::default_jobs;
-use cpsloop::sweep::{
+use cpsloop_lab::parallel::default_jobs;
+use cpsloop_lab::sweep::{
     cell_stats, csv, markdown, parse_controllers, parse_etms, parse_seeds, prepare, run_cells,
     run_grid, runs_csv, split_list, stats_csv, stats_markdown, total_runs, Grid, StatsJson,
     X0Options, X0Spec,
 };
-use cpsloop::text::count;
+use cpsloop_runtime::load::{parse_set, ScenarioOpts};
+use cpsloop_runtime::output::{ensure_dir, write_atomic};
+use cpsloop_runtime::text::count;
 use indicatif::ProgressBar;
 
 #[derive(Debug, Clone, Args)]
@@ -110,7 +110,7 @@ impl CommonArgs {
 
 /// A progress bar with ETA on a terminal's stderr; hidden otherwise.
 pub fn progress(len: usize) -> ProgressBar {
-    cpsloop::progress::bar(len as u64, "runs")
+    cpsloop_lab::progress::bar(len as u64, "runs")
 }
 
 /// Writes each (name, text) into `dir` atomically.

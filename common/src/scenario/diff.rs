@@ -6,8 +6,11 @@ use toml::Value;
 /// One difference: the dotted key, its value in `a` and in `b` (None: missing).
 #[derive(Debug, Clone, PartialEq)]
 pub struct KeyDiff {
+    /// The dotted key, e.g. `controller.params.c[0]`.
     pub key: String,
+    /// Its value in the first scenario, as TOML text (None: not set).
     pub a: Option<String>,
+    /// Its value in the second scenario, as TOML text (None: not set).
     pub b: Option<String>,
 }
 

@@ -6,137 +6,23 @@ use serde::{Deserialize, Serialize};
 use toml::Value;
 
 use crate::error::{ConfigError, ConfigErrors};
-use crate::expr::{state_var_names, Expr};
 use crate::preset::{ControllerParams, BASELINE_TUNED_PRESET, PRESET_NAMES};
 use crate::toml_merge::{merge, set_path};
 use crate::MAX_ORDER;
 
-/// Event-trigger strategy.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum EtmKind {
-    /// The paper's switching threshold (72)–(74).
-    Switching,
-    /// |ν − v| ≥ δ|v| + μ always.
-    Relative,
-    /// |ν − v| ≥ μ always.
-    Fixed,
-    /// The time-triggered reference: ν transmitted every step, with δ = μ = 0 inside (77)
-    /// (no threshold terms, as the paper's time-triggered comparison).
-    Time,
-    /// Every step, but ν keeps (74)'s (δ, μ) of the switching regime: the switching
-    /// trigger's control law without its transmission rule.
-    TimeRegime,
-}
+mod kinds;
+mod plant;
+mod repair;
 
-impl EtmKind {
-    pub const ALL: [EtmKind; 5] = [
-        Self::Switching,
-        Self::Relative,
-        Self::Fixed,
-        Self::Time,
-        Self::TimeRegime,
-    ];
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Switching => "switching",
-            Self::Relative => "relative",
-            Self::Fixed => "fixed",
-            Self::Time => "time",
-            Self::TimeRegime => "time-regime",
-        }
-    }
-}
+pub use kinds::{ControllerKind, EtmKind, UnknownName};
+pub use plant::{DisturbanceSpec, HysteresisSpec, PlantModelSpec, PlantSpec, SwitchingSpec};
+use repair::{deserialize_all, is_under};
 
-/// A name that is none of an enum's names (parsing [`EtmKind`] or [`ControllerKind`]).
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("`{given}` is not one of {allowed}")]
-pub struct UnknownName {
-    pub given: String,
-    /// The accepted names, comma-separated.
-    pub allowed: String,
-}
-
-/// The variant of `all` named `s` (ASCII case ignored) or, failing that, of `aliases`.
-fn parse_named<T: Copy>(
-    s: &str,
-    all: &[T],
-    name: impl Fn(T) -> &'static str,
-    aliases: &[(&str, T)],
-) -> Result<T, UnknownName> {
-    all.iter()
-        .map(|&v| (name(v), v))
-        .chain(aliases.iter().copied())
-        .find(|(n, _)| n.eq_ignore_ascii_case(s))
-        .map(|(_, v)| v)
-        .ok_or_else(|| UnknownName {
-            given: s.to_string(),
-            allowed: all.iter().map(|&v| name(v)).collect::<Vec<_>>().join(", "),
-        })
-}
-
-impl std::str::FromStr for EtmKind {
-    type Err = UnknownName;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        parse_named(s, &Self::ALL, Self::name, &[])
-    }
-}
-
-impl std::fmt::Display for EtmKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// Which controller runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ControllerKind {
-    /// The paper's resilient scheme (section III).
-    Paper,
-    /// The non-resilient baseline (Fig. 7 contrast) with gains matched to the resilient
-    /// loop's effective gains (docs/EQUATIONS.md, "Fair baseline"), unless
-    /// `params.baseline.c` is given.
-    Baseline,
-    /// The baseline with its own parameter set (preset `baseline-tuned`), found by the same
-    /// search and budget as the resilient presets.
-    BaselineTuned,
-}
-
-impl ControllerKind {
-    pub const ALL: [ControllerKind; 3] = [Self::Paper, Self::Baseline, Self::BaselineTuned];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Paper => "paper",
-            Self::Baseline => "baseline",
-            Self::BaselineTuned => "baseline-tuned",
-        }
-    }
-
-    /// True for the two baseline variants.
-    pub fn is_baseline(self) -> bool {
-        matches!(self, Self::Baseline | Self::BaselineTuned)
-    }
-}
-
-impl std::str::FromStr for ControllerKind {
-    type Err = UnknownName;
-    /// A name of [`ControllerKind::name`] or `resilient` (the paper's scheme).
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        parse_named(s, &Self::ALL, Self::name, &[("resilient", Self::Paper)])
-    }
-}
-
-impl std::fmt::Display for ControllerKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
+/// The controller of a scenario: which one runs and its resolved parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
+    /// Which controller runs.
     pub kind: ControllerKind,
     /// Name of the preset the parameters started from (`paper` or `tuned`).
     pub preset: String,
@@ -144,85 +30,14 @@ pub struct ControllerSpec {
     pub params: ControllerParams,
 }
 
-/// Mode dynamics f_{σ,i}.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum PlantModelSpec {
-    /// The paper's section-IV example (n = 2, M = 2), in native code.
-    Paper,
-    /// User expressions: `modes[s][i]` is f_{s+1,i+1}(t, x1..x_{i+1}).
-    Expr { modes: Vec<Vec<String>> },
-}
-
-/// External disturbance d(x, t) on the last state equation.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum DisturbanceSpec {
-    None,
-    /// d = 0.5 sin(x1 x2) sin(3t) (section IV).
-    Paper,
-    Expr {
-        d: String,
-    },
-}
-
-/// Backlash-like hysteresis du_s/dt = ω|dv/dt|(φ v − u_s) + ξ dv/dt.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HysteresisSpec {
-    /// false: u_s = v (no actuator nonlinearity).
-    pub enabled: bool,
-    pub omega: f64,
-    pub phi: f64,
-    pub xi: f64,
-    /// u_s(0) (with v(0) = 0).
-    pub u0: f64,
-}
-
-/// Switching signal σ(t) ∈ {1..M}.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum SwitchingSpec {
-    /// Modes 1..M in turn, mode s held for `dwell[s−1]` seconds.
-    Periodic { dwell: Vec<f64> },
-    /// Mode `modes[j]` from `times[j]` on (times increasing, `times[0]` = 0).
-    Schedule { times: Vec<f64>, modes: Vec<u32> },
-    /// A random different mode after a dwell drawn uniformly in [min_dwell, max_dwell], from
-    /// the scenario seed.
-    Random { min_dwell: f64, max_dwell: f64 },
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlantSpec {
-    /// System order n ≥ 2.
-    pub order: usize,
-    pub model: PlantModelSpec,
-    pub disturbance: DisturbanceSpec,
-    pub hysteresis: HysteresisSpec,
-    pub switching: SwitchingSpec,
-    /// x(0).
-    pub x0: Vec<f64>,
-    /// RK4 sub-steps per sample period (command held over the whole period).
-    pub substeps: u32,
-}
-
-impl PlantSpec {
-    /// Number of modes M.
-    pub fn modes(&self) -> usize {
-        match &self.model {
-            PlantModelSpec::Paper => 2,
-            PlantModelSpec::Expr { modes } => modes.len(),
-        }
-    }
-}
-
 /// One entry of a scenario's attack timeline: from time `t` on (the first step with
 /// t_k ≥ t), profile `attack` (a built-in name or a profile file) is in force.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimelineEntry {
+    /// From when the entry is in force, in seconds.
     pub t: f64,
+    /// The profile: a built-in name or a profile file path.
     pub attack: String,
 }
 
@@ -241,18 +56,24 @@ pub fn step_at_time(t: f64, dt: f64) -> u64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
+    /// Name of the scenario in outputs (summary, report titles).
     pub name: String,
     /// Sample period in seconds.
     pub dt: f64,
+    /// Number of sample steps; the horizon is T = steps · dt.
     pub steps: u64,
+    /// Seed of every random draw (random switching, random attack components, DoS).
     pub seed: u64,
     /// Attack profile: a built-in name or a profile file path.
     pub attack: String,
     /// Profile swaps at known times (applied identically by `sim` and `run`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub timeline: Vec<TimelineEntry>,
+    /// The event-trigger strategy.
     pub etm: EtmKind,
+    /// The controller and its parameters.
     pub controller: ControllerSpec,
+    /// The plant.
     pub plant: PlantSpec,
     /// The run stops with `diverged: true` when some |x_i| exceeds this.
     pub divergence_bound: f64,
@@ -399,147 +220,6 @@ impl Scenario {
     pub fn horizon(&self) -> f64 {
         self.steps as f64 * self.dt
     }
-}
-
-/// True when `key` is `prefix` or lies under it (`prefix.…` or `prefix[…`).
-fn is_under(key: &str, prefix: &str) -> bool {
-    key.strip_prefix(prefix)
-        .is_some_and(|rest| rest.is_empty() || rest.starts_with('.') || rest.starts_with('['))
-}
-
-/// A path into a TOML value.
-#[derive(Debug, Clone, PartialEq)]
-enum Seg {
-    Key(String),
-    Index(usize),
-}
-
-fn render_path(path: &[Seg]) -> String {
-    let mut out = String::new();
-    for seg in path {
-        match seg {
-            Seg::Key(k) if out.is_empty() => out.push_str(k),
-            Seg::Key(k) => {
-                out.push('.');
-                out.push_str(k);
-            }
-            Seg::Index(i) => out.push_str(&format!("[{i}]")),
-        }
-    }
-    out
-}
-
-fn lookup<'a>(v: &'a Value, path: &[Seg]) -> Option<&'a Value> {
-    path.iter().try_fold(v, |v, seg| match seg {
-        Seg::Key(k) => v.get(k.as_str()),
-        Seg::Index(i) => v.get(*i),
-    })
-}
-
-/// Replaces the value at `path` by `with` (or removes it when `with` is None); false when
-/// there is nothing at `path`.
-fn replace(v: &mut Value, path: &[Seg], with: Option<Value>) -> bool {
-    let Some((last, parents)) = path.split_last() else {
-        return false;
-    };
-    let mut cur = v;
-    for seg in parents {
-        let next = match seg {
-            Seg::Key(k) => cur.get_mut(k.as_str()),
-            Seg::Index(i) => cur.get_mut(*i),
-        };
-        match next {
-            Some(n) => cur = n,
-            None => return false,
-        }
-    }
-    match (last, cur, with) {
-        (Seg::Key(k), Value::Table(t), Some(w)) => {
-            t.insert(k.clone(), w);
-            true
-        }
-        (Seg::Key(k), Value::Table(t), None) => t.remove(k).is_some(),
-        (Seg::Index(i), Value::Array(a), Some(w)) if *i < a.len() => {
-            a[*i] = w;
-            true
-        }
-        (Seg::Index(i), Value::Array(a), None) if *i < a.len() => {
-            a.remove(*i);
-            true
-        }
-        _ => false,
-    }
-}
-
-/// A value as an error message shows it (short, on one line).
-fn render_value(v: &Value) -> String {
-    let text = match v {
-        Value::Float(f) => crate::error::Num(*f).to_string(),
-        Value::String(s) => format!("{s:?}"),
-        other => other.to_string(),
-    };
-    let text = text.split_whitespace().collect::<Vec<_>>().join(" ");
-    if text.chars().count() > 80 {
-        format!("{}…", text.chars().take(79).collect::<String>())
-    } else {
-        text
-    }
-}
-
-/// Deserialises `merged`, collecting every serde-level error: after each one the offending
-/// value is replaced by its default (or removed when it has none, e.g. an unknown key) and
-/// deserialisation runs again. Returns the scenario (None if it could not be repaired) and the
-/// keys that were repaired.
-fn deserialize_all(
-    mut merged: Value,
-    defaults: &Value,
-    errs: &mut ConfigErrors,
-) -> (Option<Scenario>, Vec<String>) {
-    let mut repaired: Vec<String> = Vec::new();
-    for _ in 0..64 {
-        let e = match serde_path_to_error::deserialize::<_, Scenario>(merged.clone()) {
-            Ok(s) => return (Some(s), repaired),
-            Err(e) => e,
-        };
-        // An internally tagged enum hides the path below it: stop at its table.
-        let path: Vec<Seg> = e
-            .path()
-            .iter()
-            .map_while(|seg| match seg {
-                serde_path_to_error::Segment::Seq { index } => Some(Seg::Index(*index)),
-                serde_path_to_error::Segment::Map { key } => Some(Seg::Key(key.clone())),
-                _ => None,
-            })
-            .collect();
-        let message = e.into_inner().message().trim().to_string();
-        let key = render_path(&path);
-        let missing = message
-            .strip_prefix("missing field `")
-            .and_then(|m| m.strip_suffix('`'));
-        let error = match (missing, lookup(&merged, &path)) {
-            (Some(field), _) => ConfigError::new(
-                if key.is_empty() {
-                    field.to_string()
-                } else {
-                    format!("{key}.{field}")
-                },
-                "",
-                "missing: this key is required here",
-            ),
-            (None, Some(v)) => ConfigError::new(key.clone(), render_value(v), message),
-            (None, None) => ConfigError::new(key.clone(), "", message),
-        };
-        errs.push(error);
-        if path.is_empty() || repaired.contains(&key) {
-            return (None, repaired);
-        }
-        let default = lookup(defaults, &path).cloned();
-        if !replace(&mut merged, &path, default) {
-            return (None, repaired);
-        }
-        repaired.push(key);
-    }
-    (None, repaired)
 }
 
 pub mod diff;

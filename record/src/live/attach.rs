@@ -16,7 +16,7 @@ use cpsloop_runtime::ipc::shutdown::Shutdown;
 use cpsloop_runtime::ipc::token::{read_token_file, RunToken};
 use cpsloop_runtime::ipc::{create_node, Ipc, Rx, MAX_SUBSCRIBERS};
 use cpsloop_runtime::proc::config_check;
-use cpsloop_runtime::runtime::RoleName;
+use cpsloop_runtime::RoleName;
 use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
 use iceoryx2::prelude::Node;
 
@@ -32,12 +32,17 @@ pub enum TokenSource {
 
 /// A recorder's ports on a loop.
 pub struct Attached {
+    /// The loop recorded.
     pub loop_id: String,
     /// The scenario the loop's plant published (read by `record --loop` before subscribing).
     pub scenario: Option<String>,
+    /// Subscriber of the plant's telemetry.
     pub plant: Rx<PlantTelemetryBatch>,
+    /// Subscriber of the attacker's telemetry.
     pub attacker: Rx<AttackerTelemetryBatch>,
+    /// Subscriber of the controller's telemetry.
     pub controller: Rx<ControllerTelemetryBatch>,
+    /// The recorder's node, which the subscribers live on (kept for as long as they are used).
     pub node: Node<Ipc>,
 }
 

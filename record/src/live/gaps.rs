@@ -12,15 +12,15 @@ const MAX_LISTED_GAPS: usize = 8;
 #[derive(Debug, Default, Clone, PartialEq, Eq, Serialize)]
 pub struct ChannelSeen {
     /// Frames seen (one per step).
-    pub seen: u64,
-    pub first: Option<u64>,
-    pub last: Option<u64>,
+    pub(crate) seen: u64,
+    pub(crate) first: Option<u64>,
+    pub(crate) last: Option<u64>,
     /// Steps missing between the first and the last seen.
-    pub gap_steps: u64,
+    pub(crate) gap_steps: u64,
     /// The first gaps, as inclusive [first, last] step ranges.
-    pub gaps: Vec<[u64; 2]>,
+    pub(crate) gaps: Vec<[u64; 2]>,
     /// Frames whose step was not after the last one seen (a restarted role), not counted.
-    pub out_of_order: u64,
+    pub(crate) out_of_order: u64,
 }
 
 impl ChannelSeen {
@@ -65,13 +65,13 @@ pub enum Stop {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Missed {
     /// Steps 0 .. the first recorded one (the recorder joined late).
-    pub before_join: u64,
+    pub(crate) before_join: u64,
     /// Steps between the first and the last recorded one.
-    pub in_gaps: u64,
+    pub(crate) in_gaps: u64,
     /// Steps after the last recorded one up to the loop's last step (known when the loop
     /// ended while recording; otherwise up to the scenario's last step).
-    pub after_last: u64,
-    pub total: u64,
+    pub(crate) after_last: u64,
+    pub(crate) total: u64,
 }
 
 /// Which steps of a loop of `steps` steps the joined recording `joined` lacks; `ran` is how
@@ -94,13 +94,13 @@ pub fn missed(joined: &ChannelSeen, steps: u64, ran: Option<u64>) -> Missed {
 /// and the missed steps.
 #[derive(Debug, Clone, Serialize)]
 pub struct LoopSeen {
-    pub loop_id: String,
-    pub stop: Stop,
-    pub recorded: ChannelSeen,
-    pub missed: Missed,
-    pub plant: ChannelSeen,
-    pub attacker: ChannelSeen,
-    pub controller: ChannelSeen,
+    pub(crate) loop_id: String,
+    pub(crate) stop: Stop,
+    pub(crate) recorded: ChannelSeen,
+    pub(crate) missed: Missed,
+    pub(crate) plant: ChannelSeen,
+    pub(crate) attacker: ChannelSeen,
+    pub(crate) controller: ChannelSeen,
 }
 
 fn range(c: &ChannelSeen) -> String {

@@ -18,7 +18,12 @@ pub enum JoinError {
         "loop `{loop_id}` was started by a launcher (its nodes carry a run token) and its token \
          file could not be read: {why}"
     )]
-    NoToken { loop_id: String, why: String },
+    NoToken {
+        /// The loop.
+        loop_id: String,
+        /// Why the token file could not be read.
+        why: String,
+    },
 }
 
 /// The token to join loop `loop_id` with, given the names of the live nodes on this machine

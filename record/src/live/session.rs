@@ -19,9 +19,9 @@ use cpsloop_common::telemetry::TrajectoryRow;
 use cpsloop_runtime::ipc::shutdown::Shutdown;
 use cpsloop_runtime::load::Loaded;
 use cpsloop_runtime::priority::DEFAULT_RECORDER_NICE;
-use cpsloop_runtime::runtime::recorder::{Recorder, Rows};
-use cpsloop_runtime::runtime::tap::Tap;
-use cpsloop_runtime::runtime::Mode;
+use cpsloop_runtime::recorder::{Recorder, Rows};
+use cpsloop_runtime::tap::Tap;
+use cpsloop_runtime::Mode;
 
 use super::attach::Attached;
 use super::gaps::{missed, ChannelSeen, LoopSeen, Stop};
@@ -41,7 +41,9 @@ const TAIL: Duration = Duration::from_secs(1);
 /// When a recording stops, besides the loop's end.
 #[derive(Clone)]
 pub struct StopWhen {
+    /// SIGINT or SIGTERM stops the recording.
     pub shutdown: Shutdown,
+    /// Stop after this long (`--duration`); None: at the loop's end.
     pub duration: Option<Duration>,
     /// Set by the role process a recorder thread runs in, when the role ended.
     pub role_ended: Option<Arc<AtomicBool>>,
@@ -49,7 +51,9 @@ pub struct StopWhen {
 
 /// What a recording wrote and saw.
 pub struct Recorded {
+    /// What was written.
     pub written: Written,
+    /// What the recorder saw of the loop, and what it missed.
     pub seen: LoopSeen,
 }
 

@@ -4,9 +4,9 @@
 
 use anyhow::Result;
 use cpsloop_runtime::load::Loaded;
-use cpsloop_runtime::runtime::recorder::{stats, Recorder, Rows};
-use cpsloop_runtime::runtime::Mode;
+use cpsloop_runtime::recorder::{stats, Recorder, Rows};
 use cpsloop_runtime::summary::Summary;
+use cpsloop_runtime::Mode;
 
 use super::gaps::{LoopSeen, Stop};
 

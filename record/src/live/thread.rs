@@ -14,7 +14,7 @@ use anyhow::{anyhow, Context, Result};
 use cpsloop_runtime::ipc::shutdown::Shutdown;
 use cpsloop_runtime::ipc::token::RunToken;
 use cpsloop_runtime::load::ScenarioOpts;
-use cpsloop_runtime::runtime::Mode;
+use cpsloop_runtime::Mode;
 
 use super::attach::{attach, TokenSource};
 use super::session::{record, Recorded, StopWhen};
@@ -24,10 +24,15 @@ pub const RECORDER_NICE: i32 = cpsloop_runtime::priority::DEFAULT_RECORDER_NICE;
 
 /// What a role's recorder thread records.
 pub struct RoleRecording {
+    /// The loop to record.
     pub loop_id: String,
+    /// The role process's run token (None: started by hand).
     pub token: Option<RunToken>,
+    /// The scenario options the role was started with (the recording's metadata).
     pub scenario: ScenarioOpts,
+    /// Lockstep or realtime.
     pub mode: Mode,
+    /// The MCAP file to write.
     pub out: PathBuf,
 }
 

@@ -4,7 +4,7 @@
 //! consume it as they would a running loop. Its node is `cpsloop/<id>/replay`; it also
 //! publishes the recorded scenario as the plant's configuration, which a recorder reads.
 
-pub mod frames;
+mod frames;
 
 use std::time::{Duration, Instant};
 
@@ -19,9 +19,9 @@ use cpsloop_runtime::ipc::shutdown::Shutdown;
 use cpsloop_runtime::ipc::{create_node, Ipc, Tx};
 use cpsloop_runtime::proc::config_check;
 use cpsloop_runtime::proc::connect::wait_until;
-use cpsloop_runtime::runtime::transport::batch::BatchTx;
-use cpsloop_runtime::runtime::transport::FrameTx;
-use cpsloop_runtime::runtime::RoleName;
+use cpsloop_runtime::transport::batch::BatchTx;
+use cpsloop_runtime::transport::FrameTx;
+use cpsloop_runtime::RoleName;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::Node;
@@ -34,6 +34,7 @@ pub const REPLAY_ROLE: &str = "replay";
 
 /// How to republish.
 pub struct Republish {
+    /// The loop to publish on.
     pub loop_id: String,
     /// 1: the recorded pace (step k at k·dt), 2: twice as fast, 0: as fast as possible.
     pub speed: f64,

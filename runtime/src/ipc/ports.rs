@@ -163,7 +163,7 @@ pub enum Delivery {
     },
     /// Never wait: a frame the launcher's full queue cannot take fails the send with
     /// [`QueueFull`], and the sender keeps it to offer again after its next step
-    /// ([`crate::runtime::transport::batch::BatchTx`]'s backlog). Realtime: a starved
+    /// ([`crate::transport::batch::BatchTx`]'s backlog). Realtime: a starved
     /// launcher neither holds up the plant's clock nor loses a row. Other subscribers (a
     /// recorder) are dropped to, as under [`Delivery::Wait`].
     Backlog,

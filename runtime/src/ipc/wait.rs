@@ -7,9 +7,11 @@
 //! - `hybrid`: up to `yields` polls with `yield_now` between them (the CPU goes to whichever
 //!   process has work; on two cores a busy poll is CPU the peer needs), then poll every 50 µs
 //!   with a sleep (an idle role stops burning a core).
+//!
+//! The pauses themselves are [`crate::wait::FrameWait`]'s, the same as the runner's.
 
 use std::fmt::Debug;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::Context;
 
@@ -17,6 +19,7 @@ use iceoryx2::prelude::ZeroCopySend;
 
 use super::ports::Rx;
 use super::shutdown::Shutdown;
+use crate::wait::FrameWait;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -59,18 +62,16 @@ pub struct Waiter {
     pub shutdown: Shutdown,
 }
 
-const EVENT_SLICE: Duration = Duration::from_millis(50);
-
 impl Waiter {
     pub fn new(strategy: WaitStrategy, shutdown: Shutdown) -> Self {
         Self {
             strategy,
-            yields: 2000,
+            yields: crate::wait::YIELDS,
             shutdown,
         }
     }
 
-    /// The next frame on `rx`, waiting at most `timeout`.
+    /// The next frame on `rx`, waiting at most `timeout` ([`crate::wait::FrameWait`]).
     pub fn recv<T: Debug + ZeroCopySend + Copy + 'static>(
         &self,
         rx: &Rx<T>,
@@ -82,65 +83,18 @@ impl Waiter {
         if self.shutdown.requested() {
             return Err(WaitError::Shutdown);
         }
-        if let Some(f) = rx.try_recv()? {
-            return Ok(f);
-        }
-        let started = Instant::now();
-        let check = |started: Instant| -> Result<(), WaitError> {
-            if self.shutdown.requested() {
-                return Err(WaitError::Shutdown);
+        let mut wait = FrameWait::new(what, timeout, self.yields).with_shutdown(&self.shutdown);
+        loop {
+            if let Some(f) = rx.try_recv()? {
+                return Ok(f);
             }
-            if started.elapsed() > timeout {
-                return Err(WaitError::Timeout {
-                    what,
-                    after: timeout,
-                });
-            }
-            Ok(())
-        };
-        match (self.strategy, rx.listener.as_ref()) {
-            (WaitStrategy::Event, Some(listener)) => loop {
-                let slice = EVENT_SLICE
-                    .min(timeout.saturating_sub(started.elapsed()))
-                    .max(Duration::from_micros(100));
-                listener
+            wait.pause(self.strategy, |slice| match rx.listener.as_ref() {
+                Some(listener) => listener
                     .timed_wait(|_| {}, slice)
-                    .with_context(|| format!("waiting on {what}"))?;
-                if let Some(f) = rx.try_recv()? {
-                    return Ok(f);
-                }
-                check(started)?;
-            },
-            (WaitStrategy::Spin, _) | (WaitStrategy::Event, None) => {
-                let mut polls: u32 = 0;
-                loop {
-                    if let Some(f) = rx.try_recv()? {
-                        return Ok(f);
-                    }
-                    std::hint::spin_loop();
-                    polls = polls.wrapping_add(1);
-                    if polls % 4096 == 0 {
-                        check(started)?;
-                    }
-                }
-            }
-            (WaitStrategy::Hybrid, _) => {
-                let mut polls: u32 = 0;
-                loop {
-                    if let Some(f) = rx.try_recv()? {
-                        return Ok(f);
-                    }
-                    if polls < self.yields {
-                        std::thread::yield_now();
-                    } else {
-                        std::thread::sleep(Duration::from_micros(50));
-                    }
-                    polls = polls.saturating_add(1);
-                    if polls % 256 == 0 || polls > self.yields {
-                        check(started)?;
-                    }
-                }
-            }
+                    .map(|_| true)
+                    .with_context(|| format!("waiting on {what}")),
+                None => Ok(false),
+            })?;
         }
     }
 }

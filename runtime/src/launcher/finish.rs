@@ -10,9 +10,9 @@ use super::writer::DeferredRows;
 use super::{RunArgs, RunOutcome};
 use crate::ipc::cleanup::remove_dead_nodes;
 use crate::proc::Mode;
+use crate::recorder::{self, stats, Recorder};
 use crate::rt::cpu::CpuMark;
 use crate::rt::load::Load;
-use crate::runtime::recorder::{self, stats, Recorder};
 use crate::summary::{LostFrames, Outage, Summary};
 
 /// What the supervision of a run leaves for its summary.

@@ -23,9 +23,9 @@ use crate::load::Loaded;
 use crate::output::ensure_dir;
 use crate::placement::{allowed_cpus, pin_process, PinSpec, PinnedThread, Placement, Process};
 use crate::proc::Mode;
-use crate::runtime::recorder::Recorder;
-use crate::runtime::transport::zenoh_opts::LocalHub;
-use crate::runtime::RoleName;
+use crate::recorder::Recorder;
+use crate::transport::zenoh_opts::LocalHub;
+use crate::RoleName;
 
 /// A running loop. Fields drop in declaration order: the roles are stopped and reaped first,
 /// then the outputs, ports and node go, and the lock is released last.

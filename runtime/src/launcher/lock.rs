@@ -86,22 +86,23 @@ impl LoopLock {
     }
 }
 
-/// The pid its owner wrote into a lock file (it may not have written it yet).
+/// The pid its owner wrote into a lock file (it may not have written it yet: polled for up to
+/// [`PID_WAIT`]).
 fn owner_pid(file: &File) -> Option<u32> {
-    let deadline = std::time::Instant::now() + PID_WAIT;
-    loop {
+    let read = || {
         let mut text = String::new();
         let mut f = file;
-        if f.seek(SeekFrom::Start(0)).is_ok() && f.read_to_string(&mut text).is_ok() {
-            if let Ok(pid) = text.trim().parse() {
-                return Some(pid);
-            }
-        }
-        if std::time::Instant::now() > deadline {
-            return None;
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
+        let ok = f.seek(SeekFrom::Start(0)).is_ok() && f.read_to_string(&mut text).is_ok();
+        Ok(ok.then(|| text.trim().parse().ok()).flatten())
+    };
+    crate::wait::poll_until(
+        "the lock owner's pid",
+        PID_WAIT,
+        Duration::from_millis(5),
+        None,
+        read,
+    )
+    .ok()
 }
 
 impl Drop for LoopLock {

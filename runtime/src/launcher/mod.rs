@@ -27,8 +27,8 @@ use crate::ipc::WaitStrategy;
 use crate::load::{Loaded, ScenarioOpts};
 use crate::placement::PinSpec;
 use crate::proc::Mode;
-use crate::runtime::tap::Tap;
 use crate::summary::Summary;
+use crate::tap::Tap;
 use crate::traj_opts::TrajectoryOpts;
 
 /// Options of `cpsloop run`.
@@ -56,9 +56,9 @@ pub struct RunArgs {
     /// Nice value of the launcher's writer threads (see [`crate::priority`]).
     pub recorder_nice: i32,
     /// The transport of the data channels (telemetry stays on iceoryx2).
-    pub transport: crate::runtime::transport::zenoh_opts::TransportOpts,
+    pub transport: crate::transport::zenoh_opts::TransportOpts,
     /// Roles started in a network namespace (`--netns ROLE=NAME`, see [`netns`]).
-    pub netns: Vec<(crate::runtime::RoleName, String)>,
+    pub netns: Vec<(crate::RoleName, String)>,
     /// Realtime: the roles' SCHED_FIFO priority (None: FIFO where allowed, else SCHED_OTHER
     /// with one warning; 0: SCHED_OTHER), see [`crate::rt::sched`].
     pub rt_priority: Option<u8>,
@@ -76,7 +76,7 @@ impl Default for RunArgs {
             wait: None,
             loop_id: None,
             out: None,
-            timeout: crate::runtime::DEFAULT_TIMEOUT_S,
+            timeout: crate::DEFAULT_TIMEOUT_S,
             restart: Vec::new(),
             trajectory: TrajectoryOpts::default(),
             pin: PinSpec::Auto,

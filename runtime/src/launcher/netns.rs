@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::runtime::RoleName;
+use crate::RoleName;
 
 /// Where `ip netns add NAME` puts a namespace.
 const NETNS_DIR: &str = "/run/netns";

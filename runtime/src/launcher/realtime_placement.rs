@@ -10,7 +10,7 @@
 use std::time::Duration;
 
 use crate::placement::{PinSpec, Process};
-use crate::runtime::RoleName;
+use crate::RoleName;
 
 /// How long the CPUs are watched before choosing.
 pub const SAMPLE: Duration = Duration::from_millis(50);

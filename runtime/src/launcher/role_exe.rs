@@ -13,7 +13,7 @@ use std::process::{Command, Stdio};
 use anyhow::{Context, Result};
 
 use super::netns::NetnsMap;
-use crate::runtime::RoleName;
+use crate::RoleName;
 use crate::BUILD_ID;
 
 /// How the launcher starts its roles.
@@ -93,7 +93,7 @@ pub fn role_of_cmdline<'a>(args: &[&'a [u8]]) -> Option<&'a str> {
         Some(role) => role,
         None => std::str::from_utf8(args.get(1)?).ok()?,
     };
-    crate::runtime::RoleName::ALL
+    crate::RoleName::ALL
         .iter()
         .any(|r| r.name() == role)
         .then_some(role)

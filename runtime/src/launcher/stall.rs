@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use super::supervisor::RoleGroup;
-use crate::runtime::RoleName;
+use crate::RoleName;
 
 /// How long the launcher waits for the peer a failed role waited on to give up too.
 /// Roles waiting on one stalled peer time out within milliseconds of each other.

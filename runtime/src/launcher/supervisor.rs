@@ -19,8 +19,8 @@ use super::role_exe::RoleExe;
 use crate::ipc::cleanup::remove_dead_nodes;
 use crate::ipc::token::{RunToken, RUN_TOKEN_ENV};
 pub use crate::proc::LAUNCHER_PID_ENV;
-use crate::runtime::runner::Stalled;
-use crate::runtime::RoleName;
+use crate::runner::Stalled;
+use crate::RoleName;
 
 /// SIGTERM-to-SIGKILL grace when a [`RoleGroup`] or a [`RoleChild`] is dropped.
 pub const STOP_GRACE: Duration = Duration::from_millis(1000);

@@ -8,7 +8,7 @@ use cpsloop_common::naming::Channel;
 
 use super::writer::DeferredRows;
 use crate::ipc::Rx;
-use crate::runtime::recorder::Recorder;
+use crate::recorder::Recorder;
 
 /// The launcher's three telemetry subscribers.
 pub(super) struct TelemetryPorts {

@@ -12,9 +12,9 @@ use super::writer::DeferredRows;
 use super::RunArgs;
 use crate::ipc::cleanup::{dead_nodes, remove_dead_nodes};
 use crate::proc::Mode;
-use crate::runtime::recorder::Recorder;
-use crate::runtime::RoleName;
+use crate::recorder::Recorder;
 use crate::summary::Outage;
+use crate::RoleName;
 
 /// How long the launcher sleeps between drains of the telemetry queues: long enough that its
 /// wake-ups do not steal the loop's core, short enough that the queues never fill (2 ms of

@@ -141,7 +141,7 @@ impl DeferredRows {
     }
 }
 
-impl crate::runtime::recorder::Rows for DeferredRows {
+impl crate::recorder::Rows for DeferredRows {
     fn push(&mut self, row: &TrajectoryRow) -> Result<()> {
         if self.writer.is_none() {
             return Ok(());

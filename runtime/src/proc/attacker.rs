@@ -12,13 +12,13 @@ use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Tx};
-use crate::runtime::role::AttackerRole;
-use crate::runtime::runner::{drive, AttackerPorts, AttackerRunner};
-use crate::runtime::transport::zenoh_opts::DATA_CHANNELS;
-use crate::runtime::transport::zenoh_ports::DataPorts;
-use crate::runtime::RoleName;
+use crate::role::AttackerRole;
+use crate::runner::{drive, AttackerPorts, AttackerRunner};
 use crate::swap::log::SwapLog;
 use crate::swap::server::SwapServer;
+use crate::transport::data_ports::DataPorts;
+use crate::transport::zenoh_opts::DATA_CHANNELS;
+use crate::RoleName;
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
     let loaded = args.scenario.load()?;

@@ -5,7 +5,7 @@
 //! controller for n = 3 against a plant with n = 2, another dt or preset) refuse each other,
 //! naming every key that differs.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
 use cpsloop_common::frames::ConfigFrame;
@@ -22,7 +22,8 @@ use sha2::{Digest, Sha256};
 use crate::ipc::qos::{require_exact, MAX_NODES};
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::{Ipc, MAX_SUBSCRIBERS};
-use crate::runtime::RoleName;
+use crate::wait::{poll_until, PollError};
+use crate::RoleName;
 
 pub type Factory = PortFactory<Ipc, ConfigFrame, ()>;
 
@@ -130,9 +131,8 @@ pub fn exchange(
     publisher
         .send_copy(frame)
         .context("publishing the configuration")?;
-    let started = Instant::now();
     let mine = digest(ours);
-    while peers.iter().any(|(_, _, seen)| !seen) {
+    let mut compare = || -> Result<Option<()>> {
         // A peer that subscribed after our send gets the history at our next update.
         publisher
             .update_connections()
@@ -149,10 +149,21 @@ pub fn exchange(
             }
             *seen = true;
         }
-        if shutdown.requested() {
-            bail!("termination requested while comparing scenarios with the peers");
+        Ok(peers.iter().all(|(_, _, seen)| *seen).then_some(()))
+    };
+    let compared = poll_until(
+        "the peers' scenarios",
+        timeout,
+        Duration::from_millis(1),
+        Some(shutdown),
+        &mut compare,
+    );
+    match compared {
+        Ok(()) => {}
+        Err(PollError::Shutdown { .. }) => {
+            bail!("termination requested while comparing scenarios with the peers")
         }
-        if started.elapsed() > timeout {
+        Err(PollError::Timeout { .. }) => {
             let missing: Vec<&str> = peers
                 .iter()
                 .filter(|(_, _, s)| !s)
@@ -160,7 +171,7 @@ pub fn exchange(
                 .collect();
             bail!("no scenario from the {missing:?} within {timeout:?}");
         }
-        std::thread::sleep(Duration::from_millis(1));
+        Err(PollError::Failed(e)) => return Err(e),
     }
     // A peer whose frame we read last had subscribed before it published: deliver ours.
     publisher
@@ -179,7 +190,7 @@ pub fn compare_if_by_hand(
     node: &Node<Ipc>,
     args: &super::RoleArgs,
     me: RoleName,
-    loaded: &crate::runtime::Loaded,
+    loaded: &crate::Loaded,
     token: Option<&crate::ipc::token::RunToken>,
     shutdown: &Shutdown,
 ) -> Result<Option<ConfigExchange>> {
@@ -188,7 +199,7 @@ pub fn compare_if_by_hand(
     }
     if args
         .transport
-        .any_on_zenoh(&crate::runtime::transport::zenoh_opts::DATA_CHANNELS)
+        .any_on_zenoh(&crate::transport::zenoh_opts::DATA_CHANNELS)
     {
         // The exchange is iceoryx2's, which peers on other hosts do not share (README
         // "Beyond one machine").

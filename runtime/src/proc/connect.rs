@@ -1,34 +1,37 @@
 //! Joining the loop before step 0: waiting until every port of a role is connected, so no
 //! first sample is lost, then checking that every port on its services is this loop's.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use anyhow::{bail, Result};
+use anyhow::{anyhow, Result};
 
 use crate::ipc::roll_call::{self, Port};
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
+use crate::wait::{poll_until, PollError};
 
-/// Polls `ready` every millisecond until it holds; fails after `timeout` naming `what`.
+/// Polls `ready` every millisecond until it holds; fails after `timeout` naming `what`
+/// ([`poll_until`]).
 pub fn wait_until(
     what: &str,
     timeout: Duration,
     shutdown: &Shutdown,
     mut ready: impl FnMut() -> bool,
 ) -> Result<()> {
-    let started = Instant::now();
     if !ready() {
         tracing::info!("waiting for {what} to connect (timeout {timeout:?})");
     }
-    while !ready() {
-        if shutdown.requested() {
-            bail!("termination requested while waiting for {what}");
-        }
-        if started.elapsed() > timeout {
-            bail!("{what} did not connect within {timeout:?}");
-        }
-        std::thread::sleep(Duration::from_millis(1));
-    }
+    poll_until(
+        what,
+        timeout,
+        Duration::from_millis(1),
+        Some(shutdown),
+        || Ok(ready().then_some(())),
+    )
+    .map_err(|e| match e {
+        PollError::Timeout { .. } => anyhow!("{what} did not connect within {timeout:?}"),
+        e => e.into(),
+    })?;
     tracing::info!("{what}: connected");
     Ok(())
 }

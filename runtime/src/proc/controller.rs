@@ -13,9 +13,9 @@ use crate::ipc::clock::now_ns;
 use crate::ipc::shutdown::Shutdown;
 use crate::ipc::token::RunToken;
 use crate::ipc::{create_node, Tx};
-use crate::runtime::runner::{drive, ControllerRunner};
-use crate::runtime::transport::zenoh_ports::DataPorts;
-use crate::runtime::RoleName;
+use crate::runner::{drive, ControllerRunner};
+use crate::transport::data_ports::DataPorts;
+use crate::RoleName;
 
 pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Result<()> {
     let loaded = args.scenario.load()?;

@@ -20,10 +20,10 @@ use crate::ipc::token::RunToken;
 use crate::ipc::WaitStrategy;
 use crate::load::ScenarioOpts;
 use crate::placement::{pin_process, placement_here, PinSpec, Process};
-use crate::runtime::transport::batch::BatchTx;
-use crate::runtime::{RoleName, DEFAULT_TIMEOUT_S};
+use crate::transport::batch::BatchTx;
+use crate::{RoleName, DEFAULT_TIMEOUT_S};
 
-pub use crate::runtime::Mode;
+pub use crate::Mode;
 
 /// Environment variable through which the launcher tells the roles it starts its pid.
 pub const LAUNCHER_PID_ENV: &str = "CPSLOOP_LAUNCHER_PID";
@@ -82,7 +82,7 @@ pub struct RoleArgs {
     /// Telemetry frames per send (None: [`RoleArgs::telemetry_batch`]'s default).
     pub telemetry_batch: Option<usize>,
     /// The transport of each data channel (iceoryx2 unless asked).
-    pub transport: crate::runtime::transport::zenoh_opts::TransportOpts,
+    pub transport: crate::transport::zenoh_opts::TransportOpts,
     /// Realtime: the step thread's SCHED_FIFO priority (`--rt-priority`; None: FIFO where
     /// allowed, see [`crate::rt::sched`]). Lockstep roles stay SCHED_OTHER.
     pub rt_priority: Option<u8>,
@@ -121,8 +121,8 @@ impl RoleArgs {
     }
 
     /// How the runner waits.
-    pub fn timing(&self) -> crate::runtime::runner::Timing {
-        crate::runtime::runner::Timing {
+    pub fn timing(&self) -> crate::runner::Timing {
+        crate::runner::Timing {
             mode: self.mode,
             wait: self.wait,
             timeout: self.timeout(),
@@ -153,7 +153,7 @@ impl RoleArgs {
     pub fn telemetry<B, X>(&self, tx: X, dt: f64, shutdown: &Shutdown) -> BatchTx<B, X>
     where
         B: cpsloop_common::frames::TelemetryBatch,
-        X: crate::runtime::transport::FrameTx<B>,
+        X: crate::transport::FrameTx<B>,
     {
         let len = self.telemetry_batch(dt);
         match self.mode {
@@ -210,7 +210,7 @@ pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
 /// The exit code of a role that failed with `e`: [`Stalled::exit_code`] when it gave up
 /// waiting on a peer, 1 otherwise.
 pub fn exit_code(e: &anyhow::Error) -> std::process::ExitCode {
-    match crate::runtime::runner::Stalled::find(e) {
+    match crate::runner::Stalled::find(e) {
         Some(s) => std::process::ExitCode::from(s.exit_code()),
         None => std::process::ExitCode::FAILURE,
     }

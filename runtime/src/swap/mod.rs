@@ -19,7 +19,7 @@ pub mod validator;
 
 pub use cpsloop_common::naming::control_service_name as service_name;
 
-pub use crate::runtime::role::SwapAt;
+pub use crate::role::SwapAt;
 
 #[cfg(test)]
 mod tests {

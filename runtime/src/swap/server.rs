@@ -26,8 +26,8 @@ use super::{service_name, SwapAt};
 use crate::ipc::qos::{require_exact, MAX_NODES};
 use crate::ipc::token::{token_path, RunToken, TokenFile};
 use crate::ipc::Ipc;
-use crate::runtime::role::{AttackerRole, SwapAccepted};
-use crate::runtime::runner::SwapRequests;
+use crate::role::{AttackerRole, SwapAccepted};
+use crate::runner::SwapRequests;
 use cpsloop_attacker::windows::windows_in_past;
 
 type Factory = PortFactory<Ipc, ProfileRequest, (), ProfileResponse, ()>;
