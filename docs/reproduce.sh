@@ -7,7 +7,8 @@
 #   SAMPLES=200 docs/reproduce.sh    # starts per distribution cell (default 100)
 #
 # Writes run folders under $OUT, the console output to $OUT/measured.txt, and the committed
-# images and tables to docs/figures/. About 18 minutes on 2 CPUs.
+# images and tables to docs/figures/, then reruns every claim of docs/claims.toml (a drift
+# fails the script). About 30 minutes on 2 CPUs.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -89,6 +90,9 @@ else
 fi
 "$bin" report "$out/run-tuned" --no-baseline --out "$out/figures-run" "${size[@]}"
 cp "$out/figures-run/latency.png" "$figs/latency.png"
+
+# 8. Every documented number (docs/claims.toml), rerun and compared with the pages.
+"$bin" claims check --root "$root" 2>&1 | tee -a "$log"
 
 # The docs' long examples (sh,runnable-slow blocks), run as written.
 cargo test --release --test it -- --ignored doc_commands::slow_runnable_blocks_run 2>&1 | tee -a "$log"

@@ -6,7 +6,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 /// The command's and the role binaries' names, in the folder of the running `cpsloop`.
-pub const NAMES: [&str; 4] = [
+pub(crate) const NAMES: [&str; 4] = [
     "cpsloop",
     "cpsloop-plant",
     "cpsloop-attacker",
@@ -16,13 +16,15 @@ pub const NAMES: [&str; 4] = [
 /// One built binary's size on disk.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct BinarySize {
+    /// The binary's file name.
     pub name: String,
+    /// Its size on disk.
     pub bytes: u64,
 }
 
 /// The sizes of [`NAMES`] found in `dir` (a missing binary is left out), and whether this
 /// build has the Zenoh transport (it decides most of a role binary's size).
-pub fn sizes(dir: &Path) -> Vec<BinarySize> {
+pub(crate) fn sizes(dir: &Path) -> Vec<BinarySize> {
     NAMES
         .iter()
         .filter_map(|name| {

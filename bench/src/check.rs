@@ -15,12 +15,17 @@ use super::report::{ratio, BenchReport};
 /// One compared ratio.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CheckRow {
+    /// The ratio's name (`hybrid: loop / floor iceoryx2`).
     pub what: String,
+    /// Its value in the baseline.
     pub before: Option<f64>,
+    /// Its value in this run.
     pub after: Option<f64>,
+    /// How it changed.
     pub verdict: Verdict,
 }
 
+/// How a ratio changed against the baseline.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
     /// Within the tolerance.
@@ -34,6 +39,7 @@ pub enum Verdict {
 }
 
 impl Verdict {
+    /// The verdict as the table writes it.
     pub fn name(self) -> &'static str {
         match self {
             Self::Ok => "ok",
@@ -45,7 +51,7 @@ impl Verdict {
 }
 
 /// Verdict on one ratio; `tolerance` is a fraction (0.25 = 25 %).
-pub fn judge(before: Option<f64>, after: Option<f64>, tolerance: f64) -> Verdict {
+pub(crate) fn judge(before: Option<f64>, after: Option<f64>, tolerance: f64) -> Verdict {
     match (before, after) {
         (Some(b), Some(a)) if a > b * (1.0 + tolerance) => Verdict::Regressed,
         (Some(b), Some(a)) if a * (1.0 + tolerance) < b => Verdict::Better,
@@ -55,7 +61,7 @@ pub fn judge(before: Option<f64>, after: Option<f64>, tolerance: f64) -> Verdict
 }
 
 /// The named p50 ratios of one report.
-pub fn ratios(r: &BenchReport) -> Vec<(String, Option<f64>)> {
+pub(crate) fn ratios(r: &BenchReport) -> Vec<(String, Option<f64>)> {
     let p50 = |l: &super::report::LoopResult| l.latency.map(|s| s.p50);
     let mut out = Vec::new();
     for row in r.lockstep.iter().filter(|row| !row.capped) {

@@ -14,7 +14,7 @@ use anyhow::{anyhow, Context, Result};
 use super::report::ShmFootprint;
 
 /// A field of /proc/<pid>/status in KiB (`VmHWM`, `VmRSS`); `pid` None = this process.
-pub fn status_kib(pid: Option<u32>, key: &str) -> Result<u64> {
+pub(crate) fn status_kib(pid: Option<u32>, key: &str) -> Result<u64> {
     let path = match pid {
         Some(p) => format!("/proc/{p}/status"),
         None => "/proc/self/status".to_string(),
@@ -27,7 +27,7 @@ pub fn status_kib(pid: Option<u32>, key: &str) -> Result<u64> {
 }
 
 /// Processes whose command line has `--loop <loop_id>`, with their subcommand (the role).
-pub fn loop_processes(loop_id: &str) -> Vec<(u32, String)> {
+pub(crate) fn loop_processes(loop_id: &str) -> Vec<(u32, String)> {
     let Ok(dir) = std::fs::read_dir("/proc") else {
         return Vec::new();
     };
@@ -58,7 +58,7 @@ pub fn loop_processes(loop_id: &str) -> Vec<(u32, String)> {
 }
 
 /// The /dev/shm files a process maps (`pid` None = this process).
-pub fn shm_mapped(pid: Option<u32>) -> BTreeSet<PathBuf> {
+pub(crate) fn shm_mapped(pid: Option<u32>) -> BTreeSet<PathBuf> {
     let path = match pid {
         Some(p) => format!("/proc/{p}/maps"),
         None => "/proc/self/maps".to_string(),
@@ -82,21 +82,21 @@ pub fn shm_mapped(pid: Option<u32>) -> BTreeSet<PathBuf> {
 }
 
 /// Peak RSS per role and the shared memory of a running loop, sampled until stopped.
-pub struct Sampler {
+pub(crate) struct Sampler {
     stop: Arc<AtomicBool>,
     handle: JoinHandle<Sampled>,
 }
 
 /// What a [`Sampler`] saw.
 #[derive(Debug, Default)]
-pub struct Sampled {
-    pub vm_hwm_kib: BTreeMap<String, u64>,
+pub(crate) struct Sampled {
+    pub(crate) vm_hwm_kib: BTreeMap<String, u64>,
     /// Each mapped file with the largest (apparent, allocated) size seen.
-    pub shm: BTreeMap<PathBuf, (u64, u64)>,
+    pub(crate) shm: BTreeMap<PathBuf, (u64, u64)>,
 }
 
 impl Sampled {
-    pub fn footprint(&self) -> ShmFootprint {
+    pub(crate) fn footprint(&self) -> ShmFootprint {
         ShmFootprint {
             files: self.shm.len(),
             apparent_bytes: self.shm.values().map(|v| v.0).sum(),
@@ -108,7 +108,7 @@ impl Sampled {
 impl Sampler {
     /// Starts polling /proc every `every` for the processes of `loop_id` (and this process's
     /// own shm mappings, since the launcher runs in it).
-    pub fn start(loop_id: &str, expected: usize, every: Duration) -> Self {
+    pub(crate) fn start(loop_id: &str, expected: usize, every: Duration) -> Self {
         let stop = Arc::new(AtomicBool::new(false));
         let flag = Arc::clone(&stop);
         let loop_id = loop_id.to_string();
@@ -141,7 +141,7 @@ impl Sampler {
         Self { stop, handle }
     }
 
-    pub fn finish(self) -> Result<Sampled> {
+    pub(crate) fn finish(self) -> Result<Sampled> {
         self.stop.store(true, Ordering::Relaxed);
         self.handle
             .join()

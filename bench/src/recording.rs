@@ -17,17 +17,22 @@ use cpsloop_runtime::placement::PinSpec;
 use cpsloop_runtime::proc::Mode;
 
 /// Rounds of each kind (without, with, without, with, …).
-pub const ROUNDS: usize = 2;
+pub(crate) const ROUNDS: usize = 2;
 
 /// The recording-cost section of bench.json.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RecordingCost {
+    /// Steps of each round.
     pub steps: u64,
+    /// The wait strategy of the rounds.
     pub strategy: String,
+    /// The rounds without a recording.
     pub without: Vec<LoopResult>,
+    /// The rounds with an MCAP recording.
     pub with: Vec<LoopResult>,
     /// Median p50 with / median p50 without (1.0: no cost).
     pub p50_ratio: Option<f64>,
+    /// The same ratio of the p99s.
     pub p99_ratio: Option<f64>,
 }
 
@@ -89,7 +94,7 @@ fn ratio(with: Option<u64>, without: Option<u64>) -> Option<f64> {
 }
 
 /// Measures [`ROUNDS`] alternated rounds of each kind (a failed round keeps its failure).
-pub fn measure(pin: &PinSpec, steps: u64, id: &str, out: &Path) -> RecordingCost {
+pub(crate) fn measure(pin: &PinSpec, steps: u64, id: &str, out: &Path) -> RecordingCost {
     let (mut without, mut with) = (Vec::new(), Vec::new());
     let mcap = out.join("recording-cost.mcap");
     for k in 0..ROUNDS {
@@ -127,7 +132,7 @@ pub fn measure(pin: &PinSpec, steps: u64, id: &str, out: &Path) -> RecordingCost
 }
 
 /// The bench.md section (empty without a measurement).
-pub fn markdown(cost: Option<&RecordingCost>) -> String {
+pub(crate) fn markdown(cost: Option<&RecordingCost>) -> String {
     let Some(c) = cost else {
         return String::new();
     };

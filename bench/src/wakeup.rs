@@ -26,7 +26,7 @@ const SAMPLE_EVERY: Duration = Duration::from_millis(20);
 
 /// Probes `periods` periods at `rate_hz` with `rt`, one thread per CPU; the floor and the
 /// CPU the probe used.
-pub fn measure(rate_hz: f64, periods: u64, rt: RtRequest) -> Result<FloorRow> {
+pub(crate) fn measure(rate_hz: f64, periods: u64, rt: RtRequest) -> Result<FloorRow> {
     let opts = ProbeOpts {
         rate_hz,
         seconds: periods.max(1) as f64 / rate_hz,
@@ -51,7 +51,7 @@ pub fn measure(rate_hz: f64, periods: u64, rt: RtRequest) -> Result<FloorRow> {
 }
 
 /// The floor row of a probe's report.
-pub fn row(r: &ProbeReport, cpu: Duration) -> FloorRow {
+pub(crate) fn row(r: &ProbeReport, cpu: Duration) -> FloorRow {
     FloorRow {
         over_budget: r.over_budget,
         periods: r.periods,
@@ -131,7 +131,7 @@ fn thread_cpu() -> Duration {
 
 /// The scheduling of a summary in short: `fifo:49` when every process got it, `fifo:49,
 /// launcher other` when only the launcher differs, else each process by its initial.
-pub fn short_scheduling(s: &str) -> String {
+pub(crate) fn short_scheduling(s: &str) -> String {
     let entries: Vec<(&str, &str)> = s.split(',').filter_map(|e| e.split_once('=')).collect();
     let (launcher, roles): (Vec<_>, Vec<_>) = entries.iter().partition(|(w, _)| *w == "launcher");
     let first = roles.first().map(|(_, p)| *p);

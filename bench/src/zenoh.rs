@@ -12,24 +12,29 @@ use cpsloop_runtime::launcher::{self, RunArgs};
 use cpsloop_runtime::load::ScenarioOpts;
 use cpsloop_runtime::placement::PinSpec;
 use cpsloop_runtime::proc::Mode;
-use cpsloop_runtime::transport::zenoh_opts::{TransportKind, TransportOpts};
+use cpsloop_runtime::transport::opts::{TransportKind, TransportOpts};
 
 /// The loop over Zenoh beside one lockstep row.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ZenohRow {
+    /// The wait strategy.
     pub strategy: String,
+    /// Steps of the run.
     pub steps: u64,
+    /// The real loop with every data channel over Zenoh.
     pub real_loop_zenoh: LoopResult,
     /// Round trip of the Zenoh loop over the Unix datagram floor's.
     pub over_uds_floor_p50: Option<f64>,
+    /// The same ratio at p99.
     pub over_uds_floor_p99: Option<f64>,
     /// Round trip of the Zenoh loop over the iceoryx2 loop's.
     pub over_iceoryx2_loop_p50: Option<f64>,
+    /// The same ratio at p99.
     pub over_iceoryx2_loop_p99: Option<f64>,
 }
 
 /// One Zenoh loop per lockstep row (the same strategy, `strategies[i]` for row i, and steps).
-pub fn rows(
+pub(crate) fn rows(
     pin: &PinSpec,
     out: &Path,
     pid: u32,
@@ -116,7 +121,7 @@ fn x(r: Option<f64>) -> String {
 }
 
 /// The bench.md section of the Zenoh rows (empty without rows).
-pub fn markdown(rows: &[ZenohRow], lockstep: &[StrategyRow]) -> String {
+pub(crate) fn markdown(rows: &[ZenohRow], lockstep: &[StrategyRow]) -> String {
     if rows.is_empty() {
         return String::new();
     }

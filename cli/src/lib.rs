@@ -15,7 +15,7 @@ mod transport;
 use std::path::PathBuf;
 
 use clap::Args;
-use cpsloop_common::scenario::{ControllerKind, EtmKind};
+use cpsloop_common::scenario::{ControllerKind, EtmKind, GainMatchRule};
 use toml::Value;
 
 use cpsloop_runtime::ipc::WaitStrategy;
@@ -66,6 +66,19 @@ mirror_enum!(
     Baseline,
     /// The non-resilient baseline with its own searched parameter set.
     BaselineTuned,
+    /// Beyond the paper: the resilient scheme with a step-n law that keeps the sign of N(Φ_n).
+    Signed,
+    }
+);
+
+mirror_enum!(
+    /// `--gain-match`: which x(0) the gain-matched baseline's reference run starts from, one
+    /// value per [`GainMatchRule`].
+    GainMatchArg => GainMatchRule {
+    /// The scenario's nominal x(0): one baseline (fixed c^b) for every start of an ensemble.
+    Nominal,
+    /// Each run's own x(0): c^b matched again for every start.
+    PerStart,
     }
 );
 
@@ -96,9 +109,13 @@ pub struct ScenarioArgs {
     /// Event-trigger strategy.
     #[arg(long, value_enum)]
     pub etm: Option<EtmArg>,
-    /// The resilient scheme (paper), the gain-matched baseline, or the searched baseline.
+    /// The resilient scheme (paper), the gain-matched baseline, the searched baseline, or the
+    /// sign-keeping extension beyond the paper (signed).
     #[arg(long, value_enum)]
     pub controller: Option<ControllerArg>,
+    /// The gain-matched baseline's matching rule (default nominal: the scenario's x(0)).
+    #[arg(long, value_enum)]
+    pub gain_match: Option<GainMatchArg>,
     /// Number of sample steps.
     #[arg(long)]
     pub steps: Option<u64>,
@@ -127,6 +144,7 @@ impl From<ScenarioArgs> for ScenarioOpts {
             seed: a.seed,
             set: a.set,
         }
+        .with_gain_match(a.gain_match.map(Into::into))
     }
 }
 

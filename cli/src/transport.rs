@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use cpsloop_common::naming::Channel;
 use cpsloop_runtime::transport::link_fault::{parse_link_fault, LinkFault};
-use cpsloop_runtime::transport::zenoh_opts::{
+use cpsloop_runtime::transport::opts::{
     parse_data_channel, parse_endpoint, TransportKind, TransportOpts,
 };
 

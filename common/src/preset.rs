@@ -59,6 +59,50 @@ pub struct BaselineParams {
     pub c: Option<Vec<f64>>,
 }
 
+/// Which named parts of the resilient scheme run (`controller.params.mechanisms`), for the
+/// ablation `cpsloop ablate --mechanisms`. Every switch true is the paper's scheme; a false
+/// switch replaces that part as its comment says. The baseline ignores all but
+/// `event_trigger`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Mechanisms {
+    /// The Nussbaum gain N(Φ_i) of (18)(78). False: N(Φ_i) → −|N(Φ_i)|, the stabilising
+    /// control direction known, the adaptive magnitude kept.
+    pub nussbaum: bool,
+    /// The compensating signals Λ_i of (7). False: Λ_i ≡ 0 in (18)(19), (7) not integrated.
+    pub compensating: bool,
+    /// The command filter (6). False: α_i^f → α_i (step i + 1 uses the unfiltered virtual
+    /// control of this sample, e_i = 0); the laws use no α̇_i, so nothing else changes.
+    pub command_filter: bool,
+    /// The disturbance observer (48)(49)(55)(56). False: Υ̂_1 ≡ 0 in (78).
+    pub observer: bool,
+    /// The fuzzy approximator ψ. False: s_i = ψᵀψ → 0 in (18)–(20), (49), (55), (78)–(80).
+    pub fuzzy: bool,
+    /// The event trigger (72)–(74). False: ν transmitted every sample, with (74)'s (δ, μ)
+    /// kept inside (77) (the `time-regime` strategy).
+    pub event_trigger: bool,
+}
+
+impl Default for Mechanisms {
+    fn default() -> Self {
+        Self {
+            nussbaum: true,
+            compensating: true,
+            command_filter: true,
+            observer: true,
+            fuzzy: true,
+            event_trigger: true,
+        }
+    }
+}
+
+impl Mechanisms {
+    /// True for the paper's scheme (every switch on).
+    pub fn is_paper(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// All controller parameters for a plant of order n (vectors indexed by step i = 1..n).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -115,6 +159,9 @@ pub struct ControllerParams {
     pub etm: EtmParams,
     /// The parameters only the non-resilient baseline uses.
     pub baseline: BaselineParams,
+    /// Which parts of the scheme run (all: the paper's); absent from a scenario when all run.
+    #[serde(default, skip_serializing_if = "Mechanisms::is_paper")]
+    pub mechanisms: Mechanisms,
 }
 
 /// Names of the built-in presets.
@@ -169,6 +216,7 @@ impl ControllerParams {
                 assumed_gain: 0.5,
                 c: None,
             },
+            mechanisms: Mechanisms::default(),
         }
     }
 

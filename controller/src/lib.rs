@@ -1,6 +1,7 @@
 //! The controller role of cpsloop: the paper's event-triggered adaptive finite-time resilient
-//! controller (section III, [`resilient`]) or the non-resilient baseline ([`baseline`]),
-//! followed by an event trigger ([`event_trigger`]).
+//! controller (section III, [`resilient`]; its parts switchable for ablation, [`mechanisms`]),
+//! the sign-keeping extension beyond the paper ([`signed`]) or the non-resilient baseline
+//! ([`baseline`]), followed by an event trigger ([`event_trigger`]).
 //!
 //! [`Controller::step`] takes the attacked state x̌ of one sample, computes ν (77), lets the
 //! trigger decide whether to transmit, and returns the [`ControllerRecord`] of the sample
@@ -16,11 +17,13 @@ pub mod compensating;
 pub mod error;
 pub mod event_trigger;
 pub mod fuzzy;
+pub mod mechanisms;
 pub mod nussbaum;
 pub mod observer;
 pub mod odd_power;
 pub mod params;
 pub mod resilient;
+pub mod signed;
 
 use cpsloop_common::preset::ControllerParams;
 use cpsloop_common::scenario::{ControllerKind, EtmKind};
@@ -33,6 +36,7 @@ use event_trigger::EventTrigger;
 use fuzzy::FuzzyBasis;
 use params::Gains;
 use resilient::ResilientScheme;
+use signed::StepNLaw;
 
 /// One evaluated sample of a scheme: its record (without step/v/event), ν, and the states it
 /// would have after the Euler step.
@@ -74,6 +78,9 @@ impl Controller {
         let fuzzy = FuzzyBasis::new(&params.fuzzy)?;
         let scheme = match kind {
             ControllerKind::Paper => Scheme::Resilient(ResilientScheme::new(gains, fuzzy)),
+            ControllerKind::Signed => {
+                Scheme::Resilient(ResilientScheme::with_law(gains, fuzzy, StepNLaw::Signed))
+            }
             ControllerKind::Baseline | ControllerKind::BaselineTuned => {
                 Scheme::Baseline(BaselineScheme::new(gains, fuzzy))
             }
@@ -81,7 +88,7 @@ impl Controller {
         Ok(Self {
             n,
             scheme,
-            trigger: EventTrigger::new(etm, &params.etm),
+            trigger: EventTrigger::new(mechanisms::strategy(&params.mechanisms, etm), &params.etm),
         })
     }
 

@@ -1,7 +1,7 @@
 //! Checks a [`ControllerParams`] for plant order n and copies it into fixed arrays indexed by
 //! step i − 1 (so a step allocates nothing).
 
-use cpsloop_common::preset::{ControllerParams, Xi1Init};
+use cpsloop_common::preset::{ControllerParams, Mechanisms, Xi1Init};
 use cpsloop_common::MAX_ORDER;
 
 use crate::compensating::CompensatingGains;
@@ -49,6 +49,8 @@ pub struct Gains {
     pub(crate) assumed_gain: f64,
     /// The baseline's gains: `baseline.c` when given, else c.
     pub(crate) baseline_c: [f64; MAX_ORDER],
+    /// Which parts of the resilient scheme run (all: the paper's).
+    pub(crate) mechanisms: Mechanisms,
 }
 
 fn bad(name: impl Into<String>, value: f64, expected: &'static str) -> ControllerError {
@@ -178,6 +180,7 @@ impl Gains {
                 n,
                 false,
             )?,
+            mechanisms: p.mechanisms,
         })
     }
 }

@@ -32,9 +32,10 @@ use crate::command_filter::CommandFilter;
 use crate::compensating::lambda_dot;
 use crate::event_trigger::Regime;
 use crate::fuzzy::{antecedent, FuzzyBasis, MAX_INPUTS};
-use crate::nussbaum::nussbaum;
+use crate::mechanisms::{direction_gain, fuzzy_s};
 use crate::observer::DisturbanceObserver;
 use crate::params::Gains;
+use crate::signed::{step_n_nu, StepNLaw};
 use crate::Evaluation;
 
 /// All states of the resilient scheme (plain data: copied, advanced, then committed).
@@ -59,12 +60,18 @@ pub struct ResilientState {
 pub struct ResilientScheme {
     gains: Gains,
     fuzzy: FuzzyBasis,
+    law: StepNLaw,
     state: ResilientState,
 }
 
 impl ResilientScheme {
-    /// The scheme at t = 0 with the initial values of the parameters.
+    /// The scheme at t = 0 with the initial values of the parameters, step n by (77).
     pub fn new(gains: Gains, fuzzy: FuzzyBasis) -> Self {
+        Self::with_law(gains, fuzzy, StepNLaw::Paper)
+    }
+
+    /// The scheme at t = 0 with step-n law `law`.
+    pub fn with_law(gains: Gains, fuzzy: FuzzyBasis, law: StepNLaw) -> Self {
         let state = ResilientState {
             started: false,
             theta: gains.theta0,
@@ -76,6 +83,7 @@ impl ResilientScheme {
         Self {
             gains,
             fuzzy,
+            law,
             state,
         }
     }
@@ -92,33 +100,78 @@ impl ResilientScheme {
         x: &[f64],
         regime: Regime,
     ) -> Result<Evaluation<ResilientState>, &'static str> {
-        let g = &self.gains;
-        let n = g.n;
-        let dt = g.dt;
         let mut cur = self.state;
         let first = !cur.started;
         let mut next = cur;
         let mut rec = ControllerRecord::default();
+        let alpha_f_prev = self.virtual_steps(x, first, &mut cur, &mut next, &mut rec);
+        let nu = self.final_step(
+            x,
+            alpha_f_prev,
+            regime,
+            first,
+            &mut cur,
+            &mut next,
+            &mut rec,
+        );
+        next.started = true;
+        rec.nu = nu;
+        if !nu.is_finite() {
+            return Err("ν (77)");
+        }
+        check_state(&next, self.gains.n)?;
+        Ok(Evaluation {
+            record: rec,
+            nu,
+            next,
+        })
+    }
+
+    /// Steps i = 1..n − 1 (index j = i − 1): (5)(6)(7)(18)(19)(20). Returns α_{n−1}^f.
+    fn virtual_steps(
+        &self,
+        x: &[f64],
+        first: bool,
+        cur: &mut ResilientState,
+        next: &mut ResilientState,
+        rec: &mut ControllerRecord,
+    ) -> f64 {
+        let g = &self.gains;
+        let mech = &g.mechanisms;
+        let dt = g.dt;
         let mut zin = [0.0; MAX_INPUTS];
         let mut alpha_f_prev = 0.0;
-
-        // Steps i = 1..n − 1 (index j = i − 1).
-        for j in 0..n - 1 {
+        for j in 0..g.n - 1 {
             let z = if j == 0 { x[0] } else { x[j] - alpha_f_prev };
             let m = antecedent(&mut zin, z, &x[..=j], (j > 0).then(|| cur.theta[j - 1]));
-            let s = self.fuzzy.psi_t_psi(&zin[..m]);
-            let (theta, big_phi, lambda) = (cur.theta[j], cur.big_phi[j], cur.lambda[j]);
+            let s = fuzzy_s(mech, self.fuzzy.psi_t_psi(&zin[..m]));
+            let (theta, big_phi) = (cur.theta[j], cur.big_phi[j]);
+            let lambda = if mech.compensating {
+                cur.lambda[j]
+            } else {
+                0.0
+            };
             let fz = fuzzy_term(theta, z, s, g.k[j]);
-            let alpha = nussbaum(big_phi) * (g.c[j] * z + fz - lambda); // (18)
+            let alpha = direction_gain(mech, big_phi) * (g.c[j] * z + fz - lambda); // (18)
             if first {
                 cur.filters[j] = CommandFilter::at(alpha);
             }
-            let alpha_f = cur.filters[j].output();
+            let alpha_f = if mech.command_filter {
+                cur.filters[j].output()
+            } else {
+                alpha
+            };
             let e = alpha_f - alpha;
             next.big_phi[j] = big_phi + dt * (g.c[j] * z * z + fz * z - z * lambda); // (19)
             next.theta[j] = theta + dt * theta_dot(theta, z, s, g.k[j], g.sigma[j]); // (20)
-            next.filters[j] = cur.filters[j].stepped(alpha, g.eta0[j], g.eta1[j], dt); // (6)
-            next.lambda[j] = lambda + dt * lambda_dot(lambda, z, e, &g.comp[j]); // (7)
+            if mech.command_filter {
+                next.filters[j] = cur.filters[j].stepped(alpha, g.eta0[j], g.eta1[j], dt);
+                // (6)
+            }
+            if mech.compensating {
+                next.lambda[j] = lambda + dt * lambda_dot(lambda, z, e, &g.comp[j]);
+                // (7)
+            }
             rec.z[j] = z;
             rec.theta[j] = theta;
             rec.big_phi[j] = big_phi;
@@ -126,43 +179,54 @@ impl ResilientScheme {
             rec.alpha_f[j] = alpha_f;
             alpha_f_prev = alpha_f;
         }
+        alpha_f_prev
+    }
 
-        // Step n.
+    /// Step n: the observer (48)(49)(55)(56), α_n (78), Φ̇_n (79), Θ̂̇_n (80) and ν (77) (or
+    /// the sign-keeping law of [`StepNLaw::Signed`]). Returns ν.
+    #[allow(clippy::too_many_arguments)]
+    fn final_step(
+        &self,
+        x: &[f64],
+        alpha_f_prev: f64,
+        regime: Regime,
+        first: bool,
+        cur: &mut ResilientState,
+        next: &mut ResilientState,
+        rec: &mut ControllerRecord,
+    ) -> f64 {
+        let g = &self.gains;
+        let mech = &g.mechanisms;
+        let (n, dt) = (g.n, g.dt);
+        let mut zin = [0.0; MAX_INPUTS];
         let j = n - 1;
         let z = x[j] - alpha_f_prev;
         let m = antecedent(&mut zin, z, &x[..n], Some(cur.theta[j - 1]));
-        let s = self.fuzzy.psi_t_psi(&zin[..m]); // s_n = s_{n1}
+        let s = fuzzy_s(mech, self.fuzzy.psi_t_psi(&zin[..m])); // s_n = s_{n1}
         if first && g.xi1_init == Xi1Init::Match {
             cur.observer.xi1 = z;
         }
         let obs = cur.observer.evaluate(z, s, &g.observer); // (48)(49)(55)(56)
+        let upsilon = if mech.observer { obs.upsilon } else { 0.0 };
         let (theta, big_phi) = (cur.theta[j], cur.big_phi[j]);
         let fz = fuzzy_term(theta, z, s, g.k[j]);
-        let alpha_n = nussbaum(big_phi) * (g.c[j] * z + fz) - obs.upsilon / g.phi0; // (78)
+        let gain = direction_gain(mech, big_phi);
+        let alpha_n = gain * (g.c[j] * z + fz) - upsilon / g.phi0; // (78)
         let Regime { delta, mu } = regime;
-        let nu = -(1.0 + delta)
+        let nu77 = -(1.0 + delta)
             * (alpha_n * (alpha_n * z / g.gamma1).tanh() + mu * (mu * z / g.gamma1).tanh()); // (77)
         next.big_phi[j] = big_phi + dt * (g.c[j] * z * z + fz * z); // (79)
         next.theta[j] = theta + dt * theta_dot(theta, z, s, g.k[j], g.sigma[j]); // (80)
-        next.observer = cur.observer.stepped(&obs, dt);
-        next.started = true;
+        if mech.observer {
+            next.observer = cur.observer.stepped(&obs, dt);
+        }
         rec.z[j] = z;
         rec.theta[j] = theta;
         rec.big_phi[j] = big_phi;
         rec.phi_hat = cur.observer.phi_hat;
-        rec.upsilon = obs.upsilon;
+        rec.upsilon = upsilon;
         rec.h1 = obs.h1;
-        rec.nu = nu;
-
-        if !nu.is_finite() {
-            return Err("ν (77)");
-        }
-        check_state(&next, n)?;
-        Ok(Evaluation {
-            record: rec,
-            nu,
-            next,
-        })
+        step_n_nu(self.law, nu77, gain)
     }
 
     /// Makes `next` (from [`Self::evaluate`]) the current state.

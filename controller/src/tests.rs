@@ -260,3 +260,54 @@ fn order_three_chain_of_integrators_stays_finite() {
         assert!(recs.iter().all(|r| r.z[3..] == [0.0; MAX_ORDER - 3]));
     }
 }
+
+#[test]
+fn each_mechanism_switch_removes_its_part() {
+    let mut p = gentle_params();
+    p.big_phi0 = vec![3.0, 3.0];
+    let run = |p: &ControllerParams| {
+        let mut c = Controller::new(p, ControllerKind::Paper, EtmKind::Switching, 2, DT).unwrap();
+        run_chain(&mut c, &[0.4, -0.3], 50)
+    };
+    let on = run(&p);
+    assert!(on[49].lambda[0] != 0.0 && on[49].upsilon != 0.0);
+    let mut q = p.clone();
+    q.mechanisms.compensating = false;
+    assert!(run(&q).iter().all(|r| r.lambda[0] == 0.0));
+    let mut q = p.clone();
+    q.mechanisms.observer = false;
+    assert!(run(&q).iter().all(|r| r.upsilon == 0.0));
+    // Without the filter step 2 uses α_1 of the same sample: ž_2 = x̌_2 − α_1.
+    let mut q = p.clone();
+    q.mechanisms.command_filter = false;
+    let mut c = Controller::new(&q, ControllerKind::Paper, EtmKind::Switching, 2, DT).unwrap();
+    c.step(0, &[0.4, -0.3]).unwrap();
+    let r1 = c.step(1, &[0.41, -0.29]).unwrap();
+    assert_eq!(r1.z[1], -0.29 - r1.alpha_f[0]);
+    // Without the event trigger every sample transmits.
+    let mut q = p.clone();
+    q.mechanisms.event_trigger = false;
+    assert!(run(&q).iter().all(|r| r.event == 1));
+    assert!(on.iter().any(|r| r.event == 0));
+}
+
+#[test]
+fn the_signed_law_is_the_paper_law_where_n_is_negative_and_reversed_where_positive() {
+    let x = [0.4, -0.3];
+    let nu = |kind, phi2: f64| {
+        let mut p = gentle_params();
+        p.big_phi0 = vec![3.0, phi2];
+        let mut c = Controller::new(&p, kind, EtmKind::Switching, 2, DT).unwrap();
+        c.step(0, &x).unwrap().nu
+    };
+    // N(3) < 0: identical; N(1) > 0: the sign of (77) reversed.
+    assert_eq!(
+        nu(ControllerKind::Signed, 3.0),
+        nu(ControllerKind::Paper, 3.0)
+    );
+    assert_eq!(
+        nu(ControllerKind::Signed, 1.0),
+        -nu(ControllerKind::Paper, 1.0)
+    );
+    assert_ne!(nu(ControllerKind::Paper, 1.0), 0.0);
+}

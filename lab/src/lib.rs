@@ -15,6 +15,7 @@
 
 pub mod ablation;
 pub mod basin;
+pub mod claims;
 pub mod ensemble;
 pub mod parallel;
 pub mod progress;

@@ -10,6 +10,7 @@
 
 pub mod export;
 pub mod info;
+pub mod integrity;
 pub mod latency_csv;
 pub mod launched;
 pub mod live;

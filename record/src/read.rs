@@ -47,6 +47,26 @@ pub enum ReadError {
         /// What the MCAP reader found.
         error: mcap::McapError,
     },
+    /// A CRC does not match, or a record runs past the end of the file.
+    #[error(
+        "{path}: damaged recording: {damage}; nothing in it is trusted (`--partial` reads the \
+         {} whole bytes before it)",
+        damage.whole_until
+    )]
+    Damaged {
+        /// The file.
+        path: PathBuf,
+        /// Where and what.
+        damage: super::integrity::Damage,
+    },
+    /// A partial read found no step that every role's telemetry reached.
+    #[error("{path}: no whole step to read ({why})")]
+    NothingWhole {
+        /// The file.
+        path: PathBuf,
+        /// Why the file ends early.
+        why: String,
+    },
     /// A message does not decode as its channel's message type.
     #[error("{path}: message {sequence} on {topic} is not a valid {topic} message: {error}")]
     Message {
@@ -110,6 +130,15 @@ pub struct Recording {
     pub truncated: Option<String>,
 }
 
+/// A partial read ends where the whole chunks end, without the closing magic bytes.
+fn reading_options(partial: bool) -> enumset::EnumSet<mcap::read::Options> {
+    if partial {
+        mcap::read::Options::IgnoreEndMagic.into()
+    } else {
+        enumset::EnumSet::empty()
+    }
+}
+
 fn decode<T: DeserializeOwned>(
     path: &Path,
     topic: &str,
@@ -141,8 +170,34 @@ impl Recording {
             path: path.to_path_buf(),
             ..Default::default()
         };
-        rec.read_messages(&bytes, partial)?;
-        rec.read_metadata(&bytes, partial)?;
+        // Nothing is decoded from a file whose CRCs fail; a partial read decodes only the
+        // whole chunks before the damage.
+        let whole = match super::integrity::check(&bytes) {
+            Ok(()) => &bytes[..],
+            Err(damage) if partial => {
+                rec.truncated = Some(damage.to_string());
+                let end = usize::try_from(damage.whole_until).unwrap_or(bytes.len());
+                &bytes[..end.min(bytes.len())]
+            }
+            Err(damage) => {
+                return Err(ReadError::Damaged {
+                    path: path.to_path_buf(),
+                    damage,
+                })
+            }
+        };
+        let cut = rec.truncated.is_some();
+        rec.read_messages(whole, cut)?;
+        rec.read_metadata(whole, cut)?;
+        if cut {
+            rec.keep_whole_steps();
+            if rec.attacker.is_empty() {
+                return Err(ReadError::NothingWhole {
+                    path: path.to_path_buf(),
+                    why: rec.truncated.unwrap_or_default(),
+                });
+            }
+        }
         if rec.run.is_empty() {
             return Err(ReadError::NoMetadata {
                 path: path.to_path_buf(),
@@ -161,14 +216,13 @@ impl Recording {
     }
 
     fn read_messages(&mut self, bytes: &[u8], partial: bool) -> Result<(), ReadError> {
-        let stream = mcap::MessageStream::new(bytes).map_err(|e| self.corrupt(0, e))?;
+        let stream = mcap::MessageStream::new_with_options(bytes, reading_options(partial))
+            .map_err(|e| self.corrupt(0, e))?;
         for (count, m) in (0u64..).zip(stream) {
             let m = match m {
                 Ok(m) => m,
-                Err(e) if partial => {
-                    self.truncated = Some(format!("after {count} messages: {e}"));
-                    break;
-                }
+                // The cut end of a partial read: the whole chunks before it are read.
+                Err(mcap::McapError::UnexpectedEof) if partial => break,
                 Err(e) => return Err(self.corrupt(count, e)),
             };
             let topic = m.channel.topic.as_str();
@@ -191,11 +245,12 @@ impl Recording {
     }
 
     fn read_metadata(&mut self, bytes: &[u8], partial: bool) -> Result<(), ReadError> {
-        let reader = mcap::read::LinearReader::new(bytes).map_err(|e| self.corrupt(0, e))?;
+        let reader = mcap::read::LinearReader::new_with_options(bytes, reading_options(partial))
+            .map_err(|e| self.corrupt(0, e))?;
         for r in reader {
             let r = match r {
                 Ok(r) => r,
-                Err(_) if partial => break,
+                Err(mcap::McapError::UnexpectedEof) if partial => break,
                 Err(e) => return Err(self.corrupt(0, e)),
             };
             if let Record::Metadata(m) = r {
@@ -208,6 +263,33 @@ impl Recording {
             }
         }
         Ok(())
+    }
+
+    /// A partial read keeps the steps every role's telemetry reached, from step 0 on, and
+    /// of the other channels the messages of those steps; `truncated` says how many.
+    fn keep_whole_steps(&mut self) {
+        let plant: Vec<u64> = self.plant_steps().map(|p| p.step).collect();
+        let whole = plant
+            .iter()
+            .zip(&self.attacker)
+            .zip(&self.controller)
+            .take_while(|((p, a), c)| **p == a.step && **p == c.step)
+            .count();
+        let last = whole.checked_sub(1).map(|i| plant[i]);
+        let keep = |step: u64| last.is_some_and(|l| step <= l);
+        self.plant
+            .retain(|p| keep(p.step) || p.flags & cpsloop_common::frames::TELEMETRY_LAST != 0);
+        self.attacker.truncate(whole);
+        self.controller.truncate(whole);
+        self.sensor_true.retain(|m| keep(m.step));
+        self.sensor_attacked.retain(|m| keep(m.step));
+        self.command.retain(|m| keep(m.step));
+        self.actuator.retain(|m| keep(m.step));
+        self.latency.retain(|m| keep(m.step));
+        self.profiles.retain(|m| keep(m.step));
+        if let Some(why) = self.truncated.take() {
+            self.truncated = Some(format!("{why}; {whole} whole steps kept"));
+        }
     }
 
     /// The plant's telemetry of the steps (its final frame left out).

@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use cpsloop_attacker::{builtin, builtin_profile, parse_profile};
 use cpsloop_common::profile::AttackProfileSpec;
 use cpsloop_common::scenario::Scenario;
-pub use cpsloop_common::scenario::{ControllerKind, EtmKind};
+pub use cpsloop_common::scenario::{ControllerKind, EtmKind, GainMatchRule};
 use toml::Value;
 
 /// Options that choose and override the scenario (shared by `sim`, `run` and the roles).
@@ -58,6 +58,17 @@ pub fn parse_set(arg: &str) -> Result<(String, Value), String> {
 }
 
 impl ScenarioOpts {
+    /// These options with the gain-matching rule `rule` (`controller.gain_match.rule`; None
+    /// keeps the scenario's), set before the `--set` overrides so that they can still change it.
+    pub fn with_gain_match(mut self, rule: Option<GainMatchRule>) -> Self {
+        if let Some(rule) = rule {
+            let value = Value::String(rule.name().into());
+            self.set
+                .insert(0, ("controller.gain_match.rule".into(), value));
+        }
+        self
+    }
+
     fn overrides(&self) -> Result<Vec<(&str, Value)>> {
         let mut o: Vec<(&str, Value)> = Vec::new();
         if let Some(p) = &self.preset {

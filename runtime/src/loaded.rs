@@ -8,7 +8,9 @@ use cpsloop_common::scenario::{step_at_time, Scenario};
 /// A scenario ready to run.
 #[derive(Debug, Clone)]
 pub struct Loaded {
+    /// The resolved, validated scenario.
     pub scenario: Scenario,
+    /// The scenario's attack profile.
     pub profile: AttackProfileSpec,
     /// The profiles of `scenario.timeline`, in its order.
     pub timeline: Vec<AttackProfileSpec>,

@@ -6,11 +6,14 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
+    /// Each role waits for the step's frames: deterministic, the trajectory of `sim`.
     Lockstep,
+    /// The plant samples on the wall clock every dt; a late frame is a deadline miss.
     Realtime,
 }
 
 impl Mode {
+    /// The name in `--mode` (`lockstep`, `realtime`).
     pub fn name(self) -> &'static str {
         match self {
             Self::Lockstep => "lockstep",

@@ -111,6 +111,7 @@ impl TrajectoryWriter {
             .with_context(|| format!("writing {}", self.tmp.display()))
     }
 
+    /// Writes one row (every `every`-th step's only), hashing what it writes.
     pub fn write(&mut self, row: &TrajectoryRow) -> Result<()> {
         if row.plant.step % self.every != 0 {
             return Ok(());

@@ -7,13 +7,19 @@
 //! that block on events instead share one CPU (a wake-up on the waker's CPU is far cheaper
 //! than one on an idle other CPU), and the launcher gets another.
 //! Placement is pure: [`Placement::resolve`] maps the option and the CPUs this process may
-//! use onto one CPU per process; [`pin_this_process`] applies one.
+//! use onto one CPU per process; [`pin_process`] applies one.
 
 use std::fmt;
 
 use crate::ipc::WaitStrategy;
 use crate::proc::DEFAULT_WAIT;
 use crate::RoleName;
+
+mod pin;
+
+pub use pin::{
+    allowed_cpus, pin_process, pin_this_thread, placement_here, PinnedThread, PlaceError,
+};
 
 /// The `--pin` option.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -30,11 +36,14 @@ pub enum PinSpec {
 /// A process of one loop that can be placed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Process {
+    /// One of the loop's three roles.
     Role(RoleName),
+    /// The launcher (its receive loop and the recorder).
     Launcher,
 }
 
 impl Process {
+    /// Every process, in the order placements are described.
     pub const ALL: [Process; 4] = [
         Process::Role(RoleName::Plant),
         Process::Role(RoleName::Attacker),
@@ -42,6 +51,7 @@ impl Process {
         Process::Launcher,
     ];
 
+    /// The process's name in `--pin` (`plant`, `attacker`, `controller`, `launcher`).
     pub fn name(self) -> &'static str {
         match self {
             Process::Role(r) => r.name(),
@@ -57,18 +67,24 @@ impl Process {
 /// A `--pin` value that is not `auto`, `none` or a list of `process=CPU`.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum PinError {
+    /// Not `auto`, `none` or a list of `process=CPU` (the value given).
     #[error(
         "--pin {0:?}: expected auto, none, or process=CPU pairs such as \
          plant=0,attacker=1,controller=0,launcher=0 (processes: plant, attacker, controller, \
          launcher)"
     )]
     Syntax(String),
+    /// A process named twice in the list.
     #[error("--pin: {0} is named twice")]
     Twice(&'static str),
+    /// A CPU the process may not use.
     #[error("--pin {process}={cpu}: this process may use CPUs {allowed:?} only")]
     NotAllowed {
+        /// The process named.
         process: &'static str,
+        /// The CPU asked for.
         cpu: usize,
+        /// The CPUs this process may use.
         allowed: Vec<usize>,
     },
 }
@@ -116,9 +132,13 @@ impl fmt::Display for PinSpec {
 /// One CPU (or none: unpinned) for each process of a loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Placement {
+    /// The plant's CPU.
     pub plant: Option<usize>,
+    /// The attacker's CPU.
     pub attacker: Option<usize>,
+    /// The controller's CPU.
     pub controller: Option<usize>,
+    /// The launcher's CPU.
     pub launcher: Option<usize>,
 }
 
@@ -260,96 +280,6 @@ impl Placement {
     }
 }
 
-/// Placing this process failed.
-#[derive(Debug, thiserror::Error)]
-pub enum PlaceError {
-    #[error("reading this process's CPUs")]
-    Cpus(#[source] std::io::Error),
-    #[error(transparent)]
-    Pin(#[from] PinError),
-    #[error("--pin: pinning the {process} to CPU {cpu}")]
-    Refused {
-        process: &'static str,
-        cpu: usize,
-        #[source]
-        source: std::io::Error,
-    },
-}
-
-/// The placement of `spec` on the CPUs this process may use, for roles that wait on events
-/// (`events`) or poll.
-pub fn placement_here(spec: &PinSpec, events: bool) -> Result<Placement, PlaceError> {
-    let cpus = allowed_cpus().map_err(PlaceError::Cpus)?;
-    Ok(Placement::resolve(spec, &cpus, events)?)
-}
-
-/// Pins the calling thread where `placement` puts `process` (None: unpinned). A CPU the
-/// kernel refuses (a container's CPU set, say) only warns under `--pin auto`, and fails a
-/// placement the user named.
-pub fn pin_process(
-    placement: &Placement,
-    process: Process,
-    spec: &PinSpec,
-) -> Result<Option<PinnedThread>, PlaceError> {
-    let Some(cpu) = placement.cpu(process) else {
-        return Ok(None);
-    };
-    match PinnedThread::pin(cpu) {
-        Ok(p) => {
-            tracing::debug!(process = process.name(), cpu, "pinned");
-            Ok(Some(p))
-        }
-        Err(e) if *spec == PinSpec::Auto => {
-            tracing::warn!(process = process.name(), cpu, "not pinned: {e}");
-            Ok(None)
-        }
-        Err(source) => Err(PlaceError::Refused {
-            process: process.name(),
-            cpu,
-            source,
-        }),
-    }
-}
-
-/// The CPUs this process may run on, sorted.
-pub fn allowed_cpus() -> std::io::Result<Vec<usize>> {
-    let set = rustix::thread::sched_getaffinity(None)?;
-    Ok((0..rustix::thread::CpuSet::MAX_CPU)
-        .filter(|&c| set.is_set(c))
-        .collect())
-}
-
-/// The calling thread pinned to a CPU until this is dropped, when it gets its CPUs back (a
-/// program that embeds the launcher is not left pinned after a run).
-pub struct PinnedThread {
-    before: rustix::thread::CpuSet,
-}
-
-impl PinnedThread {
-    /// Pins the calling thread (and the threads it starts meanwhile) to `cpu`.
-    pub fn pin(cpu: usize) -> std::io::Result<Self> {
-        let before = rustix::thread::sched_getaffinity(None)?;
-        pin_this_thread(cpu)?;
-        Ok(Self { before })
-    }
-}
-
-impl Drop for PinnedThread {
-    fn drop(&mut self) {
-        if let Err(e) = rustix::thread::sched_setaffinity(None, &self.before) {
-            tracing::warn!("restoring this thread's CPUs: {e}");
-        }
-    }
-}
-
-/// Pins the calling thread, and so every thread it starts afterwards, to `cpu`.
-pub fn pin_this_thread(cpu: usize) -> std::io::Result<()> {
-    let mut set = rustix::thread::CpuSet::new();
-    set.set(cpu);
-    rustix::thread::sched_setaffinity(None, &set)?;
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -429,33 +359,5 @@ mod tests {
         }
         assert_eq!(parse(" auto "), Ok(PinSpec::Auto));
         assert_eq!(parse("none"), Ok(PinSpec::None));
-    }
-
-    #[test]
-    fn a_pinned_thread_gets_its_cpus_back() {
-        let (first, all) = std::thread::spawn(|| {
-            let all = allowed_cpus().expect("cpus");
-            let pinned = PinnedThread::pin(all[0]).expect("pin");
-            let first = allowed_cpus().expect("cpus");
-            drop(pinned);
-            (first, (all, allowed_cpus().expect("cpus")))
-        })
-        .join()
-        .expect("thread");
-        assert_eq!(first.len(), 1);
-        assert_eq!(all.0, all.1);
-    }
-
-    #[test]
-    fn this_process_can_read_and_set_its_cpus() {
-        let cpus = allowed_cpus().expect("sched_getaffinity");
-        assert!(!cpus.is_empty());
-        // Pinning a helper thread leaves the test harness's threads alone.
-        let first = cpus[0];
-        let seen = std::thread::spawn(move || pin_this_thread(first).and_then(|()| allowed_cpus()))
-            .join()
-            .expect("thread")
-            .expect("pinned");
-        assert_eq!(seen, vec![first]);
     }
 }

@@ -17,11 +17,15 @@ pub const RECORDER_NICE_RANGE: std::ops::RangeInclusive<i32> = 0..=19;
 /// Why a nice value was not applied.
 #[derive(Debug, thiserror::Error)]
 pub enum PriorityError {
+    /// A nice value outside [`RECORDER_NICE_RANGE`].
     #[error("--recorder-nice {0}: out of range; allowed 0 (the loop's priority) to 19 (lowest)")]
     OutOfRange(i32),
+    /// The kernel refused the nice value.
     #[error("setting the nice value of this thread to {nice}: {source}")]
     Set {
+        /// The nice value.
         nice: i32,
+        /// The kernel's reason.
         #[source]
         source: std::io::Error,
     },

@@ -18,7 +18,10 @@ use crate::summary::{FaultDropped, HopsNs, LatencyStats};
 
 /// Latency histograms of the loop and its four hops (ns).
 pub struct Latency {
+    /// The round trip plant → attacker → controller → attacker → plant.
     pub loop_rt: Histogram<u64>,
+    /// The four hops in loop order: plant → attacker, attacker → controller, controller →
+    /// attacker, attacker → plant.
     pub hops: [Histogram<u64>; 4],
 }
 
@@ -28,6 +31,7 @@ fn hist() -> Histogram<u64> {
         .expect("constant histogram bounds are valid")
 }
 
+/// The count, percentiles and maximum of a histogram.
 pub fn stats(h: &Histogram<u64>) -> LatencyStats {
     LatencyStats {
         count: h.len(),
@@ -40,6 +44,7 @@ pub fn stats(h: &Histogram<u64>) -> LatencyStats {
 }
 
 impl Latency {
+    /// Empty histograms (1 ns to 100 s, 3 significant digits).
     pub fn new() -> Self {
         Self {
             loop_rt: hist(),
@@ -61,6 +66,7 @@ impl Latency {
         let _ = self.hops[3].record(d(s.attacker_actuator, t.plant_recv));
     }
 
+    /// The four hops' statistics, as `summary.json` has them.
     pub fn hops_ns(&self) -> HopsNs {
         HopsNs {
             plant_to_attacker: stats(&self.hops[0]),
@@ -79,6 +85,7 @@ impl Default for Latency {
 
 /// Where joined rows go (a row is handed over once, in step order).
 pub trait Rows {
+    /// Takes the next row.
     fn push(&mut self, row: &TrajectoryRow) -> Result<()>;
 }
 
@@ -94,8 +101,11 @@ impl<F: FnMut(&TrajectoryRow) -> Result<()>> Rows for RowFn<F> {
 /// Counters the roles report in their telemetry (cumulative; the last value wins).
 #[derive(Debug, Default, Clone, Copy)]
 pub struct Counters {
+    /// Frames the role refused (it held the last good value instead).
     pub rejected_frames: u64,
+    /// Frames that never arrived (gaps in the step numbers).
     pub lost_frames: u64,
+    /// Realtime periods whose deadline the role missed.
     pub deadline_misses: u64,
     /// Realtime: actuator frames that reached the plant after their sample's period.
     pub late_frames: u64,
@@ -133,9 +143,12 @@ pub struct Recorder<S> {
     plant: VecDeque<PlantTelemetry>,
     attacker: VecDeque<AttackerTelemetry>,
     controller: VecDeque<ControllerTelemetry>,
+    /// The metrics of the recorded rows.
     pub metrics: MetricsAccumulator,
+    /// The loop's latency histograms.
     pub latency: Latency,
     sink: S,
+    /// Rows handed to the sink.
     pub rows: u64,
     /// The plant's final telemetry frame arrived.
     pub finished: bool,
@@ -161,6 +174,7 @@ pub struct Recorder<S> {
 }
 
 impl<S: Rows> Recorder<S> {
+    /// A recorder joining into `sink`, feeding every row to `metrics`.
     pub fn new(sink: S, metrics: MetricsAccumulator) -> Self {
         Self {
             plant: VecDeque::new(),
@@ -191,6 +205,7 @@ impl<S: Rows> Recorder<S> {
         self.tap = Some(tap);
     }
 
+    /// Takes the plant's telemetry of one step (a row is joined once all three roles' are in).
     pub fn push_plant(&mut self, t: PlantTelemetry) {
         self.plant_counters = Counters {
             rejected_frames: t.rejected_frames,
@@ -215,6 +230,7 @@ impl<S: Rows> Recorder<S> {
         self.plant.push_back(t);
     }
 
+    /// Takes the attacker's telemetry of one step.
     pub fn push_attacker(&mut self, t: AttackerTelemetry) {
         self.attacker_lost = t.lost_frames;
         self.late_commands = t.late_commands;
@@ -224,6 +240,7 @@ impl<S: Rows> Recorder<S> {
         self.attacker.push_back(t);
     }
 
+    /// Takes the controller's telemetry of one step.
     pub fn push_controller(&mut self, t: ControllerTelemetry) {
         self.controller_counters.rejected_frames = t.rejected_frames;
         self.controller_counters.lost_frames = t.lost_frames;
@@ -286,6 +303,7 @@ impl<S: Rows> Recorder<S> {
         Ok(())
     }
 
+    /// The roles' counters, over the whole loop.
     pub fn counters(&self) -> Counters {
         Counters {
             rejected_frames: self.plant_counters.rejected_frames

@@ -3,9 +3,11 @@
 
 use crate::summary::Swap;
 
+/// The attack-profile swaps seen in the recorded rows (`summary.swaps`).
 #[derive(Debug, Clone, Default)]
 pub struct SwapTracker {
     last: u32,
+    /// The swaps, in step order.
     pub swaps: Vec<Swap>,
 }
 

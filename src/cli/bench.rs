@@ -77,7 +77,7 @@ pub struct BenchArgs {
         long,
         value_name = "SIZES",
         value_delimiter = ',',
-        value_parser = bench::payload::frame::parse_size,
+        value_parser = bench::parse_frame_size,
         default_value = "64,1K,16K,256K,1M"
     )]
     pub payload: Vec<usize>,
@@ -169,7 +169,7 @@ pub struct BenchChildArgs {
     #[arg(long, value_name = "FILE")]
     pub report: PathBuf,
     /// Frames padded to this many bytes (the payload sweep).
-    #[arg(long, value_name = "BYTES", value_parser = bench::payload::frame::parse_size)]
+    #[arg(long, value_name = "BYTES", value_parser = bench::parse_frame_size)]
     pub payload: Option<usize>,
     /// The CPU this process runs on.
     #[arg(long, value_name = "CPU")]

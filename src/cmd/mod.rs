@@ -4,6 +4,7 @@ mod ablate;
 mod attack;
 mod basin;
 mod bench;
+mod claims;
 mod clean;
 mod record;
 mod replay;
@@ -72,6 +73,12 @@ pub enum Command {
     Rtcheck(rtcheck::RtcheckArgs),
     /// Remove the stale iceoryx2 resources that crashed runs left behind.
     Clean(clean::CleanArgs),
+    /// The docs' numbers: render them from docs/claims.toml, check them (rerunning their
+    /// commands), update the claims file from fresh runs.
+    Claims {
+        #[command(subcommand)]
+        action: claims::ClaimsAction,
+    },
     /// Attack profiles: list the built-ins, show one as TOML, check a profile file, set one
     /// in a running loop (hot swap).
     Attack {
@@ -132,6 +139,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::BenchChild(a)) => bench::child(a),
         Some(Command::Rtcheck(a)) => rtcheck::run(a),
         Some(Command::Clean(a)) => clean::run(a),
+        Some(Command::Claims { action }) => claims::run(action),
         Some(Command::Attack { action }) => attack::run(action),
     }
 }

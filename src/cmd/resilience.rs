@@ -5,13 +5,15 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::cli::GainMatchArg;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use cpsloop_attacker::Family;
 use cpsloop_lab::ensemble::Starts;
 use cpsloop_lab::resilience::{
-    all_controllers, controller_name, csv, figures, json, markdown, run_count, run_study,
-    FamilyPlan, Row, Study,
+    all_controllers, controller_name, csv, default_timings, figures, gain_match_text, gain_matches,
+    json, markdown, parse_timings, robust_csv, robust_markdown, robust_run_count, run_count,
+    run_robustness, run_study, FamilyPlan, RobustPlan, Row, Study, Timing, DEFAULT_SCALES,
 };
 use cpsloop_runtime::load::{parse_set, ControllerKind, ScenarioOpts};
 use cpsloop_runtime::output::{ensure_dir, write_atomic};
@@ -61,6 +63,20 @@ pub struct ResilienceArgs {
     /// Override any scenario key (repeatable), as for `cpsloop sim`.
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_set)]
     pub set: Vec<(String, Value)>,
+    /// The gain-matched baseline's matching rule: nominal (default; matched once, from the
+    /// scenario's x(0)) or per-start (matched again from every start).
+    #[arg(long, value_enum, value_name = "RULE")]
+    pub gain_match: Option<GainMatchArg>,
+    /// Also run the paper attack scaled by each k of LIST (every a_i and ϱ_u × k; default with
+    /// --timings: 1,2,3) at every timing, for every controller and preset: the robustness
+    /// section of resilience.md and robustness.csv.
+    #[arg(long, value_name = "LIST")]
+    pub paper_scales: Option<String>,
+    /// Timings of the robustness section, DTxSTEPS comma-separated (default with
+    /// --paper-scales: the scenario's, 0.0005x40000 (the 20 s reading of 40000 samples),
+    /// 0.0005x80000, 0.002x20000).
+    #[arg(long, value_name = "LIST")]
+    pub timings: Option<String>,
     /// Parallel runs (default: the number of CPUs).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -158,7 +174,7 @@ fn progress(total: usize) -> ProgressBar {
     cpsloop_lab::progress::bar(total as u64, "runs")
 }
 
-pub fn run(args: ResilienceArgs) -> Result<ExitCode> {
+fn check_args(args: &ResilienceArgs) -> Result<()> {
     if args.samples == 0 || args.samples > cpsloop_lab::ensemble::MAX_STARTS {
         bail!("--samples {}: from 1 to 1000000", args.samples);
     }
@@ -170,26 +186,41 @@ pub fn run(args: ResilienceArgs) -> Result<ExitCode> {
         }
     };
     positive("--box", args.half_width)?;
-    positive("--band-threshold", args.band_threshold)?;
-    let base = ScenarioOpts {
-        scenario: args.scenario.clone(),
-        steps: args.steps,
-        dt: args.dt,
-        set: args.set.clone(),
-        ..ScenarioOpts::default()
+    positive("--band-threshold", args.band_threshold)
+}
+
+/// The robustness grid of `--paper-scales` / `--timings` (None when neither is given).
+fn robust_plan(args: &ResilienceArgs, study: &Study, own: Timing) -> Result<Option<RobustPlan>> {
+    if args.paper_scales.is_none() && args.timings.is_none() {
+        return Ok(None);
+    }
+    let scales = match &args.paper_scales {
+        Some(t) => numbers("--paper-scales", t)?,
+        None => DEFAULT_SCALES.to_vec(),
     };
-    let nominal = base.load()?;
-    let s = &nominal.scenario;
-    let n = s.plant.order;
+    let timings = match &args.timings {
+        Some(t) => parse_timings(t)?,
+        None => default_timings(own),
+    };
+    Ok(Some(RobustPlan {
+        scales,
+        timings,
+        controllers: study.controllers.clone(),
+        presets: study.presets.clone(),
+        starts: study.starts.clone(),
+        band_threshold: study.band_threshold,
+    }))
+}
+
+fn study_of(args: &ResilienceArgs, n: usize, dt: f64) -> Result<Study> {
     let r = args.half_width;
-    let presets: Vec<String> = items("--preset", &args.preset)?
-        .into_iter()
-        .map(String::from)
-        .collect();
-    let study = Study {
-        families: families(&args, s.dt)?,
+    Ok(Study {
+        families: families(args, dt)?,
         controllers: controllers(args.controller.as_deref())?,
-        presets: presets.clone(),
+        presets: items("--preset", &args.preset)?
+            .into_iter()
+            .map(String::from)
+            .collect(),
         starts: Starts::Uniform {
             lo: vec![-r; n],
             hi: vec![r; n],
@@ -197,46 +228,24 @@ pub fn run(args: ResilienceArgs) -> Result<ExitCode> {
             seed: args.starts_seed,
         },
         band_threshold: args.band_threshold,
-    };
-    let jobs = args
-        .jobs
-        .unwrap_or_else(cpsloop_lab::parallel::default_jobs)
-        .max(1);
-    let total = run_count(&base, &study)?;
-    let bar = progress(total);
-    let started = std::time::Instant::now();
-    let cells = run_study(&base, &study, jobs, &|| bar.inc(1));
-    bar.finish_and_clear();
-    let rows: Vec<Row> = cells?.iter().map(Row::of).collect();
-    let wall = started.elapsed().as_secs_f64();
+    })
+}
 
-    let command: Vec<String> = std::env::args().collect();
-    let names: Vec<String> = study
-        .controllers
-        .iter()
-        .map(|&c| controller_name(c))
-        .collect();
-    let setting = format!(
-        "preset {} · {} starts uniform in [−{r}, {r}]{} (seed {}) · {} steps of {} s",
-        presets.join(", "),
+/// The settings line of the page and the figures.
+fn setting(study: &Study, args: &ResilienceArgs, n: usize, steps: u64, dt: f64) -> String {
+    let r = args.half_width;
+    format!(
+        "preset {} · {} starts uniform in [−{r}, {r}]{} (seed {}) · {steps} steps of {dt} s",
+        study.presets.join(", "),
         args.samples,
         superscript(n),
         args.starts_seed,
-        s.steps,
-        s.dt
-    );
-    let intro = format!(
-        "`{}`\n\n{total} runs on {jobs} threads in {wall:.1} s. Controllers: {}. {setting}; \
-         scenario seed {}. Band = max_i max_(t ≥ T/2) |x_i|, over the runs that did not \
-         diverge (|x_i| > {}); transmissions likewise. Every cell is the same set of initial \
-         states; the m = 0 rows of all families are the same runs (no attack).",
-        command.join(" "),
-        names.join(", "),
-        s.seed,
-        s.divergence_bound
-    );
-    let study_json = serde_json::json!({
-        "command": command,
+    )
+}
+
+fn study_json(args: &ResilienceArgs, study: &Study, extra: serde_json::Value) -> serde_json::Value {
+    let mut v = serde_json::json!({
+        "command": std::env::args().collect::<Vec<_>>(),
         "families": study.families.iter().map(|p| serde_json::json!({
             "name": p.family.name(),
             "form": p.family.form(),
@@ -244,35 +253,140 @@ pub fn run(args: ResilienceArgs) -> Result<ExitCode> {
             "magnitudes": p.magnitudes,
             "omegas": p.omegas,
         })).collect::<Vec<_>>(),
-        "controllers": names,
-        "presets": presets,
+        "controllers": names(study),
+        "presets": study.presets,
         "samples": args.samples,
-        "box_half_width": r,
+        "box_half_width": args.half_width,
         "starts_seed": args.starts_seed,
+        "band_threshold": args.band_threshold,
+    });
+    if let (Some(obj), serde_json::Value::Object(more)) = (v.as_object_mut(), extra) {
+        obj.extend(more);
+    }
+    v
+}
+
+fn names(study: &Study) -> Vec<String> {
+    study
+        .controllers
+        .iter()
+        .map(|&c| controller_name(c))
+        .collect()
+}
+
+pub fn run(args: ResilienceArgs) -> Result<ExitCode> {
+    check_args(&args)?;
+    let base = ScenarioOpts {
+        scenario: args.scenario.clone(),
+        steps: args.steps,
+        dt: args.dt,
+        set: args.set.clone(),
+        ..ScenarioOpts::default()
+    }
+    .with_gain_match(args.gain_match.map(Into::into));
+    let nominal = base.load()?;
+    let s = &nominal.scenario;
+    let n = s.plant.order;
+    let study = study_of(&args, n, s.dt)?;
+    let own = Timing {
+        dt: s.dt,
+        steps: s.steps,
+    };
+    let robust = robust_plan(&args, &study, own)?;
+    let jobs = args
+        .jobs
+        .unwrap_or_else(cpsloop_lab::parallel::default_jobs)
+        .max(1);
+    let mut total = run_count(&base, &study)?;
+    if let Some(plan) = &robust {
+        total += robust_run_count(&base, plan)?;
+    }
+    let bar = progress(total);
+    let started = std::time::Instant::now();
+    let cells = run_study(&base, &study, jobs, &|| bar.inc(1));
+    let robust_rows = robust
+        .as_ref()
+        .map(|plan| run_robustness(&base, plan, jobs, &|| bar.inc(1)))
+        .transpose();
+    bar.finish_and_clear();
+    let rows: Vec<Row> = cells?.iter().map(Row::of).collect();
+    let robust_rows = robust_rows?;
+    let wall = started.elapsed().as_secs_f64();
+    let matches = gain_matches(&base, &study.presets, &study.controllers)?;
+    let setting = setting(&study, &args, n, s.steps, s.dt);
+    let intro = format!(
+        "`{}`\n\n{total} runs on {jobs} threads in {wall:.1} s. Controllers: {}. {setting}; \
+         scenario seed {}. Band = max_i max_(t ≥ T/2) |x_i|, over the runs that did not \
+         diverge (|x_i| > {}); transmissions likewise. Every cell is the same set of initial \
+         states; the m = 0 rows of all families are the same runs (no attack).{}",
+        std::env::args().collect::<Vec<_>>().join(" "),
+        names(&study).join(", "),
+        s.seed,
+        s.divergence_bound,
+        gain_match_text(&matches),
+    );
+    let extra = serde_json::json!({
         "scenario_seed": s.seed,
         "steps": s.steps,
         "dt": s.dt,
-        "band_threshold": args.band_threshold,
         "runs": total,
         "jobs": jobs,
         "wall_s": wall,
+        "gain_match": matches.iter().map(|(p, g)| serde_json::json!({"preset": p, "rule": g}))
+            .collect::<Vec<_>>(),
+        "robustness": robust_rows,
     });
+    let out = Outputs {
+        md: markdown(&intro, &rows),
+        json: json(&study_json(&args, &study, extra), &rows)?,
+        robust: robust_rows
+            .as_ref()
+            .zip(robust.as_ref())
+            .map(|(rr, plan)| (robust_markdown(rr, &plan.scales), robust_csv(rr))),
+    };
+    write_outputs(&args, &rows, &out, &setting, total, jobs, wall)
+}
+
+/// The texts a study writes.
+struct Outputs {
+    md: String,
+    json: String,
+    /// The robustness section and robustness.csv.
+    robust: Option<(String, String)>,
+}
+
+fn write_outputs(
+    args: &ResilienceArgs,
+    rows: &[Row],
+    out: &Outputs,
+    setting: &str,
+    total: usize,
+    jobs: usize,
+    wall: f64,
+) -> Result<ExitCode> {
     ensure_dir(&args.out)?;
-    let md = markdown(&intro, &rows);
+    let mut md = out.md.clone();
+    if let Some((section, robust_csv)) = &out.robust {
+        md = format!("{md}\n{section}");
+        write_atomic(&args.out.join("robustness.csv"), robust_csv.as_bytes())?;
+    }
     write_atomic(&args.out.join("resilience.md"), md.as_bytes())?;
-    write_atomic(&args.out.join("resilience.csv"), csv(&rows)?.as_bytes())?;
-    write_atomic(
-        &args.out.join("resilience.json"),
-        json(&study_json, &rows)?.as_bytes(),
-    )?;
-    let figs = figures(&rows, &setting, &args.out)?;
+    write_atomic(&args.out.join("resilience.csv"), csv(rows)?.as_bytes())?;
+    write_atomic(&args.out.join("resilience.json"), out.json.as_bytes())?;
+    let figs = figures(rows, setting, &args.out)?;
     if let Some(at) = md.find("## Where the resilient scheme wins") {
         print!("{}", &md[at..]);
     }
     println!(
-        "{} on {jobs} threads in {wall:.1} s; wrote {}/resilience.md, .csv, .json and {} figure files",
+        "{} on {jobs} threads in {wall:.1} s; wrote {}/resilience.md, .csv, .json{} and {} \
+         figure files",
         count(total as u64, "run"),
         args.out.display(),
+        if out.robust.is_some() {
+            ", robustness.csv"
+        } else {
+            ""
+        },
         figs.len()
     );
     Ok(ExitCode::SUCCESS)

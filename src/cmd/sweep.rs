@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+use crate::cli::GainMatchArg;
 use anyhow::{Context, Result};
 use clap::Args;
 use cpsloop_lab::parallel::default_jobs;
@@ -75,6 +76,10 @@ pub struct CommonArgs {
     /// (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_set)]
     pub set: Vec<(String, toml::Value)>,
+    /// The gain-matched baseline's matching rule: nominal (default; matched once, from the
+    /// scenario's x(0)) or per-start (matched again from every start).
+    #[arg(long, value_enum, value_name = "RULE")]
+    pub gain_match: Option<GainMatchArg>,
     /// Parallel runs (default: the number of CPUs).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -92,6 +97,7 @@ impl CommonArgs {
             set: self.set.clone(),
             ..ScenarioOpts::default()
         }
+        .with_gain_match(self.gain_match.map(Into::into))
     }
 
     pub fn jobs(&self) -> usize {

@@ -13,6 +13,7 @@ mod attack_check;
 mod attack_profiles;
 mod basin;
 mod by_hand;
+mod claims;
 mod doc_commands;
 mod examples;
 mod fault_injection;

@@ -311,6 +311,49 @@ fn a_sim_recording_reproduces_its_trajectory() {
     assert!(!dir.path().join("sim/latency.csv").exists());
 }
 
+/// One bit flipped anywhere in a recording is refused by the CRC checks, or (where no check
+/// covers the bit) leaves what is read identical: never a different trajectory believed.
+#[test]
+fn a_flipped_bit_is_refused_or_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("sim.mcap");
+    ok(&cpsloop(&[
+        "sim",
+        "--steps",
+        "3000",
+        "--out",
+        dir.path().join("sim").to_str().unwrap(),
+        "--record",
+        file.to_str().unwrap(),
+    ]));
+    let bytes = std::fs::read(&file).unwrap();
+    let whole = format!(
+        "{:?}",
+        Recording::read(&file, false).expect("the whole file reads")
+    );
+    let flipped = dir.path().join("flipped.mcap");
+    let mut refused = 0;
+    for k in 0..60 {
+        // Offsets spread over the whole file (magic, chunks, summary, footer).
+        let at = 8 + (bytes.len() - 16) * k / 59;
+        let mut b = bytes.clone();
+        b[at] ^= 1 << (k % 8);
+        std::fs::write(&flipped, &b).unwrap();
+        match Recording::read(&flipped, false) {
+            Err(e) => {
+                assert!(!e.to_string().is_empty());
+                refused += 1;
+            }
+            Ok(r) => assert_eq!(
+                format!("{r:?}").replace("flipped.mcap", "sim.mcap"),
+                whole,
+                "a flip at byte {at} was read as a different recording"
+            ),
+        }
+    }
+    assert!(refused >= 55, "only {refused} of 60 flips refused");
+}
+
 #[test]
 fn a_file_that_is_not_a_whole_recording_is_refused_with_what_is_wrong() {
     let dir = tempfile::tempdir().unwrap();
@@ -339,18 +382,53 @@ fn a_file_that_is_not_a_whole_recording_is_refused_with_what_is_wrong() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(
-        err.contains("cut.mcap: corrupt or truncated MCAP after"),
+        err.contains("cut.mcap: damaged recording: a record of")
+            && err.contains("runs past the end of the file")
+            && err.contains("`--partial` reads the"),
         "{err}"
     );
-    // What a killed writer leaves is readable up to its last complete chunk.
+    // What a killed writer leaves is readable up to its last complete chunk, every role's
+    // telemetry cut at the same whole step.
     let partial = Recording::read(&cut, true).expect("a partial read");
-    assert!(partial.truncated.is_some());
-    assert!(!partial.controller.is_empty() && partial.controller.len() < 3000);
+    let why = partial.truncated.clone().expect("a partial read says why");
+    let kept = partial.controller.len();
+    assert!(why.contains(&format!("{kept} whole steps kept")), "{why}");
+    assert!(kept > 0 && kept < 3000, "{kept}");
+    assert_eq!(partial.attacker.len(), kept);
     assert!(partial
         .controller
         .iter()
         .enumerate()
         .all(|(k, c)| c.step == k as u64));
+    assert!(partial.plant_steps().all(|p| p.step < kept as u64));
+    // `replay --partial` compares the whole steps and says it read only part of the file.
+    let o = cpsloop(&[
+        "replay",
+        cut.to_str().unwrap(),
+        "--role",
+        "controller",
+        "--partial",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && out.contains(&format!("identical over {kept} steps")),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // A cut before the first whole chunk has nothing to compare: an error, never "identical
+    // over 0 steps".
+    let early = dir.path().join("early.mcap");
+    std::fs::write(&early, &bytes[..200]).unwrap();
+    let o = cpsloop(&[
+        "replay",
+        early.to_str().unwrap(),
+        "--role",
+        "controller",
+        "--partial",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("identical"));
 
     let o = cpsloop(&["sim", "--record", "out.csv"]);
     let err = String::from_utf8_lossy(&o.stderr);

@@ -8,8 +8,8 @@
 use crate::support::*;
 use cpsloop_common::frames::CommandFrame;
 use cpsloop_common::naming::Channel;
+use cpsloop_runtime::transport::opts::{TransportKind, TransportOpts};
 use cpsloop_runtime::transport::zenoh::ZenohLoop;
-use cpsloop_runtime::transport::zenoh_opts::{TransportKind, TransportOpts};
 
 /// One loop at a time, with the machine to itself ([`alone_on_the_machine`]): loops of three
 /// roles, each with Zenoh's thread pools, on a 2-CPU machine starve each other (no rows within

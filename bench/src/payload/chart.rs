@@ -26,7 +26,7 @@ fn points(rows: &[PayloadRow], of: Of, p: fn(&Stats) -> u64) -> Vec<(f64, f64)> 
 }
 
 /// The figure of a sweep (None when no size was measured).
-pub fn figure(rows: &[PayloadRow], subtitle: &str) -> Option<Figure> {
+pub(crate) fn figure(rows: &[PayloadRow], subtitle: &str) -> Option<Figure> {
     let (first, last) = (rows.first()?, rows.last()?);
     let mut series = Vec::new();
     let transports: [(&str, Of); 2] = [
@@ -58,7 +58,7 @@ pub fn figure(rows: &[PayloadRow], subtitle: &str) -> Option<Figure> {
 }
 
 /// Writes DIR/bench.png and DIR/bench.svg; returns their paths (none without a sweep).
-pub fn write(rows: &[PayloadRow], subtitle: &str, dir: &Path) -> Result<Vec<PathBuf>> {
+pub(crate) fn write(rows: &[PayloadRow], subtitle: &str, dir: &Path) -> Result<Vec<PathBuf>> {
     match figure(rows, subtitle) {
         Some(fig) => Ok(save(&fig, dir, SIZE)?.to_vec()),
         None => Ok(Vec::new()),

@@ -15,20 +15,20 @@ use anyhow::{bail, Result};
 use cpsloop_common::frames::HopStamps;
 
 /// Header bytes at the start of every frame.
-pub const HEADER: usize = 7 * 8;
+pub(crate) const HEADER: usize = 7 * 8;
 /// Smallest frame (the header and a little payload).
-pub const MIN_BYTES: usize = 64;
+pub(crate) const MIN_BYTES: usize = 64;
 /// Largest frame the sweep accepts.
-pub const MAX_BYTES: usize = 64 << 20;
+pub(crate) const MAX_BYTES: usize = 64 << 20;
 /// Distance between the payload bytes a receiver checks.
 const LINE: usize = 64;
 
 /// The header of a frame.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Head {
-    pub seq: u64,
-    pub stop: bool,
-    pub stamps: HopStamps,
+pub(crate) struct Head {
+    pub(crate) seq: u64,
+    pub(crate) stop: bool,
+    pub(crate) stamps: HopStamps,
 }
 
 fn fill_byte(seq: u64) -> u8 {
@@ -50,7 +50,7 @@ fn words(h: &Head) -> [u64; 7] {
 
 /// Writes `head` and the whole payload into `buf` (at least [`MIN_BYTES`] long) and returns it,
 /// every byte initialised.
-pub fn produce<'a>(buf: &'a mut [MaybeUninit<u8>], head: &Head) -> &'a mut [u8] {
+pub(crate) fn produce<'a>(buf: &'a mut [MaybeUninit<u8>], head: &Head) -> &'a mut [u8] {
     assert!(
         buf.len() >= MIN_BYTES,
         "a frame is at least {MIN_BYTES} bytes"
@@ -68,7 +68,7 @@ pub fn produce<'a>(buf: &'a mut [MaybeUninit<u8>], head: &Head) -> &'a mut [u8] 
 }
 
 /// Reads the header of `buf` and checks one payload byte per cache line (and the last).
-pub fn consume(buf: &[u8], bytes: usize) -> Result<Head> {
+pub(crate) fn consume(buf: &[u8], bytes: usize) -> Result<Head> {
     if buf.len() != bytes {
         bail!("a frame of {} bytes, expected {bytes}", buf.len());
     }
@@ -129,7 +129,7 @@ pub fn parse_size(text: &str) -> Result<usize, String> {
 }
 
 /// A size as the sweep names it (64 B, 16 KiB, 1 MiB).
-pub fn size_name(bytes: usize) -> String {
+pub(crate) fn size_name(bytes: usize) -> String {
     match bytes {
         b if b >= 1 << 20 && b % (1 << 20) == 0 => format!("{} MiB", b >> 20),
         b if b >= 1 << 10 && b % (1 << 10) == 0 => format!("{} KiB", b >> 10),

@@ -7,19 +7,19 @@ use anyhow::{bail, Context, Result};
 use cpsloop_common::frames::PlantTelemetry;
 
 use super::frame::Head;
-use crate::hops::PlantOutcome;
+use crate::floor::PlantOutcome;
 use cpsloop_runtime::ipc::clock::now_ns;
 use cpsloop_runtime::ipc::WaitError;
 use cpsloop_runtime::recorder::Latency;
 
 /// Sends byte frames of one size on one channel (the frame is produced in the send buffer).
-pub trait BlobTx {
+pub(crate) trait BlobTx {
     fn send(&mut self, head: &Head) -> Result<()>;
 }
 
 /// Receives byte frames of one size on one channel, with the process's wait strategy (the
 /// frame is consumed where it arrived).
-pub trait BlobRx {
+pub(crate) trait BlobRx {
     fn recv(&mut self, what: &'static str) -> Result<Head, WaitError>;
 }
 
@@ -39,7 +39,11 @@ fn in_sequence(role: &str, what: &str, expected: u64, got: u64) -> Result<()> {
 }
 
 /// The plant: `steps` round trips, then a stop frame.
-pub fn plant(tx: &mut impl BlobTx, rx: &mut impl BlobRx, steps: u64) -> Result<PlantOutcome> {
+pub(crate) fn plant(
+    tx: &mut impl BlobTx,
+    rx: &mut impl BlobRx,
+    steps: u64,
+) -> Result<PlantOutcome> {
     let mut latency = Latency::new();
     let mut answered = PlantTelemetry::default();
     let started = Instant::now();
@@ -66,7 +70,7 @@ pub fn plant(tx: &mut impl BlobTx, rx: &mut impl BlobRx, steps: u64) -> Result<P
 }
 
 /// The attacker: forwards each sensor frame, then the command answering it, stamping both.
-pub fn attacker(
+pub(crate) fn attacker(
     rx_true: &mut impl BlobRx,
     tx_attacked: &mut impl BlobTx,
     rx_command: &mut impl BlobRx,
@@ -89,7 +93,7 @@ pub fn attacker(
 }
 
 /// The controller: answers each attacked-state frame at once.
-pub fn controller(rx: &mut impl BlobRx, tx: &mut impl BlobTx) -> Result<()> {
+pub(crate) fn controller(rx: &mut impl BlobRx, tx: &mut impl BlobTx) -> Result<()> {
     let mut k = 0;
     loop {
         let mut f = next(rx, "attacked-state frames", "controller", k)?;

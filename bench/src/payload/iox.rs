@@ -1,8 +1,6 @@
 //! The payload sweep over iceoryx2, zero-copy: each frame is a loaned shared-memory slice of
 //! `bytes` bytes, produced in place and sent; the receiver consumes it in place.
 
-use std::time::Duration;
-
 use anyhow::{Context, Result};
 use cpsloop_common::naming::{service_name, Channel};
 use iceoryx2::port::backpressure_strategy::BackpressureStrategy;
@@ -15,8 +13,8 @@ use iceoryx2::service::port_factory::PortFactory as _;
 
 use super::frame::{consume, produce, Head};
 use super::hops::{BlobRx, BlobTx};
-use crate::poll;
-use cpsloop_runtime::ipc::{Ipc, WaitError, Waiter};
+use super::wait::Pace;
+use cpsloop_runtime::ipc::{Ipc, WaitError};
 
 type Factory = PortFactory<Ipc, [u8], ()>;
 
@@ -36,14 +34,19 @@ fn open(node: &Node<Ipc>, loop_id: &str, channel: Channel) -> Result<Factory> {
 }
 
 /// Publisher of one channel's frames.
-pub struct IoxTx {
+pub(crate) struct IoxTx {
     service: Factory,
     publisher: Publisher<Ipc, [u8], ()>,
     bytes: usize,
 }
 
 impl IoxTx {
-    pub fn new(node: &Node<Ipc>, loop_id: &str, channel: Channel, bytes: usize) -> Result<Self> {
+    pub(crate) fn new(
+        node: &Node<Ipc>,
+        loop_id: &str,
+        channel: Channel,
+        bytes: usize,
+    ) -> Result<Self> {
         let service = open(node, loop_id, channel)?;
         let publisher = service
             .publisher_builder()
@@ -58,11 +61,11 @@ impl IoxTx {
         })
     }
 
-    pub fn subscribers(&self) -> usize {
+    pub(crate) fn subscribers(&self) -> usize {
         self.service.dynamic_config().number_of_subscribers()
     }
 
-    pub fn update_connections(&self) -> Result<()> {
+    pub(crate) fn update_connections(&self) -> Result<()> {
         self.publisher
             .update_connections()
             .context("update_connections on a payload publisher")
@@ -84,22 +87,20 @@ impl BlobTx for IoxTx {
 }
 
 /// Subscriber of one channel's frames, with this process's wait strategy.
-pub struct IoxRx {
+pub(crate) struct IoxRx {
     service: Factory,
     subscriber: Subscriber<Ipc, [u8], ()>,
     bytes: usize,
-    waiter: Waiter,
-    timeout: Duration,
+    pace: Pace,
 }
 
 impl IoxRx {
-    pub fn new(
+    pub(crate) fn new(
         node: &Node<Ipc>,
         loop_id: &str,
         channel: Channel,
         bytes: usize,
-        waiter: &Waiter,
-        timeout: Duration,
+        pace: &Pace,
     ) -> Result<Self> {
         let service = open(node, loop_id, channel)?;
         let subscriber = service
@@ -110,16 +111,15 @@ impl IoxRx {
             service,
             subscriber,
             bytes,
-            waiter: waiter.clone(),
-            timeout,
+            pace: pace.clone(),
         })
     }
 
-    pub fn publishers(&self) -> usize {
+    pub(crate) fn publishers(&self) -> usize {
         self.service.dynamic_config().number_of_publishers()
     }
 
-    pub fn update_connections(&self) -> Result<()> {
+    pub(crate) fn update_connections(&self) -> Result<()> {
         self.subscriber
             .update_connections()
             .context("update_connections on a payload subscriber")
@@ -135,6 +135,6 @@ impl BlobRx for IoxRx {
                 None => Ok(None),
             }
         };
-        poll::wait_for(&self.waiter, self.timeout, what, try_once, None)
+        self.pace.wait_for(what, try_once)
     }
 }

@@ -3,11 +3,12 @@
 //! Unix stream socket ([`stream`]), through three `cpsloop bench-child` processes each; what
 //! each side does per hop is in [`frame`]. [`chart`] draws `bench.png`.
 
-pub mod chart;
-pub mod frame;
-pub mod hops;
-pub mod iox;
-pub mod stream;
+pub(crate) mod chart;
+pub(crate) mod frame;
+mod hops;
+mod iox;
+mod stream;
+mod wait;
 
 use std::path::Path;
 use std::time::Duration;
@@ -15,51 +16,58 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use cpsloop_common::naming::Channel;
 
-use super::children::{self, FloorSpec};
-use super::hops::PlantOutcome;
-use super::report::{ratio, LoopResult, PayloadRow};
-use super::{Role, Transport};
+use crate::child::{Role, Transport};
+use crate::children::{self, FloorSpec};
+use crate::floor::PlantOutcome;
+use crate::report::{ratio, LoopResult, PayloadRow};
+use crate::run::Ctx;
 use cpsloop_runtime::ipc::shutdown::Shutdown;
-use cpsloop_runtime::ipc::{create_node, WaitStrategy, Waiter};
+use cpsloop_runtime::ipc::{create_node, WaitStrategy};
 use cpsloop_runtime::proc::connect::wait_until;
 use iox::{IoxRx, IoxTx};
 use stream::{StreamRx, StreamTx};
+use wait::Pace;
 
-/// One floor role process of the sweep, frames of `bytes`; the plant returns what it measured.
-#[allow(clippy::too_many_arguments)]
-pub fn run_role(
-    transport: Transport,
-    role: Role,
-    loop_id: &str,
-    sockets: Option<&Path>,
-    wait: WaitStrategy,
-    steps: u64,
-    bytes: usize,
-    timeout: Duration,
-    shutdown: Shutdown,
-) -> Result<Option<PlantOutcome>> {
-    let waiter = Waiter::new(wait, shutdown.clone());
-    match transport {
-        Transport::Iceoryx2 => over_iceoryx2(role, loop_id, &waiter, steps, bytes, timeout),
+/// One process of the sweep: its role, transport and frames.
+pub(crate) struct RoleSpec<'a> {
+    pub(crate) transport: Transport,
+    pub(crate) role: Role,
+    pub(crate) loop_id: &'a str,
+    /// The socket folder (uds).
+    pub(crate) sockets: Option<&'a Path>,
+    pub(crate) wait: WaitStrategy,
+    pub(crate) steps: u64,
+    /// Every frame's length.
+    pub(crate) bytes: usize,
+    /// Longest wait for one frame.
+    pub(crate) timeout: Duration,
+    pub(crate) shutdown: Shutdown,
+}
+
+/// One floor role process of the sweep; the plant returns what it measured.
+pub(crate) fn run_role(spec: &RoleSpec) -> Result<Option<PlantOutcome>> {
+    let pace = Pace {
+        strategy: spec.wait,
+        timeout: spec.timeout,
+        shutdown: spec.shutdown.clone(),
+    };
+    match spec.transport {
+        Transport::Iceoryx2 => over_iceoryx2(spec, &pace),
         Transport::Uds => {
-            let dir = sockets.context("--sockets DIR is required with --transport uds")?;
-            over_stream(role, dir, &waiter, steps, bytes, timeout)
+            let dir = spec
+                .sockets
+                .context("--sockets DIR is required with --transport uds")?;
+            over_stream(spec, dir, &pace)
         }
     }
 }
 
-fn over_iceoryx2(
-    role: Role,
-    loop_id: &str,
-    w: &Waiter,
-    steps: u64,
-    bytes: usize,
-    t: Duration,
-) -> Result<Option<PlantOutcome>> {
-    let node = create_node(loop_id, &format!("payload-{}", role.name()), None)?;
-    let sd = &w.shutdown;
+fn over_iceoryx2(spec: &RoleSpec, pace: &Pace) -> Result<Option<PlantOutcome>> {
+    let (loop_id, bytes, steps) = (spec.loop_id, spec.bytes, spec.steps);
+    let node = create_node(loop_id, &format!("payload-{}", spec.role.name()), None)?;
+    let (sd, t) = (&pace.shutdown, pace.timeout);
     let tx = |c| IoxTx::new(&node, loop_id, c, bytes);
-    let rx = |c| IoxRx::new(&node, loop_id, c, bytes, w, t);
+    let rx = |c| IoxRx::new(&node, loop_id, c, bytes, pace);
     let ready = |txs: &[&IoxTx], rxs: &[&IoxRx]| -> Result<()> {
         wait_until("the payload floor's peers", t, sd, || {
             txs.iter().all(|p| p.subscribers() >= 1) && rxs.iter().all(|p| p.publishers() == 1)
@@ -67,7 +75,7 @@ fn over_iceoryx2(
         txs.iter().try_for_each(|p| p.update_connections())?;
         rxs.iter().try_for_each(|p| p.update_connections())
     };
-    match role {
+    match spec.role {
         Role::Plant => {
             let (mut s, mut a) = (tx(Channel::SensorTrue)?, rx(Channel::Actuator)?);
             ready(&[&s], &[&a])?;
@@ -87,18 +95,12 @@ fn over_iceoryx2(
     }
 }
 
-fn over_stream(
-    role: Role,
-    dir: &Path,
-    w: &Waiter,
-    steps: u64,
-    bytes: usize,
-    t: Duration,
-) -> Result<Option<PlantOutcome>> {
-    let sd = &w.shutdown;
-    let rx = |name| StreamRx::bind(dir, name, bytes, w, t);
+fn over_stream(spec: &RoleSpec, dir: &Path, pace: &Pace) -> Result<Option<PlantOutcome>> {
+    let (bytes, steps) = (spec.bytes, spec.steps);
+    let (sd, t) = (&pace.shutdown, pace.timeout);
+    let rx = |name| StreamRx::bind(dir, name, bytes, pace);
     let tx = |name| StreamTx::connect(dir, name, bytes, t, sd);
-    match role {
+    match spec.role {
         Role::Plant => {
             let mut a = rx("actuator")?;
             let mut s = tx("sensor-true")?;
@@ -118,19 +120,49 @@ fn over_stream(
 }
 
 /// What the sweep shares with the rest of one bench run.
-pub struct Sweep<'a> {
-    pub exe: &'a Path,
-    pub out: &'a Path,
-    pub pid: u32,
-    pub wait: WaitStrategy,
-    pub steps: u64,
-    pub timeout: f64,
+struct Sweep<'a> {
+    exe: &'a Path,
+    out: &'a Path,
+    pid: u32,
+    wait: WaitStrategy,
+    steps: u64,
+    timeout: f64,
     /// Where the floor's processes run.
-    pub placement: cpsloop_runtime::placement::Placement,
+    placement: cpsloop_runtime::placement::Placement,
+}
+
+/// The payload sweep: every size over both transports (empty when skipped or interrupted).
+pub(crate) fn rows(ctx: &Ctx, progress: &mut dyn FnMut(&str)) -> Vec<PayloadRow> {
+    let args = ctx.args;
+    if args.payload_steps == 0 {
+        return Vec::new();
+    }
+    let sweep = Sweep {
+        exe: &ctx.exe,
+        out: &ctx.out,
+        pid: ctx.pid,
+        wait: args.payload_wait,
+        steps: args.payload_steps,
+        timeout: cpsloop_runtime::DEFAULT_TIMEOUT_S,
+        placement: ctx.placement,
+    };
+    let mut rows = Vec::new();
+    for &bytes in &args.payload {
+        if ctx.shutdown.requested() {
+            break;
+        }
+        let name = frame::size_name(bytes);
+        progress(&format!("payload {name}: iceoryx2 floor"));
+        let iox = measure(&sweep, Transport::Iceoryx2, bytes, &ctx.shutdown);
+        progress(&format!("payload {name}: Unix stream floor"));
+        let uds = measure(&sweep, Transport::Uds, bytes, &ctx.shutdown);
+        rows.push(row(&sweep, bytes, iox, uds));
+    }
+    rows
 }
 
 /// One transport at one frame size (a failure is a result that says so).
-pub fn measure(s: &Sweep, transport: Transport, bytes: usize, shutdown: &Shutdown) -> LoopResult {
+fn measure(s: &Sweep, transport: Transport, bytes: usize, shutdown: &Shutdown) -> LoopResult {
     let sockets = (transport == Transport::Uds)
         .then(|| std::env::temp_dir().join(format!("cpsloop-bench-{}-payload-{bytes}", s.pid)));
     let spec = FloorSpec {
@@ -158,7 +190,7 @@ pub fn measure(s: &Sweep, transport: Transport, bytes: usize, shutdown: &Shutdow
 }
 
 /// The row of one frame size from its two measurements.
-pub fn row(s: &Sweep, bytes: usize, iceoryx2: LoopResult, uds: LoopResult) -> PayloadRow {
+fn row(s: &Sweep, bytes: usize, iceoryx2: LoopResult, uds: LoopResult) -> PayloadRow {
     let p50 = |r: &LoopResult| r.latency.map(|x| x.p50);
     let p99 = |r: &LoopResult| r.latency.map(|x| x.p99);
     PayloadRow {
@@ -188,9 +220,18 @@ mod tests {
                 std::fs::create_dir_all(&d).expect("socket dir");
                 let t = Duration::from_secs_f64(cpsloop_runtime::DEFAULT_TIMEOUT_S);
                 let w = WaitStrategy::Hybrid;
-                let out = crate::roles_in_threads(move |role| {
-                    let sd = Shutdown::never();
-                    run_role(transport, role, &id, Some(&d), w, steps, bytes, t, sd)
+                let out = crate::floor::tests::roles_in_threads(move |role| {
+                    run_role(&RoleSpec {
+                        transport,
+                        role,
+                        loop_id: &id,
+                        sockets: Some(&d),
+                        wait: w,
+                        steps,
+                        bytes,
+                        timeout: t,
+                        shutdown: Shutdown::never(),
+                    })
                 });
                 assert_eq!(out.latency.count, steps, "{name} {bytes}");
                 assert_eq!(out.hops.controller_to_attacker.count, steps);

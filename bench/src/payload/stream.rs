@@ -20,12 +20,13 @@ use anyhow::{Context, Result};
 
 use super::frame::{consume, produce, Head};
 use super::hops::{BlobRx, BlobTx};
-use crate::poll;
+use super::wait::Pace;
 use cpsloop_runtime::ipc::shutdown::Shutdown;
-use cpsloop_runtime::ipc::{WaitError, Waiter};
+use cpsloop_runtime::ipc::WaitError;
+use cpsloop_runtime::wait::poll_until;
 
 /// Sending side: the frame is produced in a reusable buffer, then written.
-pub struct StreamTx {
+pub(crate) struct StreamTx {
     sock: UnixStream,
     buf: Vec<MaybeUninit<u8>>,
     name: &'static str,
@@ -33,7 +34,7 @@ pub struct StreamTx {
 
 impl StreamTx {
     /// Connects to the receiver listening at `dir/name`, retrying until it listens.
-    pub fn connect(
+    pub(crate) fn connect(
         dir: &Path,
         name: &'static str,
         bytes: usize,
@@ -42,8 +43,13 @@ impl StreamTx {
     ) -> Result<Self> {
         let path = dir.join(name);
         let what = format!("a listener at {}", path.display());
-        let sock = poll::retry(&what, timeout, shutdown, || {
-            match UnixStream::connect(&path) {
+        let every = Duration::from_millis(1);
+        let sock = poll_until(
+            &what,
+            timeout,
+            every,
+            Some(shutdown),
+            || match UnixStream::connect(&path) {
                 Ok(s) => Ok(Some(s)),
                 Err(e)
                     if matches!(e.kind(), ErrorKind::NotFound | ErrorKind::ConnectionRefused) =>
@@ -51,8 +57,8 @@ impl StreamTx {
                     Ok(None)
                 }
                 Err(e) => Err(e).with_context(|| format!("connecting to {}", path.display())),
-            }
-        })?;
+            },
+        )?;
         Ok(Self {
             sock,
             buf: vec![MaybeUninit::uninit(); bytes],
@@ -71,25 +77,18 @@ impl BlobTx for StreamTx {
 }
 
 /// Receiving side: reads into a reusable buffer, then consumes the frame there.
-pub struct StreamRx {
+pub(crate) struct StreamRx {
     listener: UnixListener,
     path: PathBuf,
     sock: Option<UnixStream>,
     buf: Vec<u8>,
     filled: usize,
-    waiter: Waiter,
-    timeout: Duration,
+    pace: Pace,
 }
 
 impl StreamRx {
     /// Listens at `dir/name` (replacing a stale socket file there).
-    pub fn bind(
-        dir: &Path,
-        name: &str,
-        bytes: usize,
-        waiter: &Waiter,
-        timeout: Duration,
-    ) -> Result<Self> {
+    pub(crate) fn bind(dir: &Path, name: &str, bytes: usize, pace: &Pace) -> Result<Self> {
         let path = dir.join(name);
         if path.exists() {
             std::fs::remove_file(&path)
@@ -106,8 +105,7 @@ impl StreamRx {
             sock: None,
             buf: vec![0; bytes],
             filled: 0,
-            waiter: waiter.clone(),
-            timeout,
+            pace: pace.clone(),
         })
     }
 
@@ -155,7 +153,7 @@ impl Drop for StreamRx {
 
 impl BlobRx for StreamRx {
     fn recv(&mut self, what: &'static str) -> Result<Head, WaitError> {
-        let (waiter, timeout) = (self.waiter.clone(), self.timeout);
-        poll::wait_for(&waiter, timeout, what, || self.try_once(), None)
+        let pace = self.pace.clone();
+        pace.wait_for(what, || self.try_once())
     }
 }

@@ -96,11 +96,24 @@ pub enum ControllerKind {
     /// The baseline with its own parameter set (preset `baseline-tuned`), found by the same
     /// search and budget as the resilient presets.
     BaselineTuned,
+    /// Beyond the paper: the resilient scheme with a step-n law that keeps the sign of
+    /// N(Φ_n) (docs/EQUATIONS.md, "Extension: a sign-keeping step-n law"). Not the paper's
+    /// controller.
+    Signed,
 }
 
 impl ControllerKind {
     /// Every controller, the paper's first.
-    pub const ALL: [ControllerKind; 3] = [Self::Paper, Self::Baseline, Self::BaselineTuned];
+    pub const ALL: [ControllerKind; 4] = [
+        Self::Paper,
+        Self::Baseline,
+        Self::BaselineTuned,
+        Self::Signed,
+    ];
+
+    /// The paper's scheme and its two baselines (what the resilience atlas compares by default).
+    pub const PAPER_AND_BASELINES: [ControllerKind; 3] =
+        [Self::Paper, Self::Baseline, Self::BaselineTuned];
 
     /// The name as written in a scenario and on the command line.
     pub fn name(self) -> &'static str {
@@ -108,6 +121,7 @@ impl ControllerKind {
             Self::Paper => "paper",
             Self::Baseline => "baseline",
             Self::BaselineTuned => "baseline-tuned",
+            Self::Signed => "signed",
         }
     }
 

@@ -10,10 +10,12 @@ use crate::preset::{ControllerParams, BASELINE_TUNED_PRESET, PRESET_NAMES};
 use crate::toml_merge::{merge, set_path};
 use crate::MAX_ORDER;
 
+mod gain_match;
 mod kinds;
 mod plant;
 mod repair;
 
+pub use gain_match::{GainMatch, GainMatchRule, MatchReference};
 pub use kinds::{ControllerKind, EtmKind, UnknownName};
 pub use plant::{DisturbanceSpec, HysteresisSpec, PlantModelSpec, PlantSpec, SwitchingSpec};
 use repair::{deserialize_all, is_under};
@@ -28,6 +30,10 @@ pub struct ControllerSpec {
     pub preset: String,
     /// The resolved parameters (the preset with the file's `[controller.params]` over it).
     pub params: ControllerParams,
+    /// How the gain-matched baseline's c^b are found, and what was found (docs/EQUATIONS.md,
+    /// "Fair baseline"); only `kind = "baseline"` without `params.baseline.c` uses it.
+    #[serde(default, skip_serializing_if = "GainMatch::is_unset")]
+    pub gain_match: GainMatch,
 }
 
 /// One entry of a scenario's attack timeline: from time `t` on (the first step with
@@ -104,6 +110,7 @@ impl Scenario {
                 kind: ControllerKind::Paper,
                 preset: DEFAULT_PRESET.into(),
                 params: ControllerParams::tuned(),
+                gain_match: GainMatch::default(),
             },
             plant: PlantSpec {
                 order: 2,

@@ -182,6 +182,7 @@ mod tests {
                 attack: "paper".into(),
                 etm: "switching".into(),
                 seed: 1,
+                gain_match: None,
             },
             runs: vec![m; states.len()],
             states: states.clone(),

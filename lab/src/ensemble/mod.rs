@@ -1,9 +1,11 @@
 //! Ensembles: the same scenario run from many initial states (a grid, a random box, or tiny
 //! perturbations) in parallel, summarised as distributions instead of one number.
 
+mod paired;
 mod starts;
 pub(crate) mod stats;
 
+pub use paired::PairedRatio;
 pub(crate) use starts::SplitMix64;
 pub use starts::{Starts, StartsError, MAX_STARTS};
 pub use stats::{quantile, Dist, EnsembleStats};
@@ -16,11 +18,21 @@ use cpsloop_runtime::load::Loaded;
 use cpsloop_runtime::sim::simulate;
 
 /// `loaded` with x(0) replaced (the state must have the plant's order and be finite, as
-/// [`Starts::states`] guarantees).
+/// [`Starts::states`] guarantees), every gain kept as it is; see [`at_start`].
 pub fn with_x0(loaded: &Loaded, x0: &[f64]) -> Loaded {
     let mut l = loaded.clone();
     l.scenario.plant.x0 = x0.to_vec();
     l
+}
+
+/// `loaded` started from x0 with the gain-matched baseline's gains by the scenario's
+/// gain-matching rule: unchanged under `nominal` (matched once, at the scenario's x(0)),
+/// matched again from x0 under `per-start`. What every ensemble runs.
+pub fn at_start(loaded: &Loaded, x0: &[f64]) -> Result<Loaded> {
+    let mut l = with_x0(loaded, x0);
+    cpsloop_runtime::fair_baseline::resolve(&mut l)
+        .with_context(|| format!("gain matching from x(0) = {x0:?}"))?;
+    Ok(l)
 }
 
 /// Runs `loaded` from every state in `states` on up to `jobs` threads (no trajectory is
@@ -35,7 +47,7 @@ pub fn run_states(
         states,
         jobs,
         &|x0| {
-            let res = simulate(&with_x0(loaded, x0), |_| Ok(()))
+            let res = simulate(&at_start(loaded, x0)?, |_| Ok(()))
                 .with_context(|| format!("run from x(0) = {x0:?}"))?;
             Ok(res.metrics)
         },

@@ -4,10 +4,22 @@
 //! its cells.
 
 mod figure;
+mod mechanisms;
+mod mechanisms_table;
+mod robust;
 mod table;
 mod wins;
 
 pub use figure::figures;
+pub use mechanisms::{
+    attacks as mechanism_attacks, mechanisms_run_count, run_mechanisms, variants, MechCell,
+    MechStudy, Variant, LARGE_GAMMA1, PRINTED_GAMMA1,
+};
+pub use mechanisms_table::{mechanisms_csv, mechanisms_markdown, verdict, DIVERGED_SHIFT};
+pub use robust::{
+    default_timings, paper_scaled, parse_timings, robust_csv, robust_markdown, robust_run_count,
+    run_robustness, RobustPlan, RobustRow, Timing, DEFAULT_SCALES,
+};
 pub use table::{csv, json, markdown, Row, CSV_HEADER};
 pub use wins::{beats, comparisons, Comparison, RESILIENT};
 
@@ -17,10 +29,11 @@ use anyhow::{bail, Context, Result};
 use cpsloop_attacker::{Family, FamilyContext, Point};
 use cpsloop_common::profile::AttackProfileSpec;
 
-use crate::ensemble::{with_x0, EnsembleStats, Starts};
+use crate::ensemble::{at_start, EnsembleStats, Starts};
 use crate::parallel::parallel_map;
 use cpsloop_runtime::load::{ControllerKind, Loaded, ScenarioOpts};
 use cpsloop_runtime::sim::simulate;
+use cpsloop_runtime::summary::GainMatchSummary;
 
 /// The points of one family in a study.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,9 +90,10 @@ pub fn controller_name(c: ControllerKind) -> String {
     c.name().to_string()
 }
 
-/// Every controller the command line offers.
+/// The controllers a study compares by default: the paper's scheme and both baselines (the
+/// extension beyond the paper, `signed`, only when asked for).
 pub fn all_controllers() -> Vec<ControllerKind> {
-    ControllerKind::ALL.to_vec()
+    ControllerKind::PAPER_AND_BASELINES.to_vec()
 }
 
 /// One cell: a family point, a controller and a preset, summarised over the starts.
@@ -183,11 +197,80 @@ fn plan(base: &ScenarioOpts, study: &Study) -> Result<(Vec<Loaded>, Vec<Planned>
     Ok((jobs, cells))
 }
 
+/// The gain-matched baseline's rule and gains for each preset of `presets` (empty when the
+/// study runs no `baseline`): what resilience.json records.
+pub fn gain_matches(
+    base: &ScenarioOpts,
+    presets: &[String],
+    controllers: &[ControllerKind],
+) -> Result<Vec<(String, GainMatchSummary)>> {
+    if !controllers.contains(&ControllerKind::Baseline) {
+        return Ok(Vec::new());
+    }
+    let mut out = Vec::new();
+    for preset in presets {
+        let loaded = ScenarioOpts {
+            preset: Some(preset.clone()),
+            controller: Some(ControllerKind::Baseline),
+            ..base.clone()
+        }
+        .load()
+        .with_context(|| format!("--preset {preset}"))?;
+        if let Some(g) = GainMatchSummary::of(&loaded.scenario) {
+            out.push((preset.clone(), g));
+        }
+    }
+    Ok(out)
+}
+
+/// The page's gain-matching paragraph: which rule and which gains the baseline ran with.
+pub fn gain_match_text(matches: &[(String, GainMatchSummary)]) -> String {
+    matches
+        .iter()
+        .map(|(preset, g)| {
+            format!(
+                "\n\nGain-matched baseline, preset {preset}: {}.",
+                g.describe()
+            )
+        })
+        .collect()
+}
+
 /// How many runs `study` takes (distinct scenarios × starts), for a progress bar.
 pub fn run_count(base: &ScenarioOpts, study: &Study) -> Result<usize> {
     let (jobs, _) = plan(base, study)?;
     let n = jobs.first().map_or(0, |l| l.scenario.plant.order);
     Ok(jobs.len() * study.starts.states(n)?.len())
+}
+
+/// Every scenario from every start, on up to `jobs` threads, scenario by scenario (the starts
+/// of one scenario together); `done()` is called as each run finishes.
+pub(crate) fn run_at_starts(
+    scenarios: &[&Loaded],
+    states: &[Vec<f64>],
+    jobs: usize,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<cpsloop_common::metrics::RunMetrics>> {
+    let work: Vec<(usize, usize)> = (0..scenarios.len())
+        .flat_map(|j| (0..states.len()).map(move |s| (j, s)))
+        .collect();
+    parallel_map(
+        &work,
+        jobs,
+        &|&(j, s)| {
+            let l = scenarios[j];
+            let res = simulate(&at_start(l, &states[s])?, |_| Ok(())).with_context(|| {
+                format!(
+                    "attack {}, controller {}, x(0) = {:?}",
+                    l.scenario.attack,
+                    l.scenario.controller.kind.name(),
+                    states[s]
+                )
+            })?;
+            Ok(res.metrics)
+        },
+        &|_, _| done(),
+    )
 }
 
 /// Runs the study on up to `jobs` threads; `done()` is called as each run finishes. Cells come
@@ -203,26 +286,7 @@ pub fn run_study(
         return Ok(Vec::new());
     };
     let states = study.starts.states(first.scenario.plant.order)?;
-    let work: Vec<(usize, usize)> = (0..scenarios.len())
-        .flat_map(|j| (0..states.len()).map(move |s| (j, s)))
-        .collect();
-    let metrics = parallel_map(
-        &work,
-        jobs,
-        &|&(j, s)| {
-            let l = &scenarios[j];
-            let res = simulate(&with_x0(l, &states[s]), |_| Ok(())).with_context(|| {
-                format!(
-                    "attack {}, controller {}, x(0) = {:?}",
-                    l.scenario.attack,
-                    l.scenario.controller.kind.name(),
-                    states[s]
-                )
-            })?;
-            Ok(res.metrics)
-        },
-        &|_, _| done(),
-    )?;
+    let metrics = run_at_starts(&scenarios.iter().collect::<Vec<_>>(), &states, jobs, done)?;
     let stats: Vec<EnsembleStats> = metrics
         .chunks(states.len())
         .map(|runs| EnsembleStats::of(runs, study.band_threshold))

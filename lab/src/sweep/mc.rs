@@ -8,10 +8,11 @@ use serde::Serialize;
 use super::grid::GridPoint;
 use super::run::{describe, load};
 use super::x0::X0Spec;
-use crate::ensemble::with_x0;
+use crate::ensemble::at_start;
 use crate::parallel::parallel_map;
 use cpsloop_runtime::load::{Loaded, ScenarioOpts};
 use cpsloop_runtime::sim::simulate;
+use cpsloop_runtime::summary::GainMatchSummary;
 
 /// What names a grid cell: the resolved scenario values of its point.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -26,6 +27,9 @@ pub struct CellKey {
     pub etm: String,
     /// The scenario seed.
     pub seed: u64,
+    /// The gain-matched baseline's rule and gains (None for every other controller).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gain_match: Option<String>,
 }
 
 impl CellKey {
@@ -38,6 +42,7 @@ impl CellKey {
             attack: s.attack.clone(),
             etm: s.etm.name().to_string(),
             seed: s.seed,
+            gain_match: GainMatchSummary::of(s).map(|g| g.describe()),
         }
     }
 }
@@ -103,7 +108,7 @@ pub fn run_cells(
         &|&(c, j)| {
             let cell = &cells[c];
             let x0 = &cell.states[j];
-            let res = simulate(&with_x0(&cell.loaded, x0), |_| Ok(())).with_context(|| {
+            let res = simulate(&at_start(&cell.loaded, x0)?, |_| Ok(())).with_context(|| {
                 let k = &cell.key;
                 format!(
                     "preset={} controller={} attack={} etm={} seed={} from x(0) = {x0:?}",
@@ -133,6 +138,7 @@ pub fn total_runs(cells: &[Cell]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ensemble::with_x0;
     use crate::sweep::grid::{parse_controllers, Grid};
     use crate::sweep::x0::X0Box;
 

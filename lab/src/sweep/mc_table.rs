@@ -126,6 +126,14 @@ pub fn stats_markdown(rows: &[CellStats], title: &str) -> String {
             s.frac_band_within
         );
     }
+    for r in rows {
+        if let Some(g) = &r.key.gain_match {
+            out += &format!(
+                "\nGain-matched baseline ({} {} {}): {g}.\n",
+                r.key.preset, r.key.attack, r.key.etm
+            );
+        }
+    }
     out
 }
 
@@ -218,6 +226,7 @@ mod tests {
                 attack: attack.into(),
                 etm: "switching".into(),
                 seed: 1,
+                gain_match: None,
             },
             states: (0..runs.len()).map(|j| vec![j as f64, -0.5]).collect(),
             runs,

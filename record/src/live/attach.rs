@@ -3,9 +3,9 @@
 //! node and its three telemetry subscribers, and reading the scenario the roles published.
 
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{anyhow, Context, Result};
 use cpsloop_common::frames::ConfigFrame;
 use cpsloop_common::frames::{
     AttackerTelemetryBatch, ControllerTelemetryBatch, PlantTelemetryBatch,
@@ -16,6 +16,7 @@ use cpsloop_runtime::ipc::shutdown::Shutdown;
 use cpsloop_runtime::ipc::token::{read_token_file, RunToken};
 use cpsloop_runtime::ipc::{create_node, Ipc, Rx, MAX_SUBSCRIBERS};
 use cpsloop_runtime::proc::config_check;
+use cpsloop_runtime::wait::{poll_until, PollError};
 use cpsloop_runtime::RoleName;
 use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
 use iceoryx2::prelude::Node;
@@ -64,27 +65,37 @@ fn wait_for_loop(
     timeout: Duration,
     shutdown: &Shutdown,
 ) -> Result<Option<RunToken>> {
-    let started = Instant::now();
     let mut said = false;
-    loop {
-        let file = read_token_file(path).map_err(|e| format!("{e:#}"));
-        match join_token(loop_id, &alive_names()?, file) {
-            Ok(token) => return Ok(token),
-            Err(JoinError::NoLoop(_)) if !said => {
-                tracing::info!(loop_id, "waiting for the loop's processes");
-                said = true;
+    let what = format!("a process of loop `{loop_id}`");
+    poll_until(
+        &what,
+        timeout,
+        Duration::from_millis(5),
+        Some(shutdown),
+        || {
+            let file = read_token_file(path).map_err(|e| format!("{e:#}"));
+            match join_token(loop_id, &alive_names()?, file) {
+                Ok(token) => Ok(Some(token)),
+                Err(JoinError::NoLoop(_)) => {
+                    if !said {
+                        tracing::info!(loop_id, "waiting for the loop's processes");
+                        said = true;
+                    }
+                    Ok(None)
+                }
+                Err(e) => Err(e.into()),
             }
-            Err(JoinError::NoLoop(_)) => {}
-            Err(e) => return Err(e.into()),
+        },
+    )
+    .map_err(|e| match e {
+        PollError::Timeout { after, .. } => {
+            anyhow!("no process of loop `{loop_id}` appeared within {after:?}")
         }
-        if shutdown.requested() {
-            bail!("termination requested while waiting for loop `{loop_id}`");
+        PollError::Shutdown { .. } => {
+            anyhow!("termination requested while waiting for loop `{loop_id}`")
         }
-        if started.elapsed() > timeout {
-            bail!("no process of loop `{loop_id}` appeared within {timeout:?}");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
+        PollError::Failed(e) => e,
+    })
 }
 
 /// Attaches to loop `loop_id` as a `recorder` node (waiting at most `timeout` for the loop).
@@ -107,58 +118,85 @@ pub fn attach(
     } else {
         None
     };
+    let ((plant, attacker, controller), config_sub) =
+        open_subscribers(&node, loop_id, config.as_ref(), timeout, shutdown)?;
+    let mut att = Attached {
+        loop_id: loop_id.into(),
+        scenario: None,
+        plant,
+        attacker,
+        controller,
+        node,
+    };
+    if let Some(sub) = &config_sub {
+        att.scenario = published_scenario(sub, &att, SCENARIO_WAIT)?;
+    }
+    Ok(att)
+}
+
+/// The recorder's telemetry subscribers on loop `loop_id` (and, first, its subscriber on the
+/// plant's configuration `config` when given), retried while the loop's processes create the
+/// services or another recorder leaves its slot (at least [`RETRY_OPEN`]).
+fn open_subscribers(
+    node: &Node<Ipc>,
+    loop_id: &str,
+    config: Option<&config_check::Factory>,
+    timeout: Duration,
+    shutdown: &Shutdown,
+) -> Result<(Subscribers, Option<ConfigSubscriber>)> {
     let mut config_sub = None;
-    let started = Instant::now();
     let retry_for = timeout.max(RETRY_OPEN);
     let mut said_full = false;
-    loop {
-        // The configuration first (see above), then the telemetry.
-        let subscribed = match (&config, &config_sub) {
-            (Some(c), None) => c
-                .subscriber_builder()
-                .create()
-                .context("subscriber on the plant's configuration")
-                .map(|s| config_sub = Some(s)),
-            _ => Ok(()),
-        }
-        .and_then(|()| subscribe(&node, loop_id));
-        match subscribed {
-            Ok((plant, attacker, controller)) => {
-                let mut att = Attached {
-                    loop_id: loop_id.into(),
-                    scenario: None,
-                    plant,
-                    attacker,
-                    controller,
-                    node,
-                };
-                if let Some(sub) = &config_sub {
-                    att.scenario = published_scenario(sub, &att, SCENARIO_WAIT)?;
-                }
-                return Ok(att);
+    let mut last_error = None;
+    // The loop's processes may be creating the services right now, or another recorder may
+    // leave its subscriber slot: retried until `retry_for`.
+    let subscribed = poll_until(
+        "the loop's telemetry subscribers",
+        retry_for,
+        Duration::from_millis(10),
+        Some(shutdown),
+        || {
+            // The configuration first (see above), then the telemetry.
+            let subscribed = match (config, &config_sub) {
+                (Some(c), None) => c
+                    .subscriber_builder()
+                    .create()
+                    .context("subscriber on the plant's configuration")
+                    .map(|s| config_sub = Some(s)),
+                _ => Ok(()),
             }
-            // The loop's processes may be creating the services right now, or another
-            // recorder may leave its subscriber slot.
-            Err(e) if started.elapsed() < retry_for && !shutdown.requested() => {
-                if is_full(&e) && !said_full {
-                    said_full = true;
-                    tracing::warn!(
-                        loop_id,
-                        "{}; waiting up to {retry_for:?} (--timeout) for one to leave",
-                        full_message(loop_id)
-                    );
+            .and_then(|()| subscribe(node, loop_id));
+            match subscribed {
+                Ok(subs) => Ok(Some(subs)),
+                Err(e) => {
+                    if is_full(&e) && !said_full {
+                        said_full = true;
+                        tracing::warn!(
+                            loop_id,
+                            "{}; waiting up to {retry_for:?} (--timeout) for one to leave",
+                            full_message(loop_id)
+                        );
+                    }
+                    tracing::debug!("retrying the telemetry subscribers: {e:#}");
+                    last_error = Some(e);
+                    Ok(None)
                 }
-                tracing::debug!("retrying the telemetry subscribers: {e:#}");
-                std::thread::sleep(Duration::from_millis(10));
             }
-            Err(e) if is_full(&e) => {
+        },
+    );
+    match subscribed {
+        Ok(subs) => Ok((subs, config_sub)),
+        Err(PollError::Failed(e)) => Err(e),
+        Err(gave_up) => {
+            let e = last_error.unwrap_or_else(|| anyhow!("{gave_up}"));
+            if is_full(&e) {
                 return Err(e.context(format!(
                     "{}: stop one of them (a `cpsloop record --loop {loop_id}` or a role's \
                      --record) and try again",
                     full_message(loop_id)
-                )))
+                )));
             }
-            Err(e) => return Err(e),
+            Err(e)
         }
     }
 }
@@ -183,6 +221,9 @@ fn full_message(loop_id: &str) -> String {
 /// Least time a recorder retries opening services that another process is creating.
 const RETRY_OPEN: Duration = Duration::from_secs(2);
 
+/// A subscriber on the plant's published configuration.
+type ConfigSubscriber = Subscriber<Ipc, ConfigFrame, ()>;
+
 type Subscribers = (
     Rx<PlantTelemetryBatch>,
     Rx<AttackerTelemetryBatch>,
@@ -204,24 +245,31 @@ pub const SCENARIO_WAIT: Duration = Duration::from_millis(500);
 /// arrives within `wait` and before the loop's telemetry (which means the loop runs already,
 /// so that the recorder's queues do not overflow while it waits); None for a launcher's loop.
 fn published_scenario(
-    sub: &Subscriber<Ipc, ConfigFrame, ()>,
+    sub: &ConfigSubscriber,
     att: &Attached,
     wait: Duration,
 ) -> Result<Option<String>> {
-    let started = Instant::now();
-    loop {
-        // Telemetry flowing: the loop is past its exchange; what it offered has arrived.
-        let running = att.plant.has_pending()? || att.attacker.has_pending()?;
-        if let Some(s) = sub
-            .receive()
-            .context("receiving the plant's configuration")?
-        {
-            return Ok(Some(s.text().to_string()));
-        }
-        if running || started.elapsed() >= wait {
-            return Ok(None);
-        }
-        std::thread::sleep(Duration::from_millis(2));
+    let polled = poll_until(
+        "the plant's scenario",
+        wait,
+        Duration::from_millis(2),
+        None,
+        || {
+            // Telemetry flowing: the loop is past its exchange; what it offered has arrived.
+            let running = att.plant.has_pending()? || att.attacker.has_pending()?;
+            if let Some(s) = sub
+                .receive()
+                .context("receiving the plant's configuration")?
+            {
+                return Ok(Some(Some(s.text().to_string())));
+            }
+            Ok(running.then_some(None))
+        },
+    );
+    match polled {
+        Ok(text) => Ok(text),
+        Err(PollError::Failed(e)) => Err(e),
+        Err(_) => Ok(None),
     }
 }
 

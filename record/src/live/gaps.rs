@@ -1,7 +1,7 @@
 //! What a recorder attached to a running loop saw of each telemetry channel, and which steps
 //! of the loop its recording lacks (pure: fed step numbers, no I/O). Nothing missing is
 //! silently absent: every step before the recorder joined, between two steps it saw, and
-//! after it stopped is counted (README.md, "Recording a running loop").
+//! after it stopped is counted (docs/recording.md, "Recording a running loop").
 
 use serde::Serialize;
 

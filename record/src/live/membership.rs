@@ -2,7 +2,7 @@
 //! carries its run token in every node name; the recorder takes the token from the loop's
 //! token file (never from the node names), so a recorder without it is refused by the roles'
 //! roll call like any squatter. Roles started by hand carry none, and neither does the
-//! recorder (README.md, "Security model").
+//! recorder (docs/security.md).
 
 use cpsloop_common::naming::{node_role, RECORDER_ROLE};
 use cpsloop_runtime::ipc::token::RunToken;

@@ -3,7 +3,7 @@
 //! role `recorder`, that writes the same MCAP topics as `run --record`. A recorder never
 //! holds up the loop (its queue is dropped to when full), so it can miss steps: every missed
 //! step is counted per channel and reported, on the console and in the recording's
-//! `cpsloop.recorder` metadata (README.md, "Recording a running loop").
+//! `cpsloop.recorder` metadata (docs/recording.md, "Recording a running loop").
 
 pub mod attach;
 pub mod gaps;

@@ -3,7 +3,7 @@
 //! channel, and carry this run's token (see [`super::token`]). Anything else is a squatter,
 //! and the role refuses to start, so a squatter never makes the plant take a step. A recorder
 //! (`cpsloop record --loop`, node role `recorder`) is a member on the telemetry channels only,
-//! with this run's token like the roles (README.md, "Recording a running loop").
+//! with this run's token like the roles (docs/recording.md, "Recording a running loop").
 //!
 //! A publisher that joins later is refused by iceoryx2 itself (every channel has exactly one,
 //! and ours is there before the check); a subscriber that joins later can read the loop's
@@ -22,14 +22,18 @@ use super::Ipc;
 /// Which side of a channel a port is on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PortKind {
+    /// A publisher (the sending side).
     Publisher,
+    /// A subscriber (the receiving side).
     Subscriber,
 }
 
 /// One port on a loop's service and the node it belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Port {
+    /// The channel of the service.
     pub channel: Channel,
+    /// The side of the channel the port is on.
     pub kind: PortKind,
     /// The node's unique id.
     pub node: u128,
@@ -38,7 +42,9 @@ pub struct Port {
 /// What is known of a node.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum NodeSeen {
+    /// A node whose process is alive, by name.
     Alive(String),
+    /// A node whose process is gone, by name.
     Dead(String),
     /// Its files belong to another user, or are inconsistent.
     Unreadable,
@@ -74,9 +80,13 @@ pub fn nodes() -> Result<HashMap<u128, NodeSeen>> {
      another process is on the loop's services (stop it, or choose another --loop)"
 )]
 pub struct Squatter {
+    /// The side of the channel the port is on (`publisher`, `subscriber`).
     pub side: &'static str,
+    /// The service it is on.
     pub service: String,
+    /// Whom it belongs to, as far as is known.
     pub who: String,
+    /// The roles the loop expects on that side.
     pub expected: String,
 }
 

@@ -35,6 +35,7 @@ impl Shutdown {
         Self(Arc::new(AtomicUsize::new(0)))
     }
 
+    /// True once termination was requested.
     pub fn requested(&self) -> bool {
         self.0.load(Ordering::Relaxed) != 0
     }

@@ -4,8 +4,7 @@
 //! iceoryx2 node name ends in it (`cpsloop/<id>/<role>@<token>`), so a role can tell the
 //! peers its launcher started from any other process on the same services. The hot-swap
 //! service asks every request for it; `cpsloop attack set` reads it from the loop's token file
-//! (mode 0600, [`token_path`]). What it protects and what it cannot is in the README's
-//! "Security model".
+//! (mode 0600, [`token_path`]). What it protects and what it cannot is in docs/security.md.
 
 use std::fs::OpenOptions;
 use std::io::{Read, Write};
@@ -61,6 +60,7 @@ impl RunToken {
         }
     }
 
+    /// The token as 32 hex digits.
     pub fn as_str(&self) -> &str {
         &self.0
     }
@@ -119,6 +119,7 @@ impl TokenFile {
         })
     }
 
+    /// The path of the token file.
     pub fn path(&self) -> &Path {
         &self.path
     }

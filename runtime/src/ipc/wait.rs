@@ -21,15 +21,20 @@ use super::ports::Rx;
 use super::shutdown::Shutdown;
 use crate::wait::FrameWait;
 
+/// How a role waits for its next frame (`--wait`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WaitStrategy {
+    /// Block on the channel's event service until the sender notifies.
     Event,
+    /// Poll without pause (for a role with a CPU of its own).
     Spin,
+    /// Poll, yielding the CPU between polls, then sleep between them.
     Hybrid,
 }
 
 impl WaitStrategy {
+    /// The name in `--wait` (`event`, `spin`, `hybrid`).
     pub fn name(self) -> &'static str {
         match self {
             Self::Event => "event",
@@ -43,12 +48,21 @@ impl WaitStrategy {
     }
 }
 
+/// Why a [`Waiter`] stopped waiting for a frame.
 #[derive(Debug, thiserror::Error)]
 pub enum WaitError {
+    /// Termination was requested.
     #[error("termination requested")]
     Shutdown,
+    /// Nothing arrived in time.
     #[error("nothing arrived on {what} for {after:?}")]
-    Timeout { what: &'static str, after: Duration },
+    Timeout {
+        /// The channel waited on.
+        what: &'static str,
+        /// How long nothing arrived.
+        after: Duration,
+    },
+    /// The transport failed.
     #[error(transparent)]
     Transport(#[from] anyhow::Error),
 }
@@ -56,13 +70,16 @@ pub enum WaitError {
 /// How this process waits.
 #[derive(Clone)]
 pub struct Waiter {
+    /// The wait strategy.
     pub strategy: WaitStrategy,
     /// Yielding polls before sleeping ones (hybrid).
     pub yields: u32,
+    /// Ends a wait when termination is requested.
     pub shutdown: Shutdown,
 }
 
 impl Waiter {
+    /// A waiter with `strategy` and the default number of yielding polls.
     pub fn new(strategy: WaitStrategy, shutdown: Shutdown) -> Self {
         Self {
             strategy,

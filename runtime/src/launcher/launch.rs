@@ -24,7 +24,7 @@ use crate::output::ensure_dir;
 use crate::placement::{allowed_cpus, pin_process, PinSpec, PinnedThread, Placement, Process};
 use crate::proc::Mode;
 use crate::recorder::Recorder;
-use crate::transport::zenoh_opts::LocalHub;
+use crate::transport::local_hub::LocalHub;
 use crate::RoleName;
 
 /// A running loop. Fields drop in declaration order: the roles are stopped and reaped first,
@@ -87,22 +87,7 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
         .clone()
         .unwrap_or_else(|| format!("run-{}", std::process::id()));
     validate_loop_id(&loop_id)?;
-    // Realtime roles block on events unless told otherwise: no busy-wait by default.
-    let wait = args
-        .wait
-        .or((args.mode == Mode::Realtime).then_some(crate::proc::DEFAULT_REALTIME_WAIT));
-    let rt_priority = roles_rt_priority(args, wait)?;
-    if args.mode == Mode::Realtime {
-        check_realtime_period(loaded.scenario.dt)?;
-    }
-    if !args.restart.is_empty() && args.mode != Mode::Realtime {
-        bail!(
-            "--restart {}: only in --mode realtime (a lockstep loop cannot skip steps)",
-            args.restart.join(",")
-        );
-    }
-    args.transport
-        .check_faults_in(args.mode == Mode::Realtime)?;
+    let (wait, rt_priority) = check_mode(args, &loaded)?;
     let netns = NetnsMap::new(&args.netns)?;
     let hub = LocalHub::pick(&args.transport)?;
     check_reachable(&hub, args, &netns)?;
@@ -126,11 +111,7 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
     let role_scenario = write_role_scenario(&loaded, &dir)?;
     // The roles' proof of membership and the key to the swap service; `attack set` finds it
     // in the loop's token file, a user also in the run folder.
-    let token = RunToken::generate()?;
-    let token_files = (
-        TokenFile::write(&token_path(&loop_id), &token)?,
-        TokenFile::write(&dir.join("run.token"), &token)?,
-    );
+    let (token, token_files) = write_token(&loop_id, &dir)?;
     tracing::debug!("start-up: creating the launcher's node and telemetry ports");
     let node = create_node(&loop_id, "launcher", Some(&token))?;
     let ports = TelemetryPorts::open(&node, &loop_id)?;
@@ -170,6 +151,39 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
         transport,
         netns,
     })
+}
+
+/// The roles' wait strategy (None: each role's from the placement) and `--rt-priority`, once
+/// the options are checked against the mode.
+fn check_mode(args: &RunArgs, loaded: &Loaded) -> Result<(Option<WaitStrategy>, Option<u8>)> {
+    // Realtime roles block on events unless told otherwise: no busy-wait by default.
+    let wait = args
+        .wait
+        .or((args.mode == Mode::Realtime).then_some(crate::proc::DEFAULT_REALTIME_WAIT));
+    let rt_priority = roles_rt_priority(args, wait)?;
+    if args.mode == Mode::Realtime {
+        check_realtime_period(loaded.scenario.dt)?;
+    }
+    if !args.restart.is_empty() && args.mode != Mode::Realtime {
+        bail!(
+            "--restart {}: only in --mode realtime (a lockstep loop cannot skip steps)",
+            args.restart.join(",")
+        );
+    }
+    args.transport
+        .check_faults_in(args.mode == Mode::Realtime)?;
+    Ok((wait, rt_priority))
+}
+
+/// A fresh run token, written to the loop's token file and to the run folder `dir` (both
+/// removed when the returned files drop).
+fn write_token(loop_id: &str, dir: &Path) -> Result<(RunToken, (TokenFile, TokenFile))> {
+    let token = RunToken::generate()?;
+    let files = (
+        TokenFile::write(&token_path(loop_id), &token)?,
+        TokenFile::write(&dir.join("run.token"), &token)?,
+    );
+    Ok((token, files))
 }
 
 /// The `--rt-priority` the roles get: none in lockstep (its roles stay SCHED_OTHER; the

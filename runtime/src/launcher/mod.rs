@@ -34,7 +34,9 @@ use crate::traj_opts::TrajectoryOpts;
 /// Options of `cpsloop run`.
 #[derive(Debug, Clone)]
 pub struct RunArgs {
+    /// The scenario (every field `None` keeps the default scenario's).
     pub scenario: ScenarioOpts,
+    /// Lockstep or realtime.
     pub mode: Mode,
     /// Wait strategy of every role (None: [`DEFAULT_WAIT`]).
     pub wait: Option<WaitStrategy>,
@@ -56,7 +58,7 @@ pub struct RunArgs {
     /// Nice value of the launcher's writer threads (see [`crate::priority`]).
     pub recorder_nice: i32,
     /// The transport of the data channels (telemetry stays on iceoryx2).
-    pub transport: crate::transport::zenoh_opts::TransportOpts,
+    pub transport: crate::transport::opts::TransportOpts,
     /// Roles started in a network namespace (`--netns ROLE=NAME`, see [`netns`]).
     pub netns: Vec<(crate::RoleName, String)>,
     /// Realtime: the roles' SCHED_FIFO priority (None: FIFO where allowed, else SCHED_OTHER
@@ -92,7 +94,9 @@ impl Default for RunArgs {
 
 /// What a finished `run` reports.
 pub struct RunOutcome {
+    /// The run's summary (what `summary.json` holds).
     pub summary: Summary,
+    /// Why the run failed, in words, if it did.
     pub failure: Option<String>,
 }
 

@@ -2,7 +2,7 @@
 //! `ip netns exec NAME <role> …`. `ip` execs the role in place, so the pid the launcher
 //! supervises, stops and restarts is the role's. Shared memory is not network-namespaced:
 //! the role's iceoryx2 channels and its telemetry still reach the launcher; its Zenoh
-//! endpoints are the user's (README "Beyond one machine").
+//! endpoints are the user's (docs/zenoh.md, "A role in another network namespace").
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -17,12 +17,22 @@ const NAME_MAX: usize = 255;
 /// A bad `--netns` option.
 #[derive(Debug, thiserror::Error)]
 pub enum NetnsError {
+    /// A `--netns` value that is not allowed.
     #[error("--netns {value:?}: {allowed}")]
-    Value { value: String, allowed: String },
+    Value {
+        /// The value given.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// A network namespace that does not exist.
     #[error("--netns {role}={name}: no network namespace {name} ({path} does not exist; `ip netns add {name}` makes one)")]
     Missing {
+        /// The role to start in it.
         role: &'static str,
+        /// The namespace's name.
         name: String,
+        /// The file it would be.
         path: String,
     },
 }

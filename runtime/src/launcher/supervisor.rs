@@ -79,8 +79,10 @@ impl StderrRelay {
 
 /// One spawned role.
 pub struct RoleChild {
+    /// The role's name.
     pub role: &'static str,
     child: Child,
+    /// Its exit status, once reaped.
     pub status: Option<ExitStatus>,
     /// It had to be killed with SIGKILL (its iceoryx2 resources are left behind).
     pub killed: bool,
@@ -201,6 +203,7 @@ impl RoleChild {
         }
     }
 
+    /// The role's process id.
     pub fn pid(&self) -> u32 {
         self.child.id()
     }

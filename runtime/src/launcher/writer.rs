@@ -115,6 +115,7 @@ pub struct DeferredRows {
 }
 
 impl DeferredRows {
+    /// Rows deferred to `writer` (None: dropped).
     pub fn new(writer: Option<RowSink>) -> Self {
         Self {
             writer,

@@ -25,6 +25,7 @@ use crate::ipc::{Ipc, MAX_SUBSCRIBERS};
 use crate::wait::{poll_until, PollError};
 use crate::RoleName;
 
+/// The configuration service of one role (a history of one frame).
 pub type Factory = PortFactory<Ipc, ConfigFrame, ()>;
 
 /// Service name of `role`'s configuration in loop `loop_id`.
@@ -99,6 +100,29 @@ pub struct ConfigExchange {
     _publisher: Publisher<Ipc, ConfigFrame, ()>,
 }
 
+/// A peer's configuration subscriber, and whether its scenario was read and matched.
+type Peer = (RoleName, Subscriber<Ipc, ConfigFrame, ()>, bool);
+
+/// The configuration services of `me`'s two peers, each with a subscriber.
+fn subscribe_peers(
+    node: &Node<Ipc>,
+    loop_id: &str,
+    me: RoleName,
+) -> Result<(Vec<Factory>, Vec<Peer>)> {
+    let mut services = Vec::new();
+    let mut peers = Vec::new();
+    for peer in RoleName::ALL.into_iter().filter(|r| *r != me) {
+        let s = open(node, loop_id, peer)?;
+        let sub = s
+            .subscriber_builder()
+            .create()
+            .with_context(|| format!("subscriber on {}", config_service_name(loop_id, peer)))?;
+        services.push(s);
+        peers.push((peer, sub, false));
+    }
+    Ok((services, peers))
+}
+
 /// Publishes `ours` (the resolved scenario of role `me`) and compares it with both peers'.
 pub fn exchange(
     node: &Node<Ipc>,
@@ -109,17 +133,7 @@ pub fn exchange(
     shutdown: &Shutdown,
 ) -> Result<ConfigExchange> {
     // Subscribe before publishing: a peer that reads our frame has seen our subscriber.
-    let mut services = Vec::new();
-    let mut peers: Vec<(RoleName, Subscriber<Ipc, ConfigFrame, ()>, bool)> = Vec::new();
-    for peer in RoleName::ALL.into_iter().filter(|r| *r != me) {
-        let s = open(node, loop_id, peer)?;
-        let sub = s
-            .subscriber_builder()
-            .create()
-            .with_context(|| format!("subscriber on {}", config_service_name(loop_id, peer)))?;
-        services.push(s);
-        peers.push((peer, sub, false));
-    }
+    let (mut services, mut peers) = subscribe_peers(node, loop_id, me)?;
     let own = open(node, loop_id, me)?;
     let publisher = own
         .publisher_builder()
@@ -199,10 +213,10 @@ pub fn compare_if_by_hand(
     }
     if args
         .transport
-        .any_on_zenoh(&crate::transport::zenoh_opts::DATA_CHANNELS)
+        .any_on_zenoh(&crate::transport::opts::DATA_CHANNELS)
     {
-        // The exchange is iceoryx2's, which peers on other hosts do not share (README
-        // "Beyond one machine").
+        // The exchange is iceoryx2's, which peers on other hosts do not share
+        // (docs/zenoh.md).
         tracing::warn!(
             "over zenoh the roles' scenarios are not compared: give every role the same options"
         );

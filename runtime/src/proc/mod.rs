@@ -7,6 +7,7 @@ pub mod connect;
 pub mod controller;
 pub mod plant;
 pub mod step_thread;
+pub mod wiring;
 
 use std::time::Duration;
 
@@ -65,10 +66,13 @@ pub const CONNECT_TIMEOUT_MIN: Duration = Duration::from_secs(5);
 /// Options of one role process.
 #[derive(Debug, Clone)]
 pub struct RoleArgs {
+    /// The scenario, as the command line chose it.
     pub scenario: ScenarioOpts,
     /// Loop id: names the loop's iceoryx2 services (cpsloop/<ID>/...).
     pub loop_id: String,
+    /// Lockstep or realtime.
     pub mode: Mode,
+    /// How the role's frame waits wait.
     pub wait: WaitStrategy,
     /// Publish telemetry and wait for its subscriber (the launcher) before step 0.
     pub record: bool,
@@ -82,7 +86,7 @@ pub struct RoleArgs {
     /// Telemetry frames per send (None: [`RoleArgs::telemetry_batch`]'s default).
     pub telemetry_batch: Option<usize>,
     /// The transport of each data channel (iceoryx2 unless asked).
-    pub transport: crate::transport::zenoh_opts::TransportOpts,
+    pub transport: crate::transport::opts::TransportOpts,
     /// Realtime: the step thread's SCHED_FIFO priority (`--rt-priority`; None: FIFO where
     /// allowed, see [`crate::rt::sched`]). Lockstep roles stay SCHED_OTHER.
     pub rt_priority: Option<u8>,
@@ -109,6 +113,7 @@ impl RoleArgs {
 }
 
 impl RoleArgs {
+    /// Longest wait for any one frame: the `timeout` field, clamped to 1 ms .. 1 day.
     pub fn timeout(&self) -> Duration {
         Duration::from_secs_f64(self.timeout.clamp(0.001, 86_400.0))
     }

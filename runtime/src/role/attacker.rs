@@ -21,6 +21,7 @@ pub struct ActuatorOut {
     pub rho_u: f64,
     /// The command was dropped (DoS): the plant keeps its held v; ϱ_u still applies.
     pub dropped: bool,
+    /// What the attack did at this step (for telemetry).
     pub record: AttackRecord,
 }
 
@@ -42,6 +43,7 @@ pub struct SwapAccepted {
     pub step: u64,
     /// t = step · dt.
     pub t: f64,
+    /// The new profile's name.
     pub profile: String,
     /// Its index in the trajectory's `profile` column (fixed when it is accepted).
     pub index: u32,
@@ -51,6 +53,7 @@ pub struct SwapAccepted {
 
 /// Attacker adapter (the attack itself is the profile's business).
 pub struct AttackerRole {
+    /// The attacker of the `cpsloop-attacker` crate.
     pub attacker: Attacker,
     /// Name of the profile in force, as telemetry carries it (updated at swaps only).
     name: NameBytes,
@@ -87,6 +90,8 @@ impl AttackerRole {
         Ok(role)
     }
 
+    /// The attacked state x̌ the controller gets for the plant's x at step `step` (Assumption
+    /// 1: x̌ = x + ϱ_x); notes a swap that took effect at this step.
     pub fn on_sensor(&mut self, step: u64, t: f64, x: &[f64]) -> [f64; MAX_ORDER] {
         let xa = self.attacker.on_sensor(step, t, x);
         if let Some(swap) = self.attacker.last_swap() {

@@ -14,10 +14,12 @@ pub struct ControllerRole {
     last: ControllerRecord,
     input_bound: f64,
     in_burst: bool,
+    /// Sensor frames refused (the last good one was held).
     pub rejected_frames: u64,
 }
 
 impl ControllerRole {
+    /// The controller of scenario `s` (the paper's scheme or a baseline).
     pub fn new(s: &Scenario) -> Result<Self> {
         let ctl = Controller::new(
             &s.controller.params,

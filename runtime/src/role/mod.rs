@@ -13,8 +13,11 @@ pub use plant::{PlantRole, PlantStop};
 /// The three roles of a loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RoleName {
+    /// The switched strict-feedback plant (model (1)).
     Plant,
+    /// The deception attacker between the plant and the controller.
     Attacker,
+    /// The resilient event-triggered controller.
     Controller,
 }
 
@@ -22,6 +25,7 @@ impl RoleName {
     /// In the order the launcher starts them (the plant last: the loop starts with it).
     pub const ALL: [RoleName; 3] = [Self::Controller, Self::Attacker, Self::Plant];
 
+    /// The role's name (`plant`, `attacker`, `controller`), as process and node names use it.
     pub fn name(self) -> &'static str {
         match self {
             Self::Plant => "plant",

@@ -18,6 +18,7 @@ pub struct PlantRole {
     held_v: f64,
     held_rho: f64,
     in_burst: bool,
+    /// Actuator frames refused (the held input was kept).
     pub rejected_frames: u64,
 }
 
@@ -41,6 +42,7 @@ impl From<PlantError> for PlantStop {
 }
 
 impl PlantRole {
+    /// The plant of scenario `s`, at its initial state.
     pub fn new(s: &Scenario) -> Result<Self> {
         let plant = Plant::new(&s.plant, s.seed).context("building the plant")?;
         Ok(Self {
@@ -54,6 +56,7 @@ impl PlantRole {
         })
     }
 
+    /// The system order n.
     pub fn order(&self) -> usize {
         self.plant.order()
     }

@@ -10,6 +10,7 @@ pub struct CpuUse {
     pub roles_s: f64,
     /// The launcher itself (its receive loop, writers and recorder), the hogs left out.
     pub launcher_s: f64,
+    /// Wall-clock time of the run.
     pub wall_s: f64,
     /// (roles + launcher) / wall, in percent of one core.
     pub percent_of_one_core: f64,
@@ -36,6 +37,7 @@ fn rusage(who: i32) -> Duration {
 }
 
 impl CpuMark {
+    /// The CPU time used so far, taken now.
     pub fn now() -> Self {
         Self {
             at: Instant::now(),

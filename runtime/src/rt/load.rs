@@ -28,28 +28,45 @@ const STEPS_PER_LOOK: u32 = 20_000;
 /// A load that could not be started.
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
+    /// More hog threads than [`MAX_HOGS`].
     #[error("--load {requested}: too many hog threads; allowed 0 to {MAX_HOGS}")]
-    TooMany { requested: usize },
+    TooMany {
+        /// The number asked for.
+        requested: usize,
+    },
+    /// A hog thread could not be started.
     #[error("--load: starting hog thread {index}")]
     Spawn {
+        /// The hog's index.
         index: usize,
+        /// The reason.
         #[source]
         source: std::io::Error,
     },
+    /// A hog thread could not be given every CPU of this process.
     #[error("--load: giving hog thread {index} every CPU of this process")]
     Affinity {
+        /// The hog's index.
         index: usize,
+        /// The kernel's reason.
         #[source]
         source: std::io::Error,
     },
+    /// A hog thread could not be set to SCHED_OTHER.
     #[error("--load: setting hog thread {index} to SCHED_OTHER")]
     Policy {
+        /// The hog's index.
         index: usize,
+        /// The kernel's reason.
         #[source]
         source: std::io::Error,
     },
+    /// A hog thread ended before it ran.
     #[error("--load: hog thread {index} ended before it started to run")]
-    Vanished { index: usize },
+    Vanished {
+        /// The hog's index.
+        index: usize,
+    },
 }
 
 /// CPU-bound threads running until this is dropped (or [`Load::stop`]ped).

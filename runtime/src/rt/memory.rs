@@ -26,11 +26,13 @@ pub fn lock_all() -> std::io::Result<()> {
 /// Why memory was not locked.
 #[derive(Debug, thiserror::Error)]
 pub enum LockError {
+    /// RLIMIT_MEMLOCK (bytes) is below what a role maps.
     #[error(
         "memory not locked: RLIMIT_MEMLOCK is {0} bytes, less than a role maps (`ulimit -l \
          unlimited`, or CAP_IPC_LOCK, allows it); its pages may be faulted in during a period"
     )]
     Limit(u64),
+    /// `mlockall` failed.
     #[error("memory not locked: mlockall: {0}")]
     Refused(#[source] std::io::Error),
 }

@@ -9,12 +9,16 @@
 use std::sync::{mpsc, Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
-use hdrhistogram::Histogram;
-
-use super::deadline::{lateness, meets_period, period_end};
+use super::deadline::{lateness, period_end};
 use super::sched::{self, RtRequest, SchedError, Scheduling};
 use super::sleep::{sleep_until, tight_timer_slack};
 use crate::placement::{allowed_cpus, pin_this_thread};
+
+mod report;
+mod tally;
+
+pub use report::{ProbeReport, Setup};
+pub use tally::Tally;
 
 /// The step path of the loop a wake-up must leave room for, when none is given.
 pub const DEFAULT_WORK: Duration = Duration::from_micros(100);
@@ -22,25 +26,8 @@ pub const DEFAULT_WORK: Duration = Duration::from_micros(100);
 pub const MAX_RATE_HZ: f64 = 100_000.0;
 /// The longest `--seconds` (a day).
 pub const MAX_SECONDS: f64 = 86_400.0;
-/// The highest lateness the histogram tells apart (an hour; later wake-ups count as one).
-const MAX_TRACKED_NS: u64 = 3_600_000_000_000;
 /// The most probe threads.
 pub const MAX_THREADS: usize = 1024;
-
-/// The upper edges (exclusive, ns) and labels of the report's buckets; the last bucket
-/// holds everything from 5 ms on.
-const BUCKETS: [(u64, &str); 9] = [
-    (10_000, "<10us"),
-    (20_000, "<20us"),
-    (50_000, "<50us"),
-    (100_000, "<100us"),
-    (200_000, "<200us"),
-    (500_000, "<500us"),
-    (1_000_000, "<1ms"),
-    (2_000_000, "<2ms"),
-    (5_000_000, "<5ms"),
-];
-const LAST_BUCKET: &str = ">=5ms";
 
 /// What to probe.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,29 +59,45 @@ impl Default for ProbeOpts {
 /// Options the probe cannot run with, or a probe thread that could not be set up.
 #[derive(Debug, thiserror::Error)]
 pub enum ProbeError {
+    /// A `--rate` that is not a finite number of Hz above 0 and at most [`MAX_RATE_HZ`].
     #[error("--rate {0}: allowed a finite number of Hz above 0 and at most {MAX_RATE_HZ}")]
     Rate(f64),
+    /// A `--seconds` that is not a finite duration above 0 and at most [`MAX_SECONDS`].
     #[error("--seconds {0}: allowed a finite number above 0 and at most {MAX_SECONDS}")]
     Seconds(f64),
+    /// A `--threads` outside 1 to [`MAX_THREADS`].
     #[error("--threads {0}: allowed 1 to {MAX_THREADS} (default: one per CPU)")]
     Threads(usize),
+    /// A duration shorter than one period.
     #[error(
         "--seconds {seconds} at --rate {rate_hz}: not one whole period; allowed a duration of \
          at least one period (1/rate)"
     )]
-    NoPeriod { seconds: f64, rate_hz: f64 },
+    NoPeriod {
+        /// The `--seconds` given.
+        seconds: f64,
+        /// The `--rate` given.
+        rate_hz: f64,
+    },
+    /// The policy or priority could not be applied to a probe thread.
     #[error(transparent)]
     Sched(#[from] SchedError),
+    /// The CPUs this process may use could not be read.
     #[error("reading the CPUs this process may use")]
     Cpus(#[source] std::io::Error),
+    /// A probe thread could not be pinned to its CPU.
     #[error("pinning a probe thread to CPU {cpu}")]
     Pin {
+        /// The CPU.
         cpu: usize,
+        /// The kernel's reason.
         #[source]
         source: std::io::Error,
     },
+    /// A probe thread could not be started.
     #[error("starting a probe thread")]
     Spawn(#[source] std::io::Error),
+    /// A probe thread panicked.
     #[error("a probe thread panicked")]
     Panicked,
 }
@@ -123,196 +126,6 @@ impl ProbeOpts {
         }
         let period = Duration::from_nanos((1e9 / self.rate_hz).round() as u64);
         Ok((period, periods))
-    }
-}
-
-/// The lateness of a thread's wake-ups: a histogram, the report's buckets (counted exactly),
-/// the over-budget count, the sum and the maximum.
-#[derive(Debug, Clone)]
-pub struct Tally {
-    hist: Histogram<u64>,
-    buckets: [u64; BUCKETS.len() + 1],
-    over_budget: u64,
-    sum_ns: u128,
-    max_ns: u64,
-}
-
-impl Default for Tally {
-    fn default() -> Self {
-        Self {
-            // Constant bounds, valid for hdrhistogram (1 ≤ low, 2·low ≤ high, 3 figures).
-            hist: Histogram::new_with_bounds(1, MAX_TRACKED_NS, 3).expect("valid bounds"),
-            buckets: [0; BUCKETS.len() + 1],
-            over_budget: 0,
-            sum_ns: 0,
-            max_ns: 0,
-        }
-    }
-}
-
-impl Tally {
-    /// Records one wake-up `late` after its deadline, in a period of `period` with `work`
-    /// to do.
-    pub fn record(&mut self, late: Duration, work: Duration, period: Duration) {
-        let ns = u64::try_from(late.as_nanos()).unwrap_or(u64::MAX);
-        self.hist.saturating_record(ns);
-        let bucket = BUCKETS
-            .iter()
-            .position(|&(edge, _)| ns < edge)
-            .unwrap_or(BUCKETS.len());
-        self.buckets[bucket] += 1;
-        if !meets_period(late, work, period) {
-            self.over_budget += 1;
-        }
-        self.sum_ns += u128::from(ns);
-        self.max_ns = self.max_ns.max(ns);
-    }
-
-    /// Adds another thread's tally to this one.
-    pub fn merge(&mut self, other: &Tally) {
-        // Both histograms have the same bounds: adding cannot fail.
-        let _ = self.hist.add(&other.hist);
-        for (a, b) in self.buckets.iter_mut().zip(other.buckets) {
-            *a += b;
-        }
-        self.over_budget += other.over_budget;
-        self.sum_ns += other.sum_ns;
-        self.max_ns = self.max_ns.max(other.max_ns);
-    }
-
-    /// The wake-ups recorded.
-    pub fn count(&self) -> u64 {
-        self.hist.len()
-    }
-}
-
-/// What a probe measured (the JSON of `rtcheck --json`).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ProbeReport {
-    pub rate_hz: f64,
-    pub seconds: f64,
-    /// Probe threads.
-    pub threads: usize,
-    /// Whether each thread was pinned to a CPU of its own.
-    pub pinned: bool,
-    /// The policy the threads got (`fifo:49`, `other`; several joined by commas).
-    pub scheduling: String,
-    /// Why they did not get SCHED_FIFO, when it was asked for by default and refused.
-    pub warning: Option<String>,
-    /// The step path a wake-up must leave room for.
-    pub work_ns: u64,
-    /// Periods of all threads.
-    pub periods: u64,
-    /// Wake-ups later than `period − work`.
-    pub over_budget: u64,
-    pub p50_ns: u64,
-    pub p90_ns: u64,
-    pub p99_ns: u64,
-    pub p999_ns: u64,
-    pub max_ns: u64,
-    pub mean_ns: f64,
-    /// Wake-ups per lateness bucket, `<10us` to `>=5ms`.
-    pub buckets: Vec<(String, u64)>,
-}
-
-/// How the threads of one probe were set up.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Setup {
-    pub threads: usize,
-    pub pinned: bool,
-    pub scheduling: String,
-    pub warning: Option<String>,
-}
-
-impl ProbeReport {
-    /// The report of a probe with `opts`, set up as `setup`, that recorded `tally`.
-    pub fn new(opts: &ProbeOpts, setup: Setup, tally: &Tally) -> Self {
-        let q = |q: f64| tally.hist.value_at_quantile(q);
-        let count = tally.count();
-        let labels = BUCKETS.iter().map(|&(_, l)| l).chain([LAST_BUCKET]);
-        Self {
-            rate_hz: opts.rate_hz,
-            seconds: opts.seconds,
-            threads: setup.threads,
-            pinned: setup.pinned,
-            scheduling: setup.scheduling,
-            warning: setup.warning,
-            work_ns: u64::try_from(opts.work.as_nanos()).unwrap_or(u64::MAX),
-            periods: count,
-            over_budget: tally.over_budget,
-            p50_ns: q(0.5),
-            p90_ns: q(0.9),
-            p99_ns: q(0.99),
-            p999_ns: q(0.999),
-            max_ns: tally.max_ns,
-            mean_ns: if count == 0 {
-                0.0
-            } else {
-                tally.sum_ns as f64 / count as f64
-            },
-            buckets: labels
-                .zip(tally.buckets)
-                .map(|(l, n)| (l.to_string(), n))
-                .collect(),
-        }
-    }
-
-    /// The report as text: the setup, the over-budget count, percentiles in µs and the
-    /// buckets as a table with bars.
-    pub fn human(&self) -> String {
-        let us = |ns: f64| ns / 1000.0;
-        let pct = |n: u64| 100.0 * n as f64 / self.periods.max(1) as f64;
-        let placed = if self.pinned {
-            "one pinned per CPU"
-        } else {
-            "unpinned"
-        };
-        let period_us = 1e6 / self.rate_hz;
-        let work_us = us(self.work_ns as f64);
-        let mut out = format!(
-            "wake-up probe: {} thread(s) ({placed}), {} Hz for {} s, scheduling {}\n",
-            self.threads, self.rate_hz, self.seconds, self.scheduling
-        );
-        out += &format!(
-            "periods {}, over budget {} ({:.3} %): woke later than {:.1} us \
-             (period {period_us:.1} us - work {work_us:.1} us)\n",
-            self.periods,
-            self.over_budget,
-            pct(self.over_budget),
-            (period_us - work_us).max(0.0),
-        );
-        out += &format!(
-            "lateness us: p50 {:.1}  p90 {:.1}  p99 {:.1}  p99.9 {:.1}  max {:.1}  mean {:.1}\n",
-            us(self.p50_ns as f64),
-            us(self.p90_ns as f64),
-            us(self.p99_ns as f64),
-            us(self.p999_ns as f64),
-            us(self.max_ns as f64),
-            us(self.mean_ns),
-        );
-        let widest = self
-            .buckets
-            .iter()
-            .map(|(_, n)| *n)
-            .max()
-            .unwrap_or(0)
-            .max(1);
-        out += &format!("  {:<7} {:>12} {:>8}\n", "late", "wake-ups", "%");
-        for (label, n) in &self.buckets {
-            // A bar of up to 40 marks, and one for any non-empty bucket.
-            let marks = (n * 40).div_ceil(widest) as usize;
-            let row = format!(
-                "  {label:<7} {n:>12} {:>8.3} {}",
-                pct(*n),
-                "#".repeat(marks)
-            );
-            out += row.trim_end();
-            out.push('\n');
-        }
-        if let Some(w) = &self.warning {
-            out += &format!("warning: {w}\n");
-        }
-        out
     }
 }
 

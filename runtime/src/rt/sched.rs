@@ -46,8 +46,11 @@ impl RtRequest {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case", tag = "policy", content = "priority")]
 pub enum Scheduling {
+    /// SCHED_FIFO at a priority.
     Fifo(u8),
+    /// SCHED_RR at a priority.
     RoundRobin(u8),
+    /// SCHED_OTHER (normal scheduling).
     Other,
     /// A policy this build does not name (batch, idle, deadline), by number.
     Unknown(i32),
@@ -66,34 +69,44 @@ impl fmt::Display for Scheduling {
 }
 
 impl Scheduling {
+    /// Whether the policy is a realtime one (FIFO or round robin).
     pub fn is_realtime(self) -> bool {
         matches!(self, Self::Fifo(_) | Self::RoundRobin(_))
     }
 }
 
+/// Why a scheduling policy was not applied.
 #[derive(Debug, thiserror::Error)]
 pub enum SchedError {
+    /// A `--rt-priority` above 98.
     #[error("--rt-priority {0}: out of range; allowed 0 (SCHED_OTHER) to 98 (SCHED_FIFO)")]
     OutOfRange(u8),
+    /// The kernel refused SCHED_FIFO.
     #[error(
         "--rt-priority {priority}: SCHED_FIFO refused; allow it with \
          `setcap cap_sys_nice+ep` on the binaries, `ulimit -r {priority}` (RLIMIT_RTPRIO) or run \
          as root, or pass --rt-priority 0"
     )]
     Refused {
+        /// The priority asked for.
         priority: u8,
+        /// The kernel's reason.
         #[source]
         source: std::io::Error,
     },
+    /// A spinning wait asked for at SCHED_FIFO (it would starve its CPU's other processes).
     #[error(
         "--wait spin with SCHED_FIFO: a spinning FIFO thread takes its CPU from every normal \
          process (only RT throttling, 5 % here, is left to them); use --wait event, or \
          --rt-priority 0 to spin at normal priority"
     )]
     SpinningFifo,
+    /// The policy of a process could not be read.
     #[error("reading the scheduling policy of process {pid}: {source}")]
     Query {
+        /// The process.
         pid: i32,
+        /// The kernel's reason.
         #[source]
         source: std::io::Error,
     },

@@ -5,6 +5,7 @@
 //! Between two steps (sensor frame k received, not yet processed) it answers hot-swap
 //! requests ([`SwapRequests`]).
 
+use super::waits;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Result};
@@ -13,13 +14,16 @@ use cpsloop_common::frames::{
 };
 use cpsloop_common::MAX_ORDER;
 
-use super::{check_seq, Poll, Step, Wait};
+use super::late::LateTelemetry;
+use super::sequence::{check_seq, Sequence};
+use super::{Poll, Step, Wait};
 use crate::role::AttackerRole;
 use crate::transport::{FrameRx, FrameTx};
-use crate::{Mode, RoleName};
+use crate::Mode;
 
 /// Where profile-swap requests come from (polled once per step, between two steps).
 pub trait SwapRequests {
+    /// Applies the swap requests that have come since the last call to `role`.
     fn poll(&mut self, role: &mut AttackerRole) -> Result<()>;
 }
 
@@ -34,10 +38,15 @@ impl SwapRequests for NoSwaps {
 
 /// The channels of the attacker.
 pub struct AttackerPorts<SR, ST, CR, AT, T> {
+    /// x from the plant.
     pub sensor_true: SR,
+    /// x̌ = x + ϱ_x to the controller.
     pub sensor_attacked: ST,
+    /// v from the controller.
     pub command: CR,
+    /// v and the injection ϱ_u to the plant.
     pub actuator: AT,
+    /// The attacker's telemetry.
     pub telemetry: T,
 }
 
@@ -59,16 +68,16 @@ enum Phase {
 
 /// The attacker role over its four channels and telemetry, with swap requests from `W`.
 pub struct AttackerRunner<SR, ST, CR, AT, T, W> {
+    /// The attacker's role: the attack profile in force and its timeline.
     pub role: AttackerRole,
     ports: AttackerPorts<SR, ST, CR, AT, T>,
     swaps: W,
     mode: Mode,
     dt: f64,
     now: fn() -> u64,
-    expected: u64,
-    /// Realtime: a true-state frame has come (sequence gaps after it are lost frames; the
-    /// steps before a restarted attacker joined are not).
-    joined: bool,
+    /// The true-state frames' sequence numbers (realtime: the steps before a restarted
+    /// attacker joined are not lost frames).
+    seq: Sequence,
     /// Realtime: commands that answered a sample before the one in progress.
     late_commands: u64,
     /// Realtime: an actuator frame has woken the plant (the first one must).
@@ -80,7 +89,7 @@ pub struct AttackerRunner<SR, ST, CR, AT, T, W> {
     t: AttackerTelemetry,
     /// The telemetry of step k goes out right after the attacked frame of step k + 1, off the
     /// loop's critical path.
-    pending: Option<AttackerTelemetry>,
+    pending: LateTelemetry<AttackerTelemetry>,
 }
 
 impl<SR, ST, CR, AT, T, W> AttackerRunner<SR, ST, CR, AT, T, W>
@@ -92,6 +101,8 @@ where
     T: FrameTx<AttackerTelemetry>,
     W: SwapRequests,
 {
+    /// The attacker `role` at sample period `dt` over `ports`, with swap requests from
+    /// `swaps`; `now` stamps the hops.
     pub fn new(
         role: AttackerRole,
         dt: f64,
@@ -107,15 +118,14 @@ where
             mode,
             dt,
             now,
-            expected: 0,
-            joined: false,
+            seq: Sequence::new("true-state frame", mode),
             late_commands: 0,
             woke_plant: false,
             next_command: None,
             held_v: 0.0,
             phase: Phase::Sensor,
             t: AttackerTelemetry::default(),
-            pending: None,
+            pending: LateTelemetry::new(),
         }
     }
 
@@ -140,13 +150,10 @@ where
 
     /// Sends the pending telemetry, with the frames dropped on purpose until now.
     fn flush(&mut self) -> Result<()> {
-        match self.pending.take() {
-            Some(mut p) => {
-                (p.fault_dropped_sensor, p.fault_dropped_actuator) = self.dropped_on_purpose();
-                self.ports.telemetry.send(&p)
-            }
-            None => Ok(()),
-        }
+        let dropped = self.dropped_on_purpose();
+        self.pending.send(&self.ports.telemetry, |p| {
+            (p.fault_dropped_sensor, p.fault_dropped_actuator) = dropped;
+        })
     }
 
     /// The actuator frame of `out` on its way to the plant; its record is this step's, and
@@ -194,30 +201,17 @@ where
         self.late_commands
     }
 
-    /// Realtime: counts the true-state frames missing before `seq` (the stop frame carries
-    /// the step after the last sample, so a loss at the end counts too).
-    fn count_gap(&mut self, seq: u64) {
-        if self.joined {
-            self.t.lost_frames += seq.saturating_sub(self.expected);
-        }
-        self.joined = true;
-    }
-
     fn on_sensor(&mut self) -> Result<Poll> {
         let Some(f) = self.ports.sensor_true.try_recv()? else {
-            return Ok(Poll::Pending(Wait::Frame {
-                port: 0,
-                what: "true-state frames from the plant",
-                peer: RoleName::Plant,
-            }));
+            return Ok(Poll::Pending(waits::TRUE_STATE));
         };
         let recv = (self.now)();
-        if self.mode == Mode::Realtime {
-            self.count_gap(f.seq);
-        }
+        // Realtime: the stop frame carries the step after the last sample, so a loss at the
+        // end counts too.
+        self.t.lost_frames += self.seq.gap(f.seq);
         if f.flags & FLAG_STOP != 0 {
             self.phase = Phase::Done;
-            if let Some(p) = self.pending.as_mut() {
+            if let Some(p) = self.pending.held_mut() {
                 p.lost_frames = self.t.lost_frames;
             }
             self.ports.sensor_attacked.send(&f)?;
@@ -228,14 +222,7 @@ where
         // Lockstep: a gap breaks the one-frame-per-step protocol. Realtime has no per-step
         // delivery guarantee (a restarted attacker joins at whatever step the plant is at); its
         // misses are the plant's deadline misses.
-        check_seq(self.mode, "true-state frame", self.expected, f.seq)?;
-        let Some(next) = f.seq.checked_add(1) else {
-            anyhow::bail!(
-                "true-state frame with sequence number {}: no frame can follow it; stopping",
-                f.seq
-            );
-        };
-        self.expected = next;
+        self.seq.accept(f.seq)?;
         self.swaps.poll(&mut self.role)?;
         let out = self.role.attack_frame(&f, (self.now)());
         self.t.profile_name = self.role.profile_name();
@@ -287,17 +274,13 @@ where
             Phase::Sensor => self.on_sensor(),
             Phase::Command { seq, xa } => {
                 let Some(c) = self.ports.command.try_recv()? else {
-                    return Ok(Poll::Pending(Wait::Frame {
-                        port: 1,
-                        what: "commands from the controller",
-                        peer: RoleName::Controller,
-                    }));
+                    return Ok(Poll::Pending(waits::COMMAND));
                 };
                 let recv = (self.now)();
                 self.command_arrived(&c);
                 check_seq(self.mode, "command", seq, c.seq)?;
                 self.forward(xa, c.v, c.seq, c.step, c.event != 0, c.stamps, recv)?;
-                self.pending = Some(self.t);
+                self.pending.hold(self.t);
                 self.phase = Phase::Sensor;
                 Ok(Poll::Progress)
             }
@@ -306,7 +289,7 @@ where
                 if let Some(c) = self.ports.command.try_recv()? {
                     let recv = (self.now)();
                     self.command_arrived(&c);
-                    self.late_commands += u64::from(c.seq.saturating_add(1) < self.expected);
+                    self.late_commands += u64::from(c.seq.saturating_add(1) < self.seq.expected());
                     self.t.late_commands = self.late_commands;
                     self.held_v = c.v;
                     self.forward(xa, c.v, c.seq, c.step, true, c.stamps, recv)?;
@@ -316,7 +299,7 @@ where
                         deadline: until,
                     }));
                 }
-                self.pending = Some(self.t);
+                self.pending.hold(self.t);
                 self.phase = Phase::Sensor;
                 Ok(Poll::Progress)
             }
@@ -337,7 +320,7 @@ where
     fn whereabouts(&self) -> String {
         match self.phase {
             Phase::Command { seq, .. } => format!("attacker at step {seq}"),
-            _ => format!("attacker after step {}", self.expected),
+            _ => format!("attacker after step {}", self.seq.expected()),
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The controller's runner: on each attacked-state frame, one controller step; publishes the
 //! command (every step in lockstep, ETM events only in realtime) and its telemetry.
 
+use super::waits;
 use std::time::Duration;
 
 use anyhow::{anyhow, Result};
@@ -9,14 +10,16 @@ use cpsloop_common::frames::{
 };
 use cpsloop_common::scenario::Scenario;
 
-use super::{check_seq, Poll, Step, Wait};
+use super::sequence::Sequence;
+use super::{Poll, Step};
 use crate::role::ControllerRole;
 use crate::transport::{FrameRx, FrameTx};
-use crate::{Mode, RoleName};
+use crate::Mode;
 
 /// The controller role over the attacked-state channel `R`, the command channel `C` and
 /// telemetry `T`.
 pub struct ControllerRunner<R, C, T> {
+    /// The controller's role (the paper's scheme or a baseline).
     pub role: ControllerRole,
     attacked: R,
     command: C,
@@ -24,9 +27,8 @@ pub struct ControllerRunner<R, C, T> {
     mode: Mode,
     n: usize,
     now: fn() -> u64,
-    expected: u64,
-    /// Realtime: an attacked-state frame has come (gaps after it are lost frames).
-    joined: bool,
+    /// The attacked-state frames' sequence numbers.
+    seq: Sequence,
     /// The run's last step (a stop frame there is the planned end).
     steps: u64,
     done: bool,
@@ -43,6 +45,8 @@ where
     C: FrameTx<CommandFrame>,
     T: FrameTx<ControllerTelemetry>,
 {
+    /// The controller of scenario `s` over its attacked-state, command and telemetry
+    /// channels; `now` stamps the hops.
     pub fn new(
         s: &Scenario,
         mode: Mode,
@@ -57,8 +61,7 @@ where
             mode,
             n: s.plant.order,
             now,
-            expected: 0,
-            joined: false,
+            seq: Sequence::new("attacked-state frame", mode),
             steps: s.steps,
             done: false,
             unexpected_stop: None,
@@ -88,11 +91,7 @@ where
             return Ok(Poll::Done);
         }
         let Some(f) = self.attacked.try_recv()? else {
-            return Ok(Poll::Pending(Wait::Frame {
-                port: 0,
-                what: "attacked-state frames from the attacker",
-                peer: RoleName::Attacker,
-            }));
+            return Ok(Poll::Pending(waits::ATTACKED_STATE));
         };
         if f.flags & FLAG_STOP != 0 {
             self.done = true;
@@ -109,20 +108,8 @@ where
         // Lockstep: a gap breaks the one-frame-per-step protocol (the launcher reports the
         // failure). Realtime: the frames of a gap are lost (the plant counts the periods
         // missed); a gap right before the stop frame is not counted, no telemetry follows it.
-        check_seq(self.mode, "attacked-state frame", self.expected, f.seq)?;
-        if self.mode == Mode::Realtime {
-            if self.joined {
-                self.t.lost_frames += f.seq.saturating_sub(self.expected);
-            }
-            self.joined = true;
-        }
-        let Some(next) = f.seq.checked_add(1) else {
-            anyhow::bail!(
-                "attacked-state frame with sequence number {}: no frame can follow it; stopping",
-                f.seq
-            );
-        };
-        self.expected = next;
+        self.t.lost_frames += self.seq.gap(f.seq);
+        self.seq.accept(f.seq)?;
         let mut stamps = f.stamps;
         stamps.controller_recv = (self.now)();
         let rec = self.role.on_attacked(f.step, &f.x[..self.n]);
@@ -152,6 +139,6 @@ where
     }
 
     fn whereabouts(&self) -> String {
-        format!("controller after step {}", self.expected)
+        format!("controller after step {}", self.seq.expected())
     }
 }

@@ -28,15 +28,23 @@ fn no_clock() -> u64 {
 /// process: in-memory queues ([`Memory`], what `sim` uses) or any other transport whose both
 /// ends live in this thread (e.g. Unix datagram socket pairs).
 pub trait Hops {
+    /// Sending end of a sensor channel (x or x̌).
     type SensorTx: FrameTx<SensorFrame>;
+    /// Receiving end of a sensor channel.
     type SensorRx: FrameRx<SensorFrame>;
+    /// Sending end of the command channel (v).
     type CommandTx: FrameTx<CommandFrame>;
+    /// Receiving end of the command channel.
     type CommandRx: FrameRx<CommandFrame>;
+    /// Sending end of the actuator channel (v + ϱ_u).
     type ActuatorTx: FrameTx<ActuatorFrame>;
+    /// Receiving end of the actuator channel.
     type ActuatorRx: FrameRx<ActuatorFrame>;
     /// A new sensor channel (true or attacked state).
     fn sensor(&mut self) -> Result<(Self::SensorTx, Self::SensorRx)>;
+    /// A new command channel.
     fn command(&mut self) -> Result<(Self::CommandTx, Self::CommandRx)>;
+    /// A new actuator channel.
     fn actuator(&mut self) -> Result<(Self::ActuatorTx, Self::ActuatorRx)>;
 }
 
@@ -68,7 +76,9 @@ fn queue<T>() -> (Q<T>, Q<T>) {
 
 /// The three runners of one loop, their channels and the recorder of their telemetry.
 pub struct InProcess<S, H: Hops = Memory> {
+    /// The plant's runner.
     pub plant: PlantRunner<H::SensorTx, H::ActuatorRx, Q<PlantTelemetry>>,
+    /// The attacker's runner (no swaps but the scenario's timeline).
     #[allow(clippy::type_complexity)]
     pub attacker: AttackerRunner<
         H::SensorRx,
@@ -78,12 +88,14 @@ pub struct InProcess<S, H: Hops = Memory> {
         Q<AttackerTelemetry>,
         NoSwaps,
     >,
+    /// The controller's runner.
     pub controller: ControllerRunner<H::SensorRx, H::CommandTx, Q<ControllerTelemetry>>,
     telemetry: (
         Q<PlantTelemetry>,
         Q<AttackerTelemetry>,
         Q<ControllerTelemetry>,
     ),
+    /// The join of the three roles' telemetry into trajectory rows, written to `S`.
     pub recorder: Recorder<S>,
     done: bool,
 }

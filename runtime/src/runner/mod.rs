@@ -12,8 +12,11 @@
 
 mod attacker;
 mod controller;
+mod late;
 pub mod memory;
 mod plant;
+mod sequence;
+pub mod waits;
 
 use std::time::{Duration, Instant};
 
@@ -75,8 +78,11 @@ pub trait Step {
 #[derive(Debug, thiserror::Error)]
 #[error("nothing arrived on {what} for {after:?} (waiting on the {})", peer.name())]
 pub struct Stalled {
+    /// The role whose frames did not come.
     pub peer: RoleName,
+    /// What was waited for ("commands from the controller").
     pub what: &'static str,
+    /// How long the role waited.
     pub after: Duration,
 }
 
@@ -84,6 +90,7 @@ pub struct Stalled {
 pub const STALLED_EXIT_BASE: u8 = 20;
 
 impl Stalled {
+    /// The exit code that names the peer waited on ([`STALLED_EXIT_BASE`] + 0, 1, 2).
     pub fn exit_code(&self) -> u8 {
         STALLED_EXIT_BASE
             + match self.peer {
@@ -112,7 +119,9 @@ impl Stalled {
 /// How a role process waits.
 #[derive(Debug, Clone, Copy)]
 pub struct Timing {
+    /// Lockstep or realtime.
     pub mode: Mode,
+    /// How frame waits wait.
     pub wait: WaitStrategy,
     /// Longest wait for any one frame.
     pub timeout: Duration,
@@ -201,12 +210,4 @@ fn idle(
             Ok(())
         }
     }
-}
-
-/// A sequence number that is not the expected one breaks the lockstep protocol.
-fn check_seq(mode: Mode, what: &str, expected: u64, got: u64) -> Result<()> {
-    if mode == Mode::Lockstep && got != expected {
-        anyhow::bail!("{what} out of sequence: expected {expected}, got {got}");
-    }
-    Ok(())
 }

@@ -6,6 +6,7 @@
 //! (as long as a lockstep frame may take), and its period begins when that answer arrives,
 //! so the roles' start-up (joining, locking memory) is never counted as missed periods.
 
+use super::waits;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Result};
@@ -16,11 +17,13 @@ use cpsloop_common::frames::{
 use cpsloop_common::metrics::beyond_bound;
 use cpsloop_common::scenario::Scenario;
 
-use super::{check_seq, Poll, Step, Wait};
+use super::late::LateTelemetry;
+use super::sequence::check_seq;
+use super::{Poll, Step, Wait};
 use crate::role::{PlantRole, PlantStop};
 use crate::rt::deadline::period_end;
 use crate::transport::{FrameRx, FrameTx};
-use crate::{Mode, RoleName};
+use crate::Mode;
 
 /// Where the plant is within step k.
 enum Phase {
@@ -39,6 +42,7 @@ enum Phase {
 
 /// The plant role over a sensor channel `S`, an actuator channel `A` and telemetry `T`.
 pub struct PlantRunner<S, A, T> {
+    /// The plant's role: the switched system and its integrator.
     pub role: PlantRole,
     sensor: S,
     actuator: A,
@@ -58,7 +62,7 @@ pub struct PlantRunner<S, A, T> {
     phase: Phase,
     /// This step's telemetry, and the previous step's, sent after the next sensor frame.
     t: PlantTelemetry,
-    pending: Option<PlantTelemetry>,
+    pending: LateTelemetry<PlantTelemetry>,
     /// Why the plant failed (the loop was stopped, the run is incomplete).
     failure: Option<String>,
 }
@@ -69,6 +73,8 @@ where
     A: FrameRx<ActuatorFrame>,
     T: FrameTx<PlantTelemetry>,
 {
+    /// The plant of scenario `s` over its sensor, actuator and telemetry channels; `now`
+    /// stamps the hops.
     pub fn new(
         s: &Scenario,
         mode: Mode,
@@ -90,7 +96,7 @@ where
             unanswered: 0,
             phase: Phase::Sample,
             t: PlantTelemetry::default(),
-            pending: None,
+            pending: LateTelemetry::new(),
             failure: None,
         })
     }
@@ -107,10 +113,7 @@ where
     }
 
     fn flush(&mut self) -> Result<()> {
-        match self.pending.take() {
-            Some(p) => self.telemetry.send(&p),
-            None => Ok(()),
-        }
+        self.pending.send(&self.telemetry, |_| {})
     }
 
     /// Ends the run at `step` (time `t`): the stop frame (with `why`, a `FLAG_STOP_*` reason,
@@ -202,7 +205,7 @@ where
         self.t.rejected_frames = self.role.rejected_frames;
         self.t.fault_dropped = self.sensor.dropped_on_purpose();
         self.t.flags = 0;
-        self.pending = Some(self.t);
+        self.pending.hold(self.t);
         self.k += 1;
         self.phase = Phase::Sample;
         Ok(Poll::Progress)
@@ -238,11 +241,7 @@ where
             Phase::Answer { t, .. } if self.mode == Mode::Lockstep => {
                 let t = *t;
                 let Some(a) = self.actuator.try_recv()? else {
-                    return Ok(Poll::Pending(Wait::Frame {
-                        port: 0,
-                        what: "actuator frames from the attacker",
-                        peer: RoleName::Attacker,
-                    }));
+                    return Ok(Poll::Pending(waits::ACTUATOR));
                 };
                 let recv = (self.now)();
                 check_seq(self.mode, "actuator frame", k, a.seq)?;
@@ -262,11 +261,7 @@ where
                 let deadline = match (*deadline, best.is_some()) {
                     (Some(d), _) => d,
                     (None, false) => {
-                        return Ok(Poll::Pending(Wait::Frame {
-                            port: 0,
-                            what: "the first actuator frame (the loop closing)",
-                            peer: RoleName::Attacker,
-                        }));
+                        return Ok(Poll::Pending(waits::FIRST_ACTUATOR));
                     }
                     (None, true) => {
                         // The loop is closed: the clock starts, sample 0's period with it.

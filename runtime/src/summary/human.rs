@@ -53,6 +53,21 @@ impl Summary {
             self.rejected_frames,
             self.lost_frames
         );
+        if let Some(g) = &self.gain_match {
+            let list = |v: &[f64]| v.iter().map(|x| Sig(*x).to_string()).collect::<Vec<_>>();
+            s += &format!(
+                "  baseline gains c^b = [{}] ({}",
+                list(&g.c).join(", "),
+                g.rule
+            );
+            if let (Some(x0), Some(r)) = (&g.x0, &g.reference) {
+                s += &format!(" rule, reference x(0) = [{}], {r}", list(x0).join(", "));
+            }
+            if let Some(phi) = &g.phi_star {
+                s += &format!(", Φ* = [{}]", list(phi).join(", "));
+            }
+            s += ")\n";
+        }
         s += &self.impact_line();
         s += &self.realtime_line();
         s += &self.missing_line();

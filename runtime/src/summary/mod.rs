@@ -116,6 +116,78 @@ impl ByChannel {
     }
 }
 
+/// How the gain-matched baseline got its gains c^b (docs/EQUATIONS.md, "Fair baseline"):
+/// summary.json's `gain_match`, present for `controller = "baseline"` only.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GainMatchSummary {
+    /// `nominal`, `per-start`, or `given` (the scenario's own `params.baseline.c`).
+    pub rule: String,
+    /// The reference run's x(0) (absent for `given`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub x0: Option<Vec<f64>>,
+    /// `unattacked`, `attacked` or `unmatched` (absent for `given`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<String>,
+    /// Φ*: Φ in force at the reference run's last sample, before its update.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phi_star: Option<Vec<f64>>,
+    /// The gains c^b the baseline ran with.
+    pub c: Vec<f64>,
+}
+
+impl GainMatchSummary {
+    /// One line: the rule, the gains and where they came from (under `per-start`, the gains of
+    /// the scenario's own x(0); an ensemble matches again for each start).
+    pub fn describe(&self) -> String {
+        let list = |v: &[f64]| {
+            let items: Vec<String> = v.iter().map(|x| format!("{x:.6}")).collect();
+            format!("[{}]", items.join(", "))
+        };
+        let mut s = format!("{}: c^b = {}", self.rule, list(&self.c));
+        if let (Some(x0), Some(r)) = (&self.x0, &self.reference) {
+            s += &format!(" from x(0) = {} ({r}", list(x0));
+            if let Some(phi) = &self.phi_star {
+                s += &format!(", Φ* = {}", list(phi));
+            }
+            s += ")";
+        }
+        if self.rule == "per-start" {
+            s += "; matched again from every start of an ensemble";
+        }
+        s
+    }
+
+    /// The record of scenario `s` (None unless it runs the gain-matched baseline).
+    pub fn of(s: &Scenario) -> Option<Self> {
+        let c = &s.controller;
+        if c.kind != cpsloop_common::scenario::ControllerKind::Baseline {
+            return None;
+        }
+        let gm = &c.gain_match;
+        let gains = c
+            .params
+            .baseline
+            .c
+            .clone()
+            .unwrap_or_else(|| c.params.c.clone());
+        let Some(reference) = gm.reference else {
+            return Some(Self {
+                rule: "given".into(),
+                c: gains,
+                ..Self::default()
+            });
+        };
+        Some(Self {
+            rule: gm.rule.name().into(),
+            x0: gm.x0.clone(),
+            reference: Some(reference.name().into()),
+            phi_star: gm.phi_star.clone(),
+            c: gains,
+        })
+    }
+}
+
 /// `summary.json`. Reading tolerates absent keys (older files, `sim` summaries without the
 /// multi-process fields): they take their defaults.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -132,6 +204,9 @@ pub struct Summary {
     pub steps: u64,
     pub dt: f64,
     pub seed: u64,
+    /// The gain-matched baseline's rule and gains (absent for every other controller).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gain_match: Option<GainMatchSummary>,
     pub complete: bool,
     /// The run's metrics, at the top level of the JSON object.
     #[serde(flatten)]
@@ -233,6 +308,7 @@ impl Summary {
             steps: s.steps,
             dt: s.dt,
             seed: s.seed,
+            gain_match: GainMatchSummary::of(s),
             complete: true,
             metrics: m.clone(),
             decimate: 1,

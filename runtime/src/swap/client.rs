@@ -27,15 +27,20 @@ use crate::ipc::Ipc;
 pub enum SwapReply {
     /// In force from `step` (t = `t`); `index` is its value in the trajectory's `profile` column.
     Accepted {
+        /// The step from which it is in force.
         step: u64,
+        /// Its time, t = step · dt.
         t: f64,
+        /// Its value in the trajectory's `profile` column.
         index: u32,
+        /// The profile's name.
         profile: String,
         /// The swap pending at the same step that this one replaced: (index, profile name).
         replaced: Option<(u32, String)>,
         /// The profile's windows that are already over at its step (they never act).
         warnings: Vec<String>,
     },
+    /// Refused, with the attacker's reason.
     Refused(String),
 }
 

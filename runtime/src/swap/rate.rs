@@ -2,6 +2,7 @@
 
 use std::time::Instant;
 
+/// A token bucket (the hot-swap service's limit on requests).
 #[derive(Debug, Clone)]
 pub struct RateLimit {
     rate: f64,
@@ -11,6 +12,7 @@ pub struct RateLimit {
 }
 
 impl RateLimit {
+    /// A full bucket of `burst` tokens, refilled at `rate` a second.
     pub fn new(rate: f64, burst: f64) -> Self {
         Self {
             rate,

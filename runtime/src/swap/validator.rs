@@ -20,6 +20,7 @@ pub struct Validator {
 }
 
 impl Validator {
+    /// Starts the validation thread.
     pub fn spawn() -> Result<Self> {
         let (jobs, job_rx) = channel::<Job>();
         let (result_tx, results) = channel::<Outcome>();

@@ -11,8 +11,8 @@ use iceoryx2::prelude::{Node, ZeroCopySend};
 
 use super::link_fault::MustArrive;
 use super::network::{open_session, NetRx, NetTx, NetworkSession};
+use super::opts::TransportOpts;
 use super::wire::WireFrame;
-use super::zenoh_opts::TransportOpts;
 use super::{FrameRx, FrameTx, Offer};
 use crate::ipc::roll_call::Port;
 use crate::ipc::{Ipc, Rx, Tx};
@@ -35,6 +35,7 @@ pub trait DataSender<T>: FrameTx<T> {
     fn ports(&self) -> Vec<Port> {
         Vec::new()
     }
+    /// Connects to new subscribers (nothing to do over a network transport).
     fn update_connections(&self) -> Result<()> {
         Ok(())
     }
@@ -48,6 +49,7 @@ pub trait DataReceiver<T>: FrameRx<T> {
     fn ports(&self) -> Vec<Port> {
         Vec::new()
     }
+    /// Connects to new publishers (nothing to do over a network transport).
     fn update_connections(&self) -> Result<()> {
         Ok(())
     }
@@ -143,6 +145,8 @@ pub struct DataPorts<'a> {
 }
 
 impl<'a> DataPorts<'a> {
+    /// The data ports of `role`: checks `opts` and opens a network session when any of
+    /// `channels` travels over the network.
     pub fn new(
         node: &'a Node<Ipc>,
         loop_id: &'a str,
@@ -166,6 +170,8 @@ impl<'a> DataPorts<'a> {
         })
     }
 
+    /// The sender of `channel` on its transport (behind the link-fault injector where
+    /// `--link-fault` asks for one).
     pub fn tx<T: DataFrame>(&self, channel: Channel) -> Result<DataTx<T>> {
         match (&self.network, self.opts.on_zenoh(channel)) {
             (Some(n), true) => {
@@ -184,6 +190,7 @@ impl<'a> DataPorts<'a> {
         }
     }
 
+    /// The receiver of `channel` on its transport.
     pub fn rx<T: DataFrame>(&self, channel: Channel) -> Result<DataRx<T>> {
         match (&self.network, self.opts.on_zenoh(channel)) {
             (Some(n), true) => Ok(Box::new(NetRx::<T>::new(n.subscriber(channel)?))),
@@ -225,6 +232,6 @@ fn faulty<T: DataFrame>(
     #[cfg(not(feature = "zenoh"))]
     {
         let _ = (tx, channel, f);
-        anyhow::bail!("{}", super::zenoh_opts::NOT_BUILT)
+        anyhow::bail!("{}", super::opts::NOT_BUILT)
     }
 }

@@ -17,7 +17,7 @@ use anyhow::{anyhow, Result};
 use cpsloop_common::naming::Channel;
 
 use super::link_fault::{LinkFault, MustArrive};
-use super::zenoh_opts::DATA_CHANNELS;
+use super::opts::DATA_CHANNELS;
 use super::FrameTx;
 
 /// The drop decisions of one stream: splitmix64 seeded with the fault's seed and the channel,
@@ -29,6 +29,7 @@ pub struct Dropper {
 }
 
 impl Dropper {
+    /// The drop decisions of `fault` on `channel`.
     pub fn new(fault: &LinkFault, channel: Channel) -> Self {
         let lane = DATA_CHANNELS
             .iter()
@@ -61,7 +62,9 @@ impl Dropper {
 /// Frames sent and dropped on one faulty link.
 #[derive(Debug, Default)]
 pub struct FaultCounts {
+    /// Frames sent.
     pub sent: AtomicU64,
+    /// Frames dropped on purpose.
     pub dropped: AtomicU64,
 }
 

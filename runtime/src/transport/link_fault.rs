@@ -7,7 +7,7 @@ use std::time::Duration;
 use cpsloop_common::frames::{ActuatorFrame, CommandFrame, SensorFrame, FLAG_STOP};
 use cpsloop_common::naming::Channel;
 
-use super::zenoh_opts::{TransportOptError, DATA_CHANNELS};
+use super::opts::{TransportOptError, DATA_CHANNELS};
 
 /// Longest delay `--link-fault` accepts.
 pub const MAX_DELAY: Duration = Duration::from_secs(10);
@@ -17,6 +17,7 @@ pub const DEFAULT_SEED: u64 = 1;
 
 /// A frame the fault layer never drops (it may still delay it).
 pub trait MustArrive {
+    /// True when the frame must reach its receiver (default: false).
     fn must_arrive(&self) -> bool {
         false
     }
@@ -39,6 +40,7 @@ pub struct LinkFault {
     /// How long after its send a frame is delivered (at least; the sender thread's wake-up
     /// adds some µs).
     pub delay: Duration,
+    /// The seed of the drop decisions (a run with the same seed drops the same frames).
     pub seed: u64,
 }
 

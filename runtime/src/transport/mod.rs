@@ -12,15 +12,16 @@ pub mod data_ports;
 pub mod fault;
 pub mod iceoryx2;
 pub mod link_fault;
+pub(crate) mod local_hub;
 pub mod memory;
 pub mod network;
+pub mod opts;
 pub mod uds;
 pub mod wire;
 #[cfg(feature = "zenoh")]
 pub mod zenoh;
 #[cfg(feature = "zenoh")]
 mod zenoh_config;
-pub mod zenoh_opts;
 #[cfg(feature = "zenoh")]
 pub mod zenoh_peers;
 #[cfg(all(test, feature = "zenoh"))]
@@ -33,6 +34,7 @@ use anyhow::Result;
 /// What became of a frame offered to a channel that may be full.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Offer {
+    /// The frame was sent.
     Sent,
     /// The receiver's queue was full: the frame was not delivered, the sender keeps it.
     Full,
@@ -40,6 +42,7 @@ pub enum Offer {
 
 /// Sends frames of type T on one channel.
 pub trait FrameTx<T> {
+    /// Sends `frame`.
     fn send(&self, frame: &T) -> Result<()>;
     /// Sends `frame` unless the receiver's queue is full (a telemetry channel that never
     /// waits); a channel that is never full sends.

@@ -4,7 +4,7 @@
 //! ([`NetTx`], [`NetRx`]) are written once for all of them.
 //!
 //! Adding a transport is one file implementing [`NetworkSession`] and one line in
-//! [`open_session`] (and its name in [`super::zenoh_opts::TransportKind`]). Zenoh is the one
+//! [`open_session`] (and its name in [`super::opts::TransportKind`]). Zenoh is the one
 //! transport today, built with the `zenoh` cargo feature.
 
 use std::cell::RefCell;
@@ -14,8 +14,8 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use cpsloop_common::naming::Channel;
 
+use super::opts::TransportOpts;
 use super::wire::WireFrame;
-use super::zenoh_opts::TransportOpts;
 use super::{FrameRx, FrameTx};
 
 /// One role's session on a network transport, opening its data channels.
@@ -70,7 +70,7 @@ pub fn open_session(
     #[cfg(not(feature = "zenoh"))]
     {
         let _ = (opts, loop_id, role);
-        anyhow::bail!("{}", super::zenoh_opts::NOT_BUILT)
+        anyhow::bail!("{}", super::opts::NOT_BUILT)
     }
 }
 
@@ -81,12 +81,14 @@ pub struct NetTx<T> {
 }
 
 impl<T> NetTx<T> {
+    /// A typed sender over the byte sender `inner`.
     pub fn new(inner: Box<dyn BytesTx>) -> Self {
         Self {
             inner,
             _frame: PhantomData,
         }
     }
+    /// Matching subscribers (over a network: 1 when any matches).
     pub fn subscribers(&self) -> usize {
         self.inner.subscribers()
     }
@@ -108,12 +110,14 @@ pub struct NetRx<T> {
 }
 
 impl<T: WireFrame> NetRx<T> {
+    /// A typed receiver over the byte receiver `inner`.
     pub fn new(inner: Box<dyn BytesRx>) -> Self {
         Self {
             inner,
             pending: RefCell::new(None),
         }
     }
+    /// Publishers seen (their liveliness tokens).
     pub fn publishers(&self) -> usize {
         self.inner.publishers()
     }

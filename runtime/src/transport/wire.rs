@@ -8,14 +8,24 @@ use cpsloop_common::frames::{ActuatorFrame, CommandFrame, HopStamps, SensorFrame
 /// A frame that could not be decoded.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum WireError {
+    /// A frame of the wrong length.
     #[error("{frame}: {got} bytes, expected {expected}")]
     Length {
+        /// The frame type.
         frame: &'static str,
+        /// Its length on the wire.
         expected: usize,
+        /// The bytes received.
         got: usize,
     },
+    /// A frame whose order n is above [`MAX_ORDER`].
     #[error("{frame}: order n = {n} is above the largest, {MAX_ORDER}")]
-    Order { frame: &'static str, n: u32 },
+    Order {
+        /// The frame type.
+        frame: &'static str,
+        /// The order it carries.
+        n: u32,
+    },
 }
 
 /// A frame with a fixed little-endian encoding of [`WireFrame::LEN`] bytes.

@@ -19,8 +19,8 @@ use zenoh::sample::{Sample, SampleKind};
 use zenoh::{Session, Wait};
 
 use super::network::{BytesRx, BytesTx, NetRx, NetTx, NetworkSession};
+use super::opts::{zenoh_why, TransportOpts};
 use super::wire::WireFrame;
-use super::zenoh_opts::{zenoh_why, TransportOpts};
 use super::zenoh_peers::{alive_key, publisher_key, Change, Peers};
 
 /// Frames a subscriber queues before Zenoh's reception blocks (back-pressure).
@@ -35,14 +35,20 @@ const CLOSE_BOUND: Duration = Duration::from_millis(500);
 /// Errors of opening a session or declaring on it.
 #[derive(Debug, thiserror::Error)]
 pub enum ZenohError {
+    /// A bad transport option.
     #[error(transparent)]
-    Options(#[from] super::zenoh_opts::TransportOptError),
+    Options(#[from] super::opts::TransportOptError),
+    /// The session did not open (Zenoh's reason).
     #[error("opening the zenoh session: {0}")]
     Open(String),
+    /// A publisher, subscriber or token could not be declared.
     #[error("declaring {what} on {key}: {why}")]
     Declare {
+        /// What was declared.
         what: &'static str,
+        /// The key expression.
         key: String,
+        /// Zenoh's reason.
         why: String,
     },
 }

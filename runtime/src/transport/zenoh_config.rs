@@ -1,7 +1,7 @@
 //! The Zenoh session's configuration from the transport options (`--zenoh-config`,
 //! `--zenoh-connect`, `--zenoh-listen`; docs/zenoh.md).
 
-use super::zenoh_opts::{zenoh_why, TransportOptError, TransportOpts};
+use super::opts::{zenoh_why, TransportOptError, TransportOpts};
 
 /// How a session retries a connect endpoint that does not answer yet (ms).
 const CONNECT_RETRY: &str =

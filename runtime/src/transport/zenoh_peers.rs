@@ -1,6 +1,6 @@
 //! What a Zenoh session sees of its loop through liveliness tokens: each role's session
 //! declares `cpsloop/<id>/alive/<role>/<zid>`, each publisher `cpsloop/<id>/pub/<channel>/<zid>`.
-//! There is no roll call over Zenoh (README "Beyond one machine"): these tokens are how a
+//! There is no roll call over Zenoh (docs/zenoh.md): these tokens are how a
 //! role sees its peers come and go, and how a second publisher on a channel is detected.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -34,11 +34,14 @@ pub struct Peers {
 /// A token that appeared or went.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Change {
+    /// The token appeared.
     Put,
+    /// The token went.
     Delete,
 }
 
 impl Peers {
+    /// What the sessions of loop `loop_id` see (nothing yet).
     pub fn new(loop_id: &str) -> Self {
         Self {
             prefix: format!("{ROOT}/{loop_id}/"),

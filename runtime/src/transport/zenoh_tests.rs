@@ -5,8 +5,8 @@ use std::time::{Duration, Instant};
 use cpsloop_common::frames::CommandFrame;
 use cpsloop_common::naming::Channel;
 
+use super::opts::{TransportKind, TransportOpts};
 use super::zenoh::ZenohLoop;
-use super::zenoh_opts::{TransportKind, TransportOpts};
 use super::{FrameRx, FrameTx};
 
 fn opts(listen: Option<&str>, connect: Option<&str>) -> TransportOpts {

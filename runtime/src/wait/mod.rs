@@ -141,10 +141,21 @@ impl<'a> FrameWait<'a> {
 /// Why [`poll_until`] gave up.
 #[derive(Debug, thiserror::Error)]
 pub enum PollError {
+    /// The condition did not hold in time.
     #[error("{what} did not happen within {after:?}")]
-    Timeout { what: String, after: Duration },
+    Timeout {
+        /// What was waited for.
+        what: String,
+        /// How long.
+        after: Duration,
+    },
+    /// Termination was requested.
     #[error("termination requested while waiting for {what}")]
-    Shutdown { what: String },
+    Shutdown {
+        /// What was waited for.
+        what: String,
+    },
+    /// The check itself failed.
     #[error(transparent)]
     Failed(#[from] anyhow::Error),
 }

@@ -60,6 +60,15 @@ impl Scenario {
         if (2..=MAX_ORDER).contains(&n) {
             validate_controller(e, &self.controller.params, n);
         }
+        if let Some(x0) = &self.controller.gain_match.x0 {
+            if x0.len() != n || x0.iter().any(|x| !x.is_finite()) {
+                e.push(ConfigError::new(
+                    "controller.gain_match.x0",
+                    num_list(x0),
+                    format!("{n} finite numbers (the reference run's x(0), one per state)"),
+                ));
+            }
+        }
         errs.into_result()
     }
 }
