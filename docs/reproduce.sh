@@ -8,7 +8,7 @@
 #
 # Writes run folders under $OUT, the console output to $OUT/measured.txt, and the committed
 # images and tables to docs/figures/, then reruns every claim of docs/claims.toml (a drift
-# fails the script). About 30 minutes on 2 CPUs.
+# fails the script). About 75 minutes on 2 CPUs (about 40 for the runs, 35 for the claims).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -79,6 +79,37 @@ cp "$out/resilience"/*.png "$out/resilience/resilience.md" "$out/resilience/resi
 for of in tuned paper-free; do
   "$bin" ablate --of "$of" --against paper --out "$out/ablate-$of" | tee -a "$log"
   cp "$out/ablate-$of/ablation.md" "$figs/ablation-$of.md"
+done
+
+# 6b. Which mechanism does the work: each named part of the scheme switched off alone, under
+#     no attack, the paper attack and every attack family, on the same starts (about 8 minutes).
+"$bin" ablate --mechanisms --samples "$samples" --radius 1 --out "$out/mechanisms" | tee -a "$log"
+cp "$out/mechanisms/mechanisms.md" "$out/mechanisms/mechanisms.csv" "$figs/"
+
+# 6c. Robustness: the paper attack x1, x2, x3 at four timings (1 ms x 40000, the 20 s reading
+#     0.5 ms x 40000, 0.5 ms x 80000, 2 ms x 20000) for every controller, signed included; the
+#     same run sweeps actuator reversal (actuator-gain, m = 1.1 ... 3) for the sign-keeping law
+#     (about 6 minutes). Then the grid over [-2, 2]^2 with band threshold 0.02 (about 4 minutes).
+"$bin" resilience --family actuator-gain --magnitudes 0,1.1,1.5,2,2.5,3 \
+  --controller paper,baseline,baseline-tuned,signed --paper-scales 1,2,3 \
+  --samples "$samples" --out "$out/robustness" | tee -a "$log"
+"$bin" resilience --family actuator-gain --magnitudes 0 --paper-scales 1,2,3 \
+  --samples "$samples" --box 2 --band-threshold 0.02 --out "$out/robustness-box2" | tee -a "$log"
+mkdir -p "$figs/robustness"
+cp "$out/robustness/resilience.md" "$figs/robustness/robustness.md"
+cp "$out/robustness/robustness.csv" "$out/robustness/resilience.csv" "$figs/robustness/"
+cp "$out/robustness/resilience_actuator-gain.png" "$figs/robustness/"
+cp "$out/robustness-box2/resilience.md" "$figs/robustness/robustness-box2.md"
+cp "$out/robustness-box2/robustness.csv" "$figs/robustness/robustness-box2.csv"
+
+# 6d. Beyond the paper: the sign-keeping law's gain c_n scanned under actuator reversal
+#     (about a minute each).
+mkdir -p "$figs/signed"
+for cn in 1.311 5 20 35 70; do
+  "$bin" resilience --family actuator-gain --magnitudes 1.1,1.5,2,2.5,3 --controller signed \
+    --samples "$samples" --set "controller.params.c=[0.5737,$cn]" --out "$out/signed-cn-$cn" \
+    | tee -a "$log"
+  cp "$out/signed-cn-$cn/resilience.md" "$figs/signed/cn-$cn.md"
 done
 
 # 7. The tuned run as three processes (lockstep): its trajectory must equal the sim's.

@@ -6,6 +6,7 @@
 //! the loop builds the plain types directly.
 #![warn(missing_docs)]
 
+mod input;
 mod options;
 mod role;
 mod role_record;
@@ -22,6 +23,7 @@ use cpsloop_runtime::ipc::WaitStrategy;
 use cpsloop_runtime::load::{parse_set, ScenarioOpts};
 use cpsloop_runtime::Mode;
 
+pub use input::{parse_attack, parse_scenario_path, parse_seconds, read_input, MAX_INPUT_BYTES};
 pub use options::{parse_mcap_path, RealtimeArgs, RecordArgs, TelemetryBatchArg, TrajectoryArgs};
 pub use role::{init_logging, role_binary_main, role_main, RoleCli, BUILD_ID_FLAG};
 pub use run::RunCli;
@@ -96,15 +98,15 @@ mirror_enum!(
 /// Options that choose and override the scenario (shared by `sim`, `run` and the roles).
 #[derive(Debug, Clone, Default, Args)]
 pub struct ScenarioArgs {
-    /// Scenario file (TOML) merged over the built-in paper example.
-    #[arg(long, value_name = "FILE")]
+    /// Scenario file (TOML, at most 1 MiB) merged over the built-in paper example.
+    #[arg(long, value_name = "FILE", value_parser = parse_scenario_path)]
     pub scenario: Option<PathBuf>,
     /// Controller preset: paper (section IV verbatim), paper-free (every printed number kept,
     /// the unprinted ones searched) or tuned (anything but Φ(0) = 0 searched).
     #[arg(long, value_name = "paper|paper-free|tuned")]
     pub preset: Option<String>,
     /// Attack profile: a built-in name (see `cpsloop attack list`) or a profile file.
-    #[arg(long, value_name = "NAME|FILE")]
+    #[arg(long, value_name = "NAME|FILE", value_parser = parse_attack)]
     pub attack: Option<String>,
     /// Event-trigger strategy.
     #[arg(long, value_enum)]

@@ -39,7 +39,8 @@ pub struct RoleCli {
     pub record: Option<Option<PathBuf>>,
     /// Longest wait for any one frame or connection, in seconds (the connection waits before
     /// step 0 take at least 5 s).
-    #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
+    #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS",
+          value_parser = crate::parse_seconds)]
     pub timeout: f64,
     /// Attacker: log accepted hot swaps to FILE, and put back the swaps already in it (a
     /// restarted attacker resumes the profile in force and the pending swaps).

@@ -37,7 +37,8 @@ pub struct RunCli {
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Longest wait of any role for one frame, in seconds.
-    #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS")]
+    #[arg(long, default_value_t = DEFAULT_TIMEOUT_S, value_name = "SECONDS",
+          value_parser = crate::parse_seconds)]
     pub timeout: f64,
     /// Restart this role if it crashes (realtime mode; only `attacker`), up to 3 times.
     #[arg(long, value_name = "ROLE", value_parser = ["attacker"])]

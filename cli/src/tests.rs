@@ -105,3 +105,18 @@ fn a_role_without_options_is_the_library_default() {
     let default = RoleArgs::new("x");
     assert_eq!(format!("{parsed:?}"), format!("{default:?}"));
 }
+
+#[test]
+fn a_link_fault_key_given_twice_and_a_timeout_not_finite_are_refused() {
+    let refused = |args: &[&str]| match Run::try_parse_from(args) {
+        Ok(_) => panic!("{args:?} accepted"),
+        Err(e) => e.to_string(),
+    };
+    let e = refused(&["run", "--link-fault", "command:loss=0.1,loss=0.2"]);
+    assert!(e.contains("loss given twice"), "{e}");
+    assert!(Run::try_parse_from(["run", "--link-fault", "command:loss=0.1,delay=1ms"]).is_ok());
+    for t in ["nan", "inf", "0"] {
+        let e = refused(&["run", "--timeout", t]);
+        assert!(e.contains("finite positive number of seconds"), "{t}: {e}");
+    }
+}

@@ -6,7 +6,7 @@ use clap::Args;
 use cpsloop_common::naming::Channel;
 use cpsloop_runtime::transport::link_fault::{parse_link_fault, LinkFault};
 use cpsloop_runtime::transport::opts::{
-    parse_data_channel, parse_endpoint, TransportKind, TransportOpts,
+    parse_data_channel, parse_endpoint, TransportKind, TransportOptError, TransportOpts,
 };
 
 crate::mirror_enum!(TransportArg => TransportKind { Iceoryx2, Zenoh });
@@ -44,7 +44,30 @@ pub struct TransportArgs {
 pub struct FaultArg(Vec<(Channel, LinkFault)>);
 
 fn link_fault(s: &str) -> Result<FaultArg, String> {
+    once_each_key(s).map_err(|e| e.to_string())?;
     parse_link_fault(s).map(FaultArg).map_err(|e| e.to_string())
+}
+
+/// Fails when `--link-fault CHANNEL:K=V,…` gives a key twice (`loss=0.1,loss=0.2`: which
+/// one was meant is not for the parser to guess).
+fn once_each_key(s: &str) -> Result<(), TransportOptError> {
+    let spec = s.split_once(':').map_or("", |(_, spec)| spec);
+    let keys: Vec<&str> = spec
+        .split(',')
+        .filter_map(|item| item.split_once('=').map(|(k, _)| k))
+        .collect();
+    match keys
+        .iter()
+        .enumerate()
+        .find(|(i, k)| keys[..*i].contains(k))
+    {
+        Some((_, key)) => Err(TransportOptError::Value {
+            option: "--link-fault",
+            value: s.into(),
+            allowed: format!("{key} given twice: each of loss, delay, seed at most once"),
+        }),
+        None => Ok(()),
+    }
 }
 
 fn channel(s: &str) -> Result<Channel, String> {

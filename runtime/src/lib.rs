@@ -78,6 +78,8 @@
 //! `Default` is what `cpsloop run` does without options). `examples/embed_sim.rs` and
 //! `examples/custom_attack.rs` are complete programs.
 
+#![warn(missing_docs)]
+
 /// The identity of this build of the loop's code (a hash of its sources and build profile):
 /// the launcher starts a role binary only when the binary reports the same id.
 pub const BUILD_ID: &str = env!("CPSLOOP_BUILD_ID");

@@ -20,7 +20,9 @@ pub struct ScenarioOpts {
     pub preset: Option<String>,
     /// Attack profile: a built-in name or a profile file.
     pub attack: Option<String>,
+    /// Event-trigger strategy (the scenario's `etm`).
     pub etm: Option<EtmKind>,
+    /// Controller kind (the scenario's `controller.kind`).
     pub controller: Option<ControllerKind>,
     /// Number of sample steps.
     pub steps: Option<u64>,

@@ -18,8 +18,10 @@ use crate::Loaded;
 /// What a sim produced besides its rows.
 #[derive(Debug, Clone)]
 pub struct SimResult {
+    /// The run's metrics.
     pub metrics: RunMetrics,
-    pub rejected_frames: u64,
+    /// Frames the plant and the controller refused (summary.json's `rejected_frames`).
+    pub(crate) rejected_frames: u64,
     /// Attack-profile swaps (from the scenario's timeline).
     pub swaps: Vec<crate::summary::Swap>,
     /// Why the run failed (the plant stopped the loop on an error, or it was interrupted;
@@ -31,7 +33,9 @@ pub struct SimResult {
 /// stop (e.g. "SIGINT (Ctrl-C)"); `progress` gets the rows recorded so far, every
 /// [`PROGRESS_EVERY`] steps.
 pub struct SimControl<'a> {
+    /// Asked between steps: `Some(why)` stops the sim.
     pub stop: &'a dyn Fn() -> Option<&'static str>,
+    /// Gets the number of rows recorded so far.
     pub progress: &'a dyn Fn(u64),
 }
 

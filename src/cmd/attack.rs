@@ -38,18 +38,19 @@ pub struct StatusArgs {
     #[arg(long, value_name = "FILE")]
     pub token_file: Option<PathBuf>,
     /// Longest wait for the attacker's answer, in seconds.
-    #[arg(long, default_value_t = 5.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = 5.0, value_name = "SECONDS",
+          value_parser = crate::cli::parse_seconds)]
     pub timeout: f64,
 }
 
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// A profile file (or a built-in name).
-    #[arg(value_name = "FILE")]
+    #[arg(value_name = "FILE", value_parser = crate::cli::parse_attack)]
     pub profile: String,
     /// Scenario file whose n, dt, T and seed the profile is checked for (default: the built-in
     /// paper example).
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", value_parser = crate::cli::parse_scenario_path)]
     pub scenario: Option<PathBuf>,
     /// Check it as swapped in at t = T seconds: warn about windows already over by then
     /// (windows count seconds of the run, not of the profile).
@@ -69,7 +70,7 @@ fn warn_windows_in_past(spec: &cpsloop_common::profile::AttackProfileSpec, t: f6
 #[derive(Debug, Args)]
 pub struct SetArgs {
     /// A built-in name (see `cpsloop attack list`) or a profile file.
-    #[arg(value_name = "NAME|FILE")]
+    #[arg(value_name = "NAME|FILE", value_parser = crate::cli::parse_attack)]
     pub profile: String,
     /// Loop id of the running loop (`cpsloop run --loop ID`).
     #[arg(long = "loop", value_name = "ID")]
@@ -85,7 +86,8 @@ pub struct SetArgs {
     #[arg(long, value_name = "FILE")]
     pub token_file: Option<PathBuf>,
     /// Longest wait for the attacker's answer, in seconds.
-    #[arg(long, default_value_t = 5.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = 5.0, value_name = "SECONDS",
+          value_parser = crate::cli::parse_seconds)]
     pub timeout: f64,
 }
 

@@ -16,6 +16,36 @@ use cpsloop_runtime::launcher::RunArgs;
 use cpsloop_runtime::load::Loaded;
 use cpsloop_runtime::tap::Tap;
 
+/// Fails, in one line naming `--record`, the file and what is allowed, unless the folder of
+/// `path` exists and this user may create files in it: checked before a run starts, so that
+/// a recording that could not be written leaves no run folder and starts no role.
+pub fn check_record_path(path: &Path) -> Result<()> {
+    use rustix::fs::{access, Access};
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let why = match std::fs::metadata(dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            format!("the folder {} does not exist", dir.display())
+        }
+        Err(e) => format!("the folder {}: {e}", dir.display()),
+        Ok(m) if !m.is_dir() => format!("{} is not a folder", dir.display()),
+        Ok(_) => match access(dir, Access::WRITE_OK | Access::EXEC_OK) {
+            Ok(()) => return Ok(()),
+            Err(e) => format!(
+                "the folder {} is not writable ({})",
+                dir.display(),
+                std::io::Error::from(e)
+            ),
+        },
+    };
+    anyhow::bail!(
+        "--record {:?}: {why}; allowed: a file in an existing folder this user may write",
+        path.display().to_string()
+    )
+}
+
 /// The recording of a sim into `path` (no latency: the in-process loop has no transport).
 pub fn start_sim(loaded: &Loaded, path: &Path) -> Result<(Recording, Box<dyn Tap>)> {
     let info = RunInfo::new(
@@ -89,7 +119,8 @@ pub struct RecordLoopArgs {
     #[arg(long, value_name = "FILE")]
     pub token_file: Option<PathBuf>,
     /// Longest wait for the loop's processes to appear, in seconds.
-    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = 10.0, value_name = "SECONDS",
+          value_parser = crate::cli::parse_seconds)]
     pub timeout: f64,
     /// The scenario recorded when the loop's plant publishes none (a launcher's loop, or one
     /// joined after step 0).

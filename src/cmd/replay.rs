@@ -28,7 +28,8 @@ pub struct ReplayArgs {
     #[arg(long, default_value_t = 1.0, value_name = "X")]
     pub speed: f64,
     /// Without --role: longest wait for the subscribers, and for room in their queues (s).
-    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = 10.0, value_name = "SECONDS",
+          value_parser = crate::cli::parse_seconds)]
     pub timeout: f64,
     /// Change a key of the recorded scenario for the replayed role (e.g. a controller
     /// parameter, to see where its outputs part from the recording); repeatable.

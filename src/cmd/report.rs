@@ -19,7 +19,7 @@ pub struct ReportArgs {
     pub baseline: Option<PathBuf>,
     /// The run's scenario file for the simulated baseline (default: DIR/scenario.toml, which
     /// `sim` and `run` write; needed only for older run folders without one).
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", value_parser = crate::cli::parse_scenario_path)]
     pub scenario: Option<PathBuf>,
     /// Skip Fig. 7.
     #[arg(long)]

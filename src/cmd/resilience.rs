@@ -33,7 +33,8 @@ pub struct ResilienceArgs {
     /// Frequencies ω in rad/s for every family that has one (default: each family's own).
     #[arg(long, value_name = "LIST")]
     pub omegas: Option<String>,
-    /// Controllers, comma-separated (default: every value `--controller` accepts).
+    /// Controllers, comma-separated (default: paper, baseline, baseline-tuned; `signed`, beyond
+    /// the paper, only when named).
     #[arg(long, value_name = "LIST")]
     pub controller: Option<String>,
     /// Controller presets, comma-separated.
@@ -52,7 +53,7 @@ pub struct ResilienceArgs {
     #[arg(long, default_value_t = 0.05)]
     pub band_threshold: f64,
     /// Scenario file (TOML) merged over the built-in paper example.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", value_parser = crate::cli::parse_scenario_path)]
     pub scenario: Option<PathBuf>,
     /// Number of sample steps of every run.
     #[arg(long)]

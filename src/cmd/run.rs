@@ -62,6 +62,11 @@ fn parse_wait(s: &str) -> Result<f64, String> {
 pub fn run_cli(cmd: RunCmd) -> Result<ExitCode> {
     let record = cmd.run.recording.record.clone();
     let latency_csv = cmd.latency_csv || record.is_some();
+    // Before the live view, the run folder and the roles: a recording that cannot be
+    // written is refused with nothing started or created.
+    if let Some(path) = &record {
+        super::record::check_record_path(path)?;
+    }
     let live = start_live(&cmd.foxglove)?;
     let outputs = RunOutputs {
         mcap: record.as_deref(),
@@ -98,7 +103,10 @@ pub fn start_live(f: &FoxgloveArgs) -> Result<Option<Server>> {
         rate_hz: f.foxglove_rate,
         ..Options::default()
     };
-    let server = Server::start(addr, opts).with_context(|| format!("--foxglove {addr}"))?;
+    // The server's error already ends with its cause: `{e}` alone says it once.
+    let server = Server::start(addr, opts).map_err(|e| {
+        anyhow::anyhow!("--foxglove {addr}: {e}; allowed: a free port (or a PORT alone)")
+    })?;
     println!(
         "  foxglove: ws://{} (at most {} steps/s shown)",
         server.local_addr(),

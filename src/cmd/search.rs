@@ -151,8 +151,10 @@ fn describe(c: &Candidate) -> String {
     }
 }
 
-fn best_toml(space: &Space, args: &SearchArgs, c: &Candidate) -> Result<String> {
+/// The best candidate as a scenario file: the attack it was searched under and its controller.
+fn best_toml(space: &Space, args: &SearchArgs, attack: &str, c: &Candidate) -> Result<String> {
     let mut t = toml::Table::new();
+    t.insert("attack".into(), toml::Value::String(attack.to_string()));
     let mut controller = toml::Table::new();
     controller.insert("kind".into(), toml::Value::String(space.controller.clone()));
     controller.insert("preset".into(), toml::Value::String(space.preset.clone()));
@@ -179,16 +181,7 @@ pub fn run(args: SearchArgs) -> Result<ExitCode> {
     let n = loaded.scenario.plant.order;
     let r = args.radius;
     let states = Starts::cube_grid(n, args.grid, r)?;
-    // Screen on the box's corners, edge midpoints and centre (the hardest starts first).
-    let g = args.grid;
-    let axis = [0, g / 2, g.saturating_sub(1)];
-    let screen: Vec<usize> = if n == 2 && !args.no_screen {
-        axis.iter()
-            .flat_map(|&i| axis.iter().map(move |&j| i * g + j))
-            .collect()
-    } else {
-        Vec::new()
-    };
+    let screen = screen_starts(n, args.grid, args.no_screen);
     let targets = Targets {
         tx_target: args.tx_target,
         band_target: args.band_target,
@@ -225,16 +218,41 @@ pub fn run(args: SearchArgs) -> Result<ExitCode> {
     };
     write_atomic(
         &args.out.join("best.toml"),
-        best_toml(&space, &args, b)?.as_bytes(),
+        best_toml(&space, &args, &loaded.scenario.attack, b)?.as_bytes(),
     )?;
+    let how = format!(
+        "{} candidates ({} % exploration, seed {}), each on a {g}×{g} grid of x(0) over [−{r}, {r}]², attack `{}`; {:.0} s on {} threads.",
+        cands.len(), (100.0 * cfg.explore).round(), cfg.seed, loaded.scenario.attack,
+        started.elapsed().as_secs_f64(), cfg.jobs, g = args.grid
+    );
+    let md = search_md(&space, &how, &cands, b)?;
+    write_atomic(&args.out.join("search.md"), md.as_bytes())?;
+    print!("{md}");
+    println!(
+        "wrote {0}/search.md, search.csv and best.toml",
+        args.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The screening starts (indices into the grid): the box's corners, edge midpoints and centre
+/// (the hardest starts first); none where the plant is not planar or `--no-screen`.
+fn screen_starts(n: usize, g: usize, no_screen: bool) -> Vec<usize> {
+    let axis = [0, g / 2, g.saturating_sub(1)];
+    if n == 2 && !no_screen {
+        axis.iter()
+            .flat_map(|&i| axis.iter().map(move |&j| i * g + j))
+            .collect()
+    } else {
+        Vec::new()
+    }
+}
+
+/// search.md: how the search ran (`how`), its start and best candidates, parameter by parameter.
+fn search_md(space: &Space, how: &str, cands: &[Candidate], b: &Candidate) -> Result<String> {
     let mut md = String::new();
     writeln!(md, "# Search `{}`\n\n{}\n", space.name, space.description)?;
-    writeln!(
-        md,
-        "{} candidates ({} % exploration, seed {}), each on a {g}×{g} grid of x(0) over [−{r}, {r}]², attack `{}`; {:.0} s on {} threads.\n",
-        cands.len(), (100.0 * cfg.explore).round(), cfg.seed, loaded.scenario.attack,
-        started.elapsed().as_secs_f64(), cfg.jobs
-    )?;
+    writeln!(md, "{how}\n")?;
     writeln!(md, "Start (candidate 0): {}\n", describe(&cands[0]))?;
     writeln!(
         md,
@@ -260,11 +278,5 @@ pub fn run(args: SearchArgs) -> Result<ExitCode> {
             b.values[i]
         )?;
     }
-    write_atomic(&args.out.join("search.md"), md.as_bytes())?;
-    print!("{md}");
-    println!(
-        "wrote {0}/search.md, search.csv and best.toml",
-        args.out.display()
-    );
-    Ok(ExitCode::SUCCESS)
+    Ok(md)
 }

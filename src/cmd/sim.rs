@@ -24,6 +24,9 @@ pub struct SimArgs {
 }
 
 pub fn run(args: SimArgs) -> Result<ExitCode> {
+    if let Some(path) = &args.recording.record {
+        super::record::check_record_path(path)?;
+    }
     let loaded = args.scenario.opts().load()?;
     let dir = args.out.unwrap_or_else(|| PathBuf::from("out/sim"));
     // Ctrl-C stops the loop between two steps; what ran is written, marked incomplete.

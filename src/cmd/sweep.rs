@@ -64,7 +64,7 @@ pub struct SweepArgs {
 #[derive(Debug, Clone, Args)]
 pub struct CommonArgs {
     /// Scenario file (TOML) merged over the built-in paper example.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", value_parser = crate::cli::parse_scenario_path)]
     pub scenario: Option<PathBuf>,
     /// Number of sample steps of every run.
     #[arg(long)]

@@ -11,6 +11,7 @@ mod support;
 
 mod attack_check;
 mod attack_profiles;
+mod bad_options;
 mod basin;
 mod by_hand;
 mod claims;

@@ -313,16 +313,19 @@ fn a_sim_recording_reproduces_its_trajectory() {
 
 /// One bit flipped anywhere in a recording is refused by the CRC checks, or (where no check
 /// covers the bit) leaves what is read identical: never a different trajectory believed.
+/// 1000 flips at random bytes and bits of a lockstep run's recording (stamps, latency, swaps).
 #[test]
 fn a_flipped_bit_is_refused_or_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("sim.mcap");
+    let file = dir.path().join("run.mcap");
     ok(&cpsloop(&[
-        "sim",
+        "run",
         "--steps",
-        "3000",
+        "300",
+        "--loop",
+        &loop_id("flips"),
         "--out",
-        dir.path().join("sim").to_str().unwrap(),
+        dir.path().join("run").to_str().unwrap(),
         "--record",
         file.to_str().unwrap(),
     ]));
@@ -332,26 +335,33 @@ fn a_flipped_bit_is_refused_or_changes_nothing() {
         Recording::read(&file, false).expect("the whole file reads")
     );
     let flipped = dir.path().join("flipped.mcap");
-    let mut refused = 0;
-    for k in 0..60 {
-        // Offsets spread over the whole file (magic, chunks, summary, footer).
-        let at = 8 + (bytes.len() - 16) * k / 59;
+    let (mut refused, mut unchanged) = (0, 0);
+    let mut rng = cpsloop_common::rng::SplitMix64::new(0x5eed);
+    for _ in 0..1000 {
+        let at = (rng.next_u64() % bytes.len() as u64) as usize;
         let mut b = bytes.clone();
-        b[at] ^= 1 << (k % 8);
+        b[at] ^= 1 << (rng.next_u64() % 8);
         std::fs::write(&flipped, &b).unwrap();
         match Recording::read(&flipped, false) {
             Err(e) => {
                 assert!(!e.to_string().is_empty());
                 refused += 1;
             }
-            Ok(r) => assert_eq!(
-                format!("{r:?}").replace("flipped.mcap", "sim.mcap"),
-                whole,
-                "a flip at byte {at} was read as a different recording"
-            ),
+            Ok(r) => {
+                assert_eq!(
+                    format!("{r:?}").replace("flipped.mcap", "run.mcap"),
+                    whole,
+                    "a flip at byte {at} was read as a different recording"
+                );
+                unchanged += 1;
+            }
         }
     }
-    assert!(refused >= 55, "only {refused} of 60 flips refused");
+    // Nearly every byte is covered by a CRC; the rest (e.g. unused CRC fields) change nothing.
+    assert!(
+        refused >= 950,
+        "{refused} refused, {unchanged} read unchanged"
+    );
 }
 
 #[test]

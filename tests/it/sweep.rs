@@ -372,3 +372,45 @@ fn controllers_are_a_sweep_axis_and_bad_x0_options_are_named() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// `cpsloop search`'s best.toml is a scenario that runs as searched: the attack it was
+/// searched under and the best candidate's controller.
+#[test]
+fn search_writes_a_best_scenario_with_its_attack() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("search");
+    crate::support::ok(&crate::support::cpsloop(&[
+        "search",
+        "--space",
+        "tuned",
+        "--budget",
+        "2",
+        "--grid",
+        "2",
+        "--steps",
+        "500",
+        "--attack",
+        "sign-flip",
+        "--jobs",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    let best = std::fs::read_to_string(out.join("best.toml")).unwrap();
+    let t: toml::Table = toml::from_str(&best).unwrap();
+    assert_eq!(t["attack"].as_str(), Some("sign-flip"), "{best}");
+    assert_eq!(t["controller"]["preset"].as_str(), Some("tuned"), "{best}");
+    let sim = dir.path().join("sim");
+    crate::support::ok(&crate::support::cpsloop(&[
+        "sim",
+        "--scenario",
+        out.join("best.toml").to_str().unwrap(),
+        "--steps",
+        "100",
+        "--no-trajectory",
+        "--out",
+        sim.to_str().unwrap(),
+    ]));
+    let summary = std::fs::read_to_string(sim.join("summary.json")).unwrap();
+    assert!(summary.contains("\"attack\": \"sign-flip\""), "{summary}");
+}

@@ -15,6 +15,11 @@ fn ratio_cell(p: &PairedRatio) -> String {
     }
 }
 
+/// A label as a Markdown table cell: `|` escaped (the Nussbaum row's −|N(Φ_i)|).
+fn esc(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
 /// The short verdict of a cell: which of divergence, band and transmissions moved beyond the
 /// spread (↑ up, ↓ down), or `·` when none did.
 pub fn verdict(c: &MechCell) -> String {
@@ -58,7 +63,7 @@ pub fn mechanisms_markdown(intro: &str, cells: &[MechCell]) -> String {
     }
     out += &format!("\n|---|---|{}\n", "---|".repeat(attacks.len()));
     for (v, replaces) in variants.iter().skip(1) {
-        out += &format!("| {v} | {replaces} |");
+        out += &format!("| {} | {} |", esc(v), esc(replaces));
         for a in &attacks {
             let cell = cells.iter().find(|c| c.variant == *v && c.attack == *a);
             out += &format!(" {} |", cell.map_or("–".into(), verdict));
@@ -77,7 +82,7 @@ pub fn mechanisms_markdown(intro: &str, cells: &[MechCell]) -> String {
             });
             out += &format!(
                 "| {} | {}/{} | {band} | {} | {} | {} | {:.0} % |\n",
-                c.variant,
+                esc(&c.variant),
                 s.diverged,
                 s.runs,
                 ratio_cell(&c.band),
@@ -124,4 +129,18 @@ pub fn mechanisms_csv(cells: &[MechCell]) -> String {
         );
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::esc;
+
+    #[test]
+    fn a_pipe_in_a_label_does_not_split_the_table_cell() {
+        assert_eq!(
+            esc("Nussbaum gain → known direction −|N(Φ_i)|"),
+            "Nussbaum gain → known direction −\\|N(Φ_i)\\|"
+        );
+        assert_eq!(esc("(6)"), "(6)");
+    }
 }

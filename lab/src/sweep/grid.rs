@@ -3,6 +3,7 @@
 
 use thiserror::Error;
 
+use cpsloop_common::preset::BASELINE_TUNED_PRESET;
 use cpsloop_runtime::load::{ControllerKind, EtmKind, ScenarioOpts};
 
 /// Why a sweep list cannot be used.
@@ -176,11 +177,22 @@ fn or_keep<T: Clone>(v: &[T]) -> Vec<Option<T>> {
 
 impl Grid {
     /// All points, in grid order: preset (outermost), then controller, then attack, then ETM,
-    /// then seed (innermost) — the order of the table's columns.
+    /// then seed (innermost) — the order of the table's columns. `baseline-tuned` has a
+    /// parameter set of its own whatever the preset: its points come once, with the first
+    /// preset, named by its own preset (`baseline-tuned`), not once per preset.
     pub fn points(&self) -> Vec<GridPoint> {
         let mut out = Vec::new();
-        for preset in or_keep(&self.presets) {
+        for (i, preset) in or_keep(&self.presets).into_iter().enumerate() {
             for controller in or_keep(&self.controllers) {
+                let own_set = controller == Some(ControllerKind::BaselineTuned);
+                if own_set && i > 0 {
+                    continue;
+                }
+                let preset = if own_set && preset.is_some() {
+                    Some(BASELINE_TUNED_PRESET.to_string())
+                } else {
+                    preset.clone()
+                };
                 for attack in or_keep(&self.attacks) {
                     for etm in or_keep(&self.etms) {
                         for seed in or_keep(&self.seeds) {
@@ -268,6 +280,31 @@ mod tests {
         );
         let o = p[0].opts(&ScenarioOpts::default());
         assert_eq!(o.controller, Some(ControllerKind::Baseline));
+    }
+
+    #[test]
+    fn the_tuned_baseline_is_one_cell_per_attack_and_etm_not_per_preset() {
+        let g = Grid {
+            presets: split_list("preset", "paper,paper-free,tuned").unwrap(),
+            controllers: parse_controllers("paper,baseline-tuned").unwrap(),
+            attacks: split_list("attack", "none,paper").unwrap(),
+            etms: parse_etms("switching,time").unwrap(),
+            ..Grid::default()
+        };
+        let p = g.points();
+        let tuned: Vec<_> = p
+            .iter()
+            .filter(|q| q.controller == Some(ControllerKind::BaselineTuned))
+            .collect();
+        assert_eq!(tuned.len(), 2 * 2, "one per attack × etm");
+        assert!(tuned
+            .iter()
+            .all(|q| q.preset.as_deref() == Some(BASELINE_TUNED_PRESET)));
+        assert_eq!(p.len(), 3 * 2 * 2 + 2 * 2);
+        let mut keys: Vec<_> = p.iter().map(|q| format!("{q:?}")).collect();
+        keys.sort();
+        keys.dedup();
+        assert_eq!(keys.len(), p.len(), "no point twice");
     }
 
     #[test]

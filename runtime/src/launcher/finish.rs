@@ -56,6 +56,14 @@ pub(super) fn finish(
         failure = missing_failure(args.mode, &rec.missing);
     }
     let mut summary = summarize(args, &l.loaded, rec, &failure)?;
+    // The attacker's own log of its hot swaps says at which step each took effect.
+    match crate::swap::log::read(&l.dir.join("swaps.jsonl")) {
+        Ok(logged) => {
+            let applied: Vec<(u32, u64)> = logged.iter().map(|s| (s.index, s.step)).collect();
+            crate::swaps::applied_steps(&mut summary.swaps, &applied, l.loaded.scenario.dt)
+        }
+        Err(e) => tracing::warn!("summary.swaps from the telemetry only: {e:#}"),
+    }
     summary.outages = outages;
     summary.wall_s = started.elapsed().as_secs_f64();
     summary.wait = Some(l.placement.describe_waits(l.wait));

@@ -91,6 +91,8 @@ pub(super) fn start(args: &RunArgs) -> Result<Launch> {
     let netns = NetnsMap::new(&args.netns)?;
     let hub = LocalHub::pick(&args.transport)?;
     check_reachable(&hub, args, &netns)?;
+    // Files, ports and peers: refused here, before any folder or role exists.
+    super::preflight::check(args, &netns)?;
     netns.check_exist()?;
     let cpus = allowed_cpus().context("reading this process's CPUs")?;
     let events = wait.is_some_and(|w| w.uses_events());

@@ -9,6 +9,7 @@ mod finish;
 mod launch;
 pub mod lock;
 pub mod netns;
+pub mod preflight;
 pub mod realtime_placement;
 pub mod role_exe;
 mod stall;

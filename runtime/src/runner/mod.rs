@@ -39,13 +39,21 @@ pub enum Wait {
     /// The next frame on receive port `port` (the runner's own numbering) from `peer`; the
     /// wait fails after the timeout with [`Stalled`], naming `what` and the peer.
     Frame {
+        /// The receive port.
         port: usize,
+        /// What the frame is, for the timeout's message.
         what: &'static str,
+        /// The role that sends it.
         peer: RoleName,
     },
     /// Frames on `port` until the wall clock passes `deadline` (the plant's sample period,
     /// the realtime attacker's wait for an event between two samples).
-    Deadline { port: usize, deadline: Instant },
+    Deadline {
+        /// The receive port.
+        port: usize,
+        /// When the wait ends.
+        deadline: Instant,
+    },
 }
 
 /// The outcome of one poll.

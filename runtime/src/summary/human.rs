@@ -200,9 +200,13 @@ impl Summary {
 /// The latency table of the human summary (µs).
 pub fn latency_table(loop_ns: &LatencyStats, hops: Option<&HopsNs>) -> String {
     let row = |name: &str, l: &LatencyStats| {
-        let us = |v: u64| v as f64 / 1000.0;
+        // No sample, no number: a 0.0 would read as a measured zero latency.
+        let us = |v: u64| match l.count {
+            0 => "–".to_string(),
+            _ => format!("{:.1}", v as f64 / 1000.0),
+        };
         format!(
-            "  {name:<24} {:>8} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.1}\n",
+            "  {name:<24} {:>8} {:>9} {:>9} {:>9} {:>9} {:>9}\n",
             l.count,
             us(l.p50),
             us(l.p90),
@@ -230,6 +234,21 @@ mod tests {
     use cpsloop_common::impact::Segment;
 
     use super::*;
+
+    #[test]
+    fn a_latency_row_without_samples_shows_no_numbers() {
+        let none = LatencyStats::default();
+        let one = LatencyStats {
+            count: 1,
+            p50: 1500,
+            ..LatencyStats::default()
+        };
+        let t = latency_table(&none, None);
+        let row = t.lines().nth(1).unwrap_or_default();
+        assert!(!row.contains("0.0") && row.matches('–').count() == 5, "{t}");
+        let t = latency_table(&one, None);
+        assert!(t.lines().nth(1).unwrap_or_default().contains("1.5"), "{t}");
+    }
 
     #[test]
     fn the_console_lists_the_first_segments_and_says_how_many_more() {

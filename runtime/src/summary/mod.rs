@@ -15,11 +15,17 @@ use serde::{Deserialize, Serialize};
 /// store them).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct LatencyStats {
+    /// Samples in the histogram.
     pub count: u64,
+    /// Median.
     pub p50: u64,
+    /// 90th percentile.
     pub p90: u64,
+    /// 99th percentile.
     pub p99: u64,
+    /// 99.9th percentile.
     pub p999: u64,
+    /// Largest sample.
     pub max: u64,
 }
 
@@ -39,17 +45,24 @@ impl LatencyStats {
 /// The four hops of the loop.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct HopsNs {
+    /// The plant publishes the true state until the attacker forwards the attacked state.
     pub plant_to_attacker: LatencyStats,
+    /// The attacker forwards the attacked state until the controller receives it.
     pub attacker_to_controller: LatencyStats,
+    /// The controller publishes its command until the attacker forwards it to the plant.
     pub controller_to_attacker: LatencyStats,
+    /// The attacker forwards the actuator frame until the plant receives it.
     pub attacker_to_plant: LatencyStats,
 }
 
 /// One attacker-profile swap: from `step` (time `t`) on, `profile` was in force.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Swap {
+    /// The first step the profile was in force.
     pub step: u64,
+    /// That step's time, in seconds.
     pub t: f64,
+    /// The profile's name.
     pub profile: String,
     /// The profile's index in trajectory.csv's `profile` column (the one `attack set`
     /// answered with).
@@ -64,6 +77,7 @@ pub struct Swap {
 /// One outage of a role (e.g. the attacker restarted in realtime mode).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Outage {
+    /// The role that was down (`plant`, `attacker` or `controller`).
     pub role: String,
     /// Wall-clock seconds the role was down.
     pub duration_s: f64,
@@ -76,11 +90,15 @@ pub struct Outage {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct ByChannel {
+    /// `sensor/true`: true-state frames, plant to attacker.
     #[serde(rename = "sensor/true")]
     pub sensor_true: u64,
+    /// `sensor/attacked`: attacked-state frames, attacker to controller.
     #[serde(rename = "sensor/attacked")]
     pub sensor_attacked: u64,
+    /// `actuator`: actuator frames, attacker to plant.
     pub actuator: u64,
+    /// `command`: commands, controller to attacker.
     pub command: u64,
 }
 
@@ -111,7 +129,8 @@ impl ByChannel {
         }
     }
 
-    pub fn total(&self) -> u64 {
+    /// The frames of all four channels.
+    pub(crate) fn total(&self) -> u64 {
         self.sensor_true + self.sensor_attacked + self.actuator + self.command
     }
 }
@@ -193,20 +212,30 @@ impl GainMatchSummary {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Summary {
+    /// `sim`, or the `--mode` of a multi-process run (`lockstep`, `realtime`).
     pub mode: String,
+    /// The scenario's name.
     pub scenario: String,
+    /// The controller preset's name.
     pub preset: String,
+    /// The controller's kind (`paper`, `baseline`, `baseline-tuned`, `signed`).
     pub controller: String,
+    /// The event-trigger strategy (`switching`, `relative`, `fixed`, `time`, `time-regime`).
     pub etm: String,
     /// The attack profile's name (the launch profile).
     pub attack: String,
+    /// The plant's order (the length of x).
     pub n: usize,
+    /// Sample steps the scenario asked for.
     pub steps: u64,
+    /// Sample period in seconds.
     pub dt: f64,
+    /// The scenario's seed.
     pub seed: u64,
     /// The gain-matched baseline's rule and gains (absent for every other controller).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gain_match: Option<GainMatchSummary>,
+    /// True when the run went to its end (else `failure` says why).
     pub complete: bool,
     /// The run's metrics, at the top level of the JSON object.
     #[serde(flatten)]
@@ -214,6 +243,7 @@ pub struct Summary {
     /// Frames that never arrived (realtime: the sum of `lost_by_channel`; lockstep, which
     /// loses no data frame: steps whose telemetry was lost).
     pub lost_frames: u64,
+    /// Realtime: the lost data frames by channel.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lost_by_channel: Option<LostFrames>,
     /// With `--link-fault`: the frames its fault layer dropped on purpose, by channel.
@@ -225,6 +255,8 @@ pub struct Summary {
     /// The first gaps among them, as inclusive [first, last] step ranges.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub missing_ranges: Vec<[u64; 2]>,
+    /// Frames the plant (actuator) and the controller (attacked state) refused as
+    /// non-finite or out of bounds.
     pub rejected_frames: u64,
     /// Realtime: sample periods that ended before any actuator frame answering the sample.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -237,8 +269,10 @@ pub struct Summary {
     /// folded them into the held command).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub late_commands: Option<u64>,
+    /// The loop's round trip (plant send to the arrival of the answering actuator frame).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub latency_ns: Option<LatencyStats>,
+    /// The round trip's four hops.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hops_ns: Option<HopsNs>,
     /// Which samples the latency histograms count (they hold a sample only for a step the
@@ -250,26 +284,31 @@ pub struct Summary {
     /// Every this many steps a row was written to trajectory.csv (1: every step).
     #[serde(skip_serializing_if = "is_one")]
     pub decimate: u64,
+    /// Wall-clock seconds the run took.
     pub wall_s: f64,
     /// Attacker-profile swaps (empty when the profile never changed).
     pub swaps: Vec<Swap>,
+    /// Realtime: the times a role was down and restarted.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub outages: Vec<Outage>,
-    /// Wait strategy and loop id of a multi-process run.
+    /// The wait strategy of each role of a multi-process run (`plant=hybrid,...`, or one
+    /// name when all roles wait alike).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wait: Option<String>,
+    /// The loop id of a multi-process run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub loop_id: Option<String>,
-    /// Where the processes ran: `--pin` as given and the CPU of each process
-    /// (`plant=0,attacker=1,controller=0,launcher=0`, or `none`).
+    /// Where the processes were asked to run: `--pin` as given.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pin: Option<String>,
+    /// Where they ran: the CPU of each process
+    /// (`plant=0,attacker=1,controller=0,launcher=0`, or `none`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub placement: Option<String>,
-    /// Telemetry frames per send of each role, and the nice value of the launcher's writer
-    /// threads (`--telemetry-batch`, `--recorder-nice`).
+    /// Telemetry frames per send of each role (`--telemetry-batch`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub telemetry_batch: Option<usize>,
+    /// The nice value of the launcher's writer threads (`--recorder-nice`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recorder_nice: Option<i32>,
     /// The scheduling policy each process's step thread actually got, as the kernel reports
@@ -316,7 +355,8 @@ impl Summary {
         }
     }
 
-    pub fn write(&self, dir: &Path) -> Result<()> {
+    /// Writes DIR/summary.json (atomically).
+    pub(crate) fn write(&self, dir: &Path) -> Result<()> {
         let json = serde_json::to_string_pretty(self)?;
         crate::output::write_atomic(&dir.join("summary.json"), format!("{json}\n").as_bytes())
     }

@@ -8,6 +8,7 @@
 
 pub mod batch;
 pub mod data_ports;
+pub mod endpoint;
 #[cfg(feature = "zenoh")]
 pub mod fault;
 pub mod iceoryx2;

@@ -102,20 +102,23 @@ pub fn parse_data_channel(name: &str) -> Result<Channel, TransportOptError> {
         })
 }
 
-/// Checks an endpoint's syntax (`tcp/127.0.0.1:7447`, `tcp/[::1]:7447`).
+/// Checks an endpoint's syntax (`tcp/127.0.0.1:7447`, `tcp/[::1]:7447`) and its port (1 to
+/// 65535; 0, any free port, only for `--zenoh-listen`).
 #[cfg(feature = "zenoh")]
 pub fn parse_endpoint(option: &'static str, value: &str) -> Result<String, TransportOptError> {
-    value
-        .parse::<zenoh::config::EndPoint>()
-        .map(|_| value.to_string())
-        .map_err(|e| TransportOptError::Value {
-            option,
-            value: value.into(),
-            allowed: format!(
-                "a Zenoh endpoint such as tcp/127.0.0.1:7447 ({})",
-                zenoh_why(&e)
-            ),
-        })
+    let bad = |allowed: String| TransportOptError::Value {
+        option,
+        value: value.into(),
+        allowed,
+    };
+    value.parse::<zenoh::config::EndPoint>().map_err(|e| {
+        bad(format!(
+            "a Zenoh endpoint such as tcp/127.0.0.1:7447 ({})",
+            zenoh_why(&e)
+        ))
+    })?;
+    super::endpoint::check_port(value, option == "--zenoh-listen").map_err(bad)?;
+    Ok(value.to_string())
 }
 
 /// Without the `zenoh` feature no endpoint can be used: the option is refused by name.
@@ -253,13 +256,10 @@ pub fn fault_arg(channel: Channel, f: &LinkFault) -> String {
     )
 }
 
-/// A Zenoh error's text without the source location Zenoh appends (` at /…/lib.rs:12.`).
+/// A Zenoh error's text on one line, without the source locations Zenoh appends
+/// (` at /…/lib.rs:12.`) or a reason said twice ([`super::endpoint::one_line`]).
 pub fn zenoh_why(e: &dyn std::fmt::Display) -> String {
-    let text = e.to_string();
-    match text.rfind(" at /") {
-        Some(i) => text[..i].to_string(),
-        None => text,
-    }
+    super::endpoint::one_line(&e.to_string())
 }
 
 #[cfg(all(test, not(feature = "zenoh")))]
