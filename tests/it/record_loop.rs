@@ -209,13 +209,17 @@ fn a_recorder_without_the_run_token_is_refused_and_one_with_it_records() {
 
     let id = loop_id("rec-squat");
     let (roles, _) = tokened_loop(&id, &right, &wrong_file, &dir.path().join("no.mcap"));
-    let plant = String::from_utf8_lossy(&roles[0].stderr).into_owned();
-    assert!(!roles[0].status.success(), "{plant}");
+    // Whichever role sees the squatting recorder first refuses; the others then miss it.
+    let stderrs: Vec<String> = roles
+        .iter()
+        .map(|o| String::from_utf8_lossy(&o.stderr).into_owned())
+        .collect();
+    assert!(!roles[0].status.success(), "{}", stderrs[0]);
     assert!(
-        plant.contains("refusing to start")
-            && plant.contains(&format!("cpsloop/{id}/recorder@{wrong}"))
-            && plant.contains("another run token"),
-        "{plant}"
+        stderrs.iter().any(|e| e.contains("refusing to start")
+            && e.contains(&format!("cpsloop/{id}/recorder@{wrong}"))
+            && e.contains("another run token")),
+        "{stderrs:#?}"
     );
 
     let id = loop_id("rec-token");
