@@ -170,6 +170,34 @@ fn swap_at_the_next_step_is_reported_and_loses_no_frame() {
     assert_eq!(s["lost_frames"], 0);
 }
 
+/// One `attack set` sent as soon as the loop's token file exists (the attacker may still be
+/// starting) waits for the attacker's server and is answered: no retry by the caller.
+#[test]
+fn attack_set_right_after_the_start_waits_for_the_attacker() {
+    let _machine = sharing_the_machine();
+    let run = LoopUnderTest::new("swap-early")
+        .args(["--steps", "100000", "--attack", "none"])
+        .spawn();
+    let token = std::path::PathBuf::from(format!("/tmp/iceoryx2/cpsloop-{}.token", run.id));
+    assert!(
+        crate::support::wait_for(Duration::from_secs(20), || token.exists()),
+        "no token file {}",
+        token.display()
+    );
+    let out = cpsloop(&[
+        "attack",
+        "set",
+        "paper",
+        "--loop",
+        &run.id,
+        "--timeout",
+        "10",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = run.wait().summary();
+    assert_eq!(s["swaps"][0]["profile"], "paper", "{s}");
+}
+
 #[test]
 fn attack_set_without_a_loop_says_so() {
     let out = cpsloop(&["attack", "set", "paper", "--loop", &loop_id("swap-absent")]);

@@ -21,6 +21,7 @@ use crate::ipc::qos::{require_exact, MAX_NODES};
 use crate::ipc::roll_call::{nodes, NodeSeen};
 use crate::ipc::token::{read_token_file, token_path, RunToken};
 use crate::ipc::Ipc;
+use crate::wait::{poll_until, PollError};
 
 /// The attacker's answer.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,13 +113,42 @@ fn exchange(
     let node = client_node(loop_id)?;
     let name = service_name(loop_id);
     let sname = ServiceName::new(&name).with_context(|| format!("service name {name:?}"))?;
-    let service = node
-        .service_builder(&sname)
-        .request_response::<ProfileRequest, ProfileResponse>()
-        .open()
-        .with_context(|| {
-            format!("no attacker serves loop {loop_id:?} ({name}); is the loop running?")
-        })?;
+    // A loop whose token file exists may still be starting: wait for its attacker's server.
+    let mut last_error = None;
+    let service = poll_until(
+        "the attacker's hot-swap server",
+        timeout,
+        Duration::from_millis(20),
+        None,
+        || match node
+            .service_builder(&sname)
+            .request_response::<ProfileRequest, ProfileResponse>()
+            .open()
+        {
+            Ok(s) => {
+                let mut served = false;
+                s.dynamic_config().list_servers(|_| {
+                    served = true;
+                    CallbackProgression::Stop
+                });
+                Ok(served.then_some(s))
+            }
+            Err(e) => {
+                last_error = Some(format!("{e:?}"));
+                Ok(None)
+            }
+        },
+    )
+    .map_err(|e| match e {
+        PollError::Failed(e) => e,
+        _ => anyhow!(
+            "no attacker serves loop {loop_id:?} ({name}) within {timeout:?}{}; is the loop \
+             running?",
+            last_error
+                .as_ref()
+                .map_or(String::new(), |e| format!(" ({e})"))
+        ),
+    })?;
     let c = service.static_config();
     require_exact(
         &name,
