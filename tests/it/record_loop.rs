@@ -116,10 +116,16 @@ fn a_late_recorder_counts_exactly_the_steps_it_missed() {
         }),
         "the roles started"
     );
-    // The roles connect within milliseconds; the recorder joins once the loop is past step 0.
+    // The recorder starts once the attacker is past step PAST. A subscriber gets only what is
+    // sent after it subscribes, and by then every role has sent its telemetry batches of the
+    // first steps (a batch is at most TELEMETRY_BATCH steps, and the plant's telemetry is one
+    // step late), so the recorder misses those steps however slowly the loop or the recorder
+    // runs on a busy machine (a lockstep loop beside other loops may crawl at a few hundred
+    // steps a second, slower than a recorder starts).
+    const PAST: u64 = 4 * cpsloop_common::frames::TELEMETRY_BATCH as u64;
     assert!(
-        wait_for(Duration::from_secs(20), || loop_stepping(&id)),
-        "the loop did not step"
+        wait_for(Duration::from_secs(20), || attacker_step(&id) > PAST),
+        "the loop did not step past step {PAST}"
     );
     let recorder = spawn(&["record", "--loop", &id, "--out", mcap.to_str().unwrap()]);
     for o in wait_all(roles) {
