@@ -7,40 +7,34 @@ use anyhow::{Context, Result};
 
 use super::read::Recording;
 use super::topics;
-use cpsloop_runtime::load::{Loaded, ScenarioOpts};
+use cpsloop_runtime::load::Loaded;
 use cpsloop_runtime::output::{write_atomic, TrajectoryWriter};
+use cpsloop_runtime::scenario_file::ScenarioFiles;
+
+/// The recorded scenario's files (each name one a scenario file may have: a name from the
+/// file never picks a path).
+pub fn recorded_files(rec: &Recording) -> Result<ScenarioFiles> {
+    ScenarioFiles::checked(rec.scenario.clone()).with_context(|| {
+        format!(
+            "{}: its `{}` metadata",
+            rec.path.display(),
+            topics::META_SCENARIO
+        )
+    })
+}
 
 /// Writes the recorded scenario files into `dir`.
 pub fn scenario_files(rec: &Recording, dir: &Path) -> Result<()> {
-    anyhow::ensure!(
-        rec.scenario.contains_key("scenario.toml"),
-        "{}: no scenario in its `{}` metadata",
-        rec.path.display(),
-        topics::META_SCENARIO
-    );
-    for (name, text) in &rec.scenario {
-        // Only the two file names a run folder has: a name from the file never picks a path.
-        if name == "scenario.toml" || name == cpsloop_runtime::scenario_file::ATTACK_FILE {
-            write_atomic(&dir.join(name), text.as_bytes())?;
-        }
-    }
+    recorded_files(rec)?.write(dir)?;
     Ok(())
 }
 
-/// The recorded scenario (written into `dir`), with `set` overrides applied.
-pub fn load_scenario(
-    rec: &Recording,
-    dir: &Path,
-    set: Vec<(String, toml::Value)>,
-) -> Result<Loaded> {
-    scenario_files(rec, dir)?;
-    ScenarioOpts {
-        scenario: Some(dir.join("scenario.toml")),
-        set,
-        ..Default::default()
-    }
-    .load()
-    .with_context(|| format!("loading the scenario recorded in {}", rec.path.display()))
+/// The recorded scenario, from the recording's texts alone (no file is read or written),
+/// with `set` overrides applied.
+pub fn load_scenario(rec: &Recording, set: &[(String, toml::Value)]) -> Result<Loaded> {
+    recorded_files(rec)?
+        .load(set)
+        .with_context(|| format!("loading the scenario recorded in {}", rec.path.display()))
 }
 
 /// Writes the run folder of `rec` into `dir`: the scenario, summary.json and trajectory.csv

@@ -79,13 +79,7 @@ impl RunInfo {
 /// `scenario.toml` (and `attack.toml` for a profile that is not built in) as `sim` and `run`
 /// write them beside their outputs.
 fn scenario_files(loaded: &Loaded) -> Result<BTreeMap<String, String>> {
-    let (scenario, attack) = cpsloop_runtime::scenario_file::scenario_texts(loaded)?;
-    let mut files = BTreeMap::new();
-    files.insert("scenario.toml".to_string(), scenario);
-    if let Some(a) = attack {
-        files.insert(cpsloop_runtime::scenario_file::ATTACK_FILE.to_string(), a);
-    }
-    Ok(files)
+    Ok(cpsloop_runtime::scenario_file::ScenarioFiles::of(loaded)?.0)
 }
 
 /// CLOCK_REALTIME − CLOCK_MONOTONIC now.

@@ -115,36 +115,51 @@ impl ScenarioOpts {
             None => Scenario::resolve(None, &overrides).context("scenario")?,
         };
         let base = self.scenario.as_deref().and_then(Path::parent);
-        let profile = load_profile(&scenario.attack, base)?;
-        let mut scenario = scenario;
-        let mut timeline = Vec::with_capacity(scenario.timeline.len());
-        for (j, entry) in scenario.timeline.iter_mut().enumerate() {
-            let (spec, path) =
-                load_profile_at(&entry.attack, base).with_context(|| format!("timeline[{j}]"))?;
-            // Roles load the scenario from another folder: name files absolutely.
-            if let Some(path) = path {
-                entry.attack = std::fs::canonicalize(&path)
-                    .with_context(|| format!("resolving {}", path.display()))?
-                    .display()
-                    .to_string();
-            }
-            timeline.push(spec);
-        }
-        let mut loaded = Loaded {
-            scenario,
-            profile,
-            timeline,
-            custom: Vec::new(),
-        };
-        loaded.compiled_profile()?;
-        crate::fair_baseline::resolve(&mut loaded)?;
-        loaded.compiled_timeline()?;
-        Ok(loaded)
+        // A profile named on the command line (--attack) is a path from the working folder;
+        // the names in a scenario file are from the file's folder first.
+        let from_cli = self.attack.is_some();
+        let mut first = true;
+        assemble(scenario, |attack| {
+            let launch = std::mem::replace(&mut first, false);
+            load_profile_at(attack, if launch && from_cli { None } else { base })
+        })
     }
 }
 
-/// A built-in profile by name, or a profile file (relative paths are tried as given, then
-/// relative to the scenario file's folder).
+/// The [`Loaded`] of `scenario`, its profiles from `profile` (the launch profile first, then
+/// the timeline's in order; with the file's path when it read one): compiled, the fair
+/// baseline's gains resolved, the timeline checked.
+pub(crate) fn assemble(
+    mut scenario: Scenario,
+    mut profile: impl FnMut(&str) -> Result<(AttackProfileSpec, Option<PathBuf>)>,
+) -> Result<Loaded> {
+    let (launch, _) = profile(&scenario.attack)?;
+    let mut timeline = Vec::with_capacity(scenario.timeline.len());
+    for (j, entry) in scenario.timeline.iter_mut().enumerate() {
+        let (spec, path) = profile(&entry.attack).with_context(|| format!("timeline[{j}]"))?;
+        // Roles load the scenario from another folder: name files absolutely.
+        if let Some(path) = path {
+            entry.attack = std::fs::canonicalize(&path)
+                .with_context(|| format!("resolving {}", path.display()))?
+                .display()
+                .to_string();
+        }
+        timeline.push(spec);
+    }
+    let mut loaded = Loaded {
+        scenario,
+        profile: launch,
+        timeline,
+        custom: Vec::new(),
+    };
+    loaded.compiled_profile()?;
+    crate::fair_baseline::resolve(&mut loaded)?;
+    loaded.compiled_timeline()?;
+    Ok(loaded)
+}
+
+/// A built-in profile by name, or a profile file (a relative path is tried in `base`, the
+/// scenario file's folder, then as given, from the working folder).
 pub fn load_profile(attack: &str, base: Option<&Path>) -> Result<AttackProfileSpec> {
     Ok(load_profile_at(attack, base)?.0)
 }
@@ -176,10 +191,14 @@ pub fn load_profile_at(
 
 fn resolve_profile_path(attack: &str, base: Option<&Path>) -> Result<PathBuf> {
     let given = PathBuf::from(attack);
-    let path = if given.exists() {
-        given
-    } else if let Some(p) = base.map(|b| b.join(attack)).filter(|p| p.exists()) {
+    let beside = base
+        .filter(|_| given.is_relative())
+        .map(|b| b.join(attack))
+        .filter(|p| p.exists());
+    let path = if let Some(p) = beside {
         p
+    } else if given.exists() {
+        given
     } else {
         bail!(
             "attack = {attack:?}: neither a built-in profile ({}) nor an existing profile file",

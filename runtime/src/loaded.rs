@@ -21,11 +21,6 @@ pub struct Loaded {
 }
 
 impl Loaded {
-    /// The resolved scenario as TOML: what the roles of a loop compare before step 0.
-    pub fn resolved_toml(&self) -> Result<String> {
-        toml::to_string(&self.scenario).context("serialising the resolved scenario")
-    }
-
     /// Warns about each window of a timeline profile that is over when the profile comes
     /// into force (windows count seconds of the run: such a component never acts). Called by
     /// `sim` and the launcher of `run` (not by each role, which would repeat it).

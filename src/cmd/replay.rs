@@ -51,10 +51,7 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode> {
     let Some(role) = args.role.clone() else {
         return republish(&rec, &args);
     };
-    let dir = scratch_dir()?;
-    let loaded = export::load_scenario(&rec, &dir, args.set);
-    let _ = std::fs::remove_dir_all(&dir);
-    let loaded = loaded?;
+    let loaded = export::load_scenario(&rec, &args.set)?;
     let verdict = match role.as_str() {
         "attacker" => cpsloop_record::replay_attacker::attacker(&rec, &loaded)?,
         "plant" => cpsloop_record::replay_plant::plant(&rec, &loaded)?,

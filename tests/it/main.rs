@@ -30,6 +30,7 @@ mod no_alloc;
 mod outputs;
 mod realtime;
 mod record_loop;
+mod record_loop_profiles;
 mod record_loop_replay;
 mod record_loop_roles;
 mod recording;

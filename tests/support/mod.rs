@@ -152,7 +152,15 @@ pub fn spawn(args: &[&str]) -> Child {
 /// (only one given in `env` is): the child's stderr is a pipe the test reads at the end, and a
 /// verbose log would fill it and block the child mid-run.
 pub fn spawn_env(args: &[&str], env: &[(&str, &str)]) -> Child {
+    spawn_in(None, args, env)
+}
+
+/// [`spawn_env`] with working folder `cwd` (None: the test's).
+pub fn spawn_in(cwd: Option<&Path>, args: &[&str], env: &[(&str, &str)]) -> Child {
     let mut cmd = Command::new(exe());
+    if let Some(dir) = cwd {
+        cmd.current_dir(dir);
+    }
     cmd.env_remove("RUST_LOG");
     cmd.envs(env.iter().copied());
     // SAFETY: the closure runs in the forked child before exec; it makes one

@@ -12,8 +12,8 @@ pub use batch::{
 };
 pub use name::{NameBytes, NAME_BYTES};
 pub use swap::{
-    ProfileRequest, ProfileResponse, PROFILE_TEXT_BYTES, SWAP_AT_NEXT, SWAP_AT_STEP, SWAP_AT_TIME,
-    SWAP_MESSAGE_BYTES, SWAP_STATUS, TOKEN_BYTES,
+    ProfileRequest, ProfileResponse, SwapNotice, PROFILE_TEXT_BYTES, SWAP_AT_NEXT, SWAP_AT_STEP,
+    SWAP_AT_TIME, SWAP_MESSAGE_BYTES, SWAP_STATUS, TOKEN_BYTES,
 };
 pub use telemetry::{
     AttackerTelemetry, ControllerTelemetry, Forward, PlantTelemetry, MAX_FORWARDS,

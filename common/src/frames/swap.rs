@@ -134,3 +134,47 @@ impl ProfileResponse {
         std::str::from_utf8(&self.message[..len]).unwrap_or("(not UTF-8)")
     }
 }
+
+/// An accepted hot swap as the attacker announces it to recorders (attacker → `cpsloop
+/// record --loop`), so that a recording of a loop started elsewhere holds the text of every
+/// profile swapped in.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("cpsloop::SwapNotice.v1")
+)]
+pub struct SwapNotice {
+    /// The step from which the profile is in force.
+    pub step: u64,
+    /// Its index in the trajectory's `profile` column.
+    pub index: u32,
+    /// Bytes of `text` in use.
+    pub len: u32,
+    /// The profile's TOML text, as the client sent it, zero-padded.
+    pub text: [u8; PROFILE_TEXT_BYTES],
+}
+
+impl SwapNotice {
+    /// None when `text` is longer than [`PROFILE_TEXT_BYTES`].
+    pub fn new(index: u32, step: u64, text: &str) -> Option<Self> {
+        if text.len() > PROFILE_TEXT_BYTES {
+            return None;
+        }
+        let mut n = Self {
+            step,
+            index,
+            len: text.len() as u32,
+            text: [0; PROFILE_TEXT_BYTES],
+        };
+        n.text[..text.len()].copy_from_slice(text.as_bytes());
+        Some(n)
+    }
+
+    /// The profile text (an error when it is not UTF-8 or its length is out of range).
+    pub fn text(&self) -> Result<&str, std::str::Utf8Error> {
+        let len = (self.len as usize).min(PROFILE_TEXT_BYTES);
+        std::str::from_utf8(&self.text[..len])
+    }
+}

@@ -6,16 +6,17 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
-use cpsloop_common::frames::ConfigFrame;
 use cpsloop_common::frames::{
     AttackerTelemetryBatch, ControllerTelemetryBatch, PlantTelemetryBatch,
 };
+use cpsloop_common::frames::{ConfigFrame, SwapNotice};
 use cpsloop_common::naming::{Channel, RECORDER_ROLE};
 use cpsloop_runtime::ipc::roll_call::{nodes, NodeSeen};
 use cpsloop_runtime::ipc::shutdown::Shutdown;
 use cpsloop_runtime::ipc::token::{read_token_file, RunToken};
 use cpsloop_runtime::ipc::{create_node, Ipc, Rx, MAX_SUBSCRIBERS};
 use cpsloop_runtime::proc::config_check;
+use cpsloop_runtime::swap::notices;
 use cpsloop_runtime::wait::{poll_until, PollError};
 use cpsloop_runtime::RoleName;
 use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
@@ -35,7 +36,7 @@ pub enum TokenSource {
 pub struct Attached {
     /// The loop recorded.
     pub loop_id: String,
-    /// The scenario the loop's plant published (read by `record --loop` before subscribing).
+    /// The scenario files the loop's plant published, as text (read by `record --loop`).
     pub scenario: Option<String>,
     /// Subscriber of the plant's telemetry.
     pub plant: Rx<PlantTelemetryBatch>,
@@ -43,8 +44,42 @@ pub struct Attached {
     pub attacker: Rx<AttackerTelemetryBatch>,
     /// Subscriber of the controller's telemetry.
     pub controller: Rx<ControllerTelemetryBatch>,
+    /// The attacker's announcements of accepted swaps (`record --loop` only; None when the
+    /// service has no room for another subscriber).
+    pub swaps: Option<SwapNoticeRx>,
+    /// The texts of the swaps announced so far, by profile index (shared with the recording's
+    /// writer, which looks them up).
+    pub announced: Announced,
     /// The recorder's node, which the subscribers live on (kept for as long as they are used).
     pub node: Node<Ipc>,
+}
+
+/// Profile texts by index, as the attacker announced them.
+pub type Announced = std::sync::Arc<std::sync::Mutex<std::collections::BTreeMap<u32, String>>>;
+
+/// A subscriber on the attacker's swap notices, with its service.
+pub struct SwapNoticeRx {
+    _service: notices::Factory,
+    sub: Subscriber<Ipc, SwapNotice, ()>,
+}
+
+/// The subscriber on loop `loop_id`'s swap notices (None, with a warning, when it cannot be
+/// made: the recording then lacks the texts of swapped-in profiles, not the swaps).
+fn subscribe_notices(node: &Node<Ipc>, loop_id: &str) -> Option<SwapNoticeRx> {
+    let made = notices::open(node, loop_id).and_then(|service| {
+        let sub = service
+            .subscriber_builder()
+            .create()
+            .context("subscriber on the swap notices")?;
+        Ok(SwapNoticeRx {
+            _service: service,
+            sub,
+        })
+    });
+    made.inspect_err(|e| {
+        tracing::warn!("the texts of profiles swapped in are not recorded: {e:#}");
+    })
+    .ok()
 }
 
 /// The names of the live nodes on this machine.
@@ -120,16 +155,21 @@ pub fn attach(
     };
     let ((plant, attacker, controller), config_sub) =
         open_subscribers(&node, loop_id, config.as_ref(), timeout, shutdown)?;
+    let swaps = read_scenario
+        .then(|| subscribe_notices(&node, loop_id))
+        .flatten();
     let mut att = Attached {
         loop_id: loop_id.into(),
         scenario: None,
         plant,
         attacker,
         controller,
+        swaps,
+        announced: Announced::default(),
         node,
     };
     if let Some(sub) = &config_sub {
-        att.scenario = published_scenario(sub, &att, SCENARIO_WAIT)?;
+        att.scenario = published_scenario(sub, SCENARIO_WAIT)?;
     }
     Ok(att)
 }
@@ -238,32 +278,23 @@ fn subscribe(node: &Node<Ipc>, loop_id: &str) -> Result<Subscribers> {
     ))
 }
 
-/// How long `record --loop` waits for the plant's published scenario.
+/// How long `record --loop` waits for the plant's published scenario files (a running plant
+/// offers them at least every 100 ms).
 pub const SCENARIO_WAIT: Duration = Duration::from_millis(500);
 
-/// The resolved scenario the plant published (roles started by hand do, before step 0), if it
-/// arrives within `wait` and before the loop's telemetry (which means the loop runs already,
-/// so that the recorder's queues do not overflow while it waits); None for a launcher's loop.
-fn published_scenario(
-    sub: &ConfigSubscriber,
-    att: &Attached,
-    wait: Duration,
-) -> Result<Option<String>> {
+/// The scenario files the loop's plant publishes (as text), if they arrive within `wait`
+/// (None: a plant of a cpsloop that did not publish them).
+fn published_scenario(sub: &ConfigSubscriber, wait: Duration) -> Result<Option<String>> {
     let polled = poll_until(
         "the plant's scenario",
         wait,
         Duration::from_millis(2),
         None,
         || {
-            // Telemetry flowing: the loop is past its exchange; what it offered has arrived.
-            let running = att.plant.has_pending()? || att.attacker.has_pending()?;
-            if let Some(s) = sub
+            Ok(sub
                 .receive()
                 .context("receiving the plant's configuration")?
-            {
-                return Ok(Some(Some(s.text().to_string())));
-            }
-            Ok(running.then_some(None))
+                .map(|s| Some(s.text().to_string())))
         },
     );
     match polled {
@@ -281,6 +312,24 @@ impl Attached {
             cpsloop_common::naming::node_role(&self.loop_id, n)
                 .is_some_and(|(role, _)| role != RECORDER_ROLE)
         }))
+    }
+
+    /// Moves the swap notices that arrived into [`Attached::announced`] (call it before the
+    /// telemetry is drained: the attacker announces a swap before it takes effect).
+    pub fn drain_swaps(&self) -> Result<()> {
+        let Some(rx) = &self.swaps else {
+            return Ok(());
+        };
+        while let Some(n) = rx.sub.receive().context("receiving a swap notice")? {
+            match n.text() {
+                Ok(text) => {
+                    let mut map = self.announced.lock().unwrap_or_else(|e| e.into_inner());
+                    map.insert(n.index, text.to_string());
+                }
+                Err(_) => tracing::warn!(index = n.index, "a swap notice that is not UTF-8"),
+            }
+        }
+        Ok(())
     }
 
     /// How many telemetry publishers are connected (3 while the loop's roles run).

@@ -103,6 +103,7 @@ struct Channels {
 
 /// Moves every queued frame into `rec`, counting steps; true when any arrived.
 fn drain(att: &Attached, rec: &mut Recorder<NoRows>, ch: &mut Channels) -> Result<bool> {
+    att.drain_swaps()?;
     let mut any = false;
     while let Some(b) = att.plant.try_recv()? {
         for t in b.items() {
@@ -151,7 +152,7 @@ pub fn record(
         mode.name(),
         Some(att.loop_id.clone()),
         loaded,
-        ProfileTexts::of(loaded, None),
+        ProfileTexts::of(loaded, None).with_announced(att.announced.clone()),
         wall_offset(),
     )?;
     let outputs = Outputs {

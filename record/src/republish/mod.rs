@@ -19,6 +19,7 @@ use cpsloop_runtime::ipc::shutdown::Shutdown;
 use cpsloop_runtime::ipc::{create_node, Ipc, Tx};
 use cpsloop_runtime::proc::config_check;
 use cpsloop_runtime::proc::connect::wait_until;
+use cpsloop_runtime::scenario_file::SCENARIO_FILE;
 use cpsloop_runtime::transport::batch::BatchTx;
 use cpsloop_runtime::transport::FrameTx;
 use cpsloop_runtime::RoleName;
@@ -71,8 +72,10 @@ impl Ports {
             .publisher_builder()
             .create()
             .context("publisher of the scenario")?;
-        if let Some(text) = rec.scenario.get("scenario.toml") {
-            let frame = ConfigFrame::new(text, config_check::digest(text))
+        if rec.scenario.contains_key(SCENARIO_FILE) {
+            // The recorded files as the plant publishes them: a recorder resolves no path.
+            let text = crate::export::recorded_files(rec)?.to_text()?;
+            let frame = ConfigFrame::new(&text, config_check::digest(&text))
                 .with_context(|| format!("the recorded scenario is {} bytes long", text.len()))?;
             scenario
                 .send_copy(frame)

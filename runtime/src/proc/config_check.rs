@@ -1,9 +1,11 @@
 //! Before step 0 the roles of a loop started by hand compare the scenarios they resolved
 //! (a launcher's roles all load the one scenario file it wrote): each publishes its
-//! own (TOML text and sha256) on `cpsloop/<id>/config/<role>`, kept as history for peers that
-//! connect later, and reads its two peers'. Roles started by hand with different options (a
-//! controller for n = 3 against a plant with n = 2, another dt or preset) refuse each other,
-//! naming every key that differs.
+//! scenario files ([`ScenarioFiles`]: the resolved scenario and its profiles' texts, with
+//! their sha256) on `cpsloop/<id>/config/<role>`, kept as history for peers and recorders that
+//! connect later ([`super::config_offer`]), and reads its two peers'. Roles started by hand
+//! with different options (a controller for n = 3 against a plant with n = 2, another dt,
+//! preset or profile text) refuse each other, naming every key and file that differs. A
+//! launcher's plant publishes its files too, for recorders.
 
 use std::time::Duration;
 
@@ -11,17 +13,18 @@ use anyhow::{bail, Context, Result};
 use cpsloop_common::frames::ConfigFrame;
 use cpsloop_common::naming::loop_prefix;
 use cpsloop_common::scenario::diff::diff;
-use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
-use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 use iceoryx2::service::port_factory::PortFactory as _;
 use sha2::{Digest, Sha256};
 
+use super::config_offer::{offer, ConfigOffer};
 use crate::ipc::qos::{require_exact, MAX_NODES};
 use crate::ipc::shutdown::Shutdown;
+use crate::ipc::token::RunToken;
 use crate::ipc::{Ipc, MAX_SUBSCRIBERS};
+use crate::scenario_file::{ScenarioFiles, SCENARIO_FILE};
 use crate::wait::{poll_until, PollError};
 use crate::RoleName;
 
@@ -70,17 +73,14 @@ pub fn digest(text: &str) -> [u8; 32] {
     Sha256::digest(text.as_bytes()).into()
 }
 
-/// Why two resolved scenarios differ, in words (every key that does).
+/// Why two roles' scenario files ([`ScenarioFiles::to_text`]) differ, in words: every key of
+/// `scenario.toml` that does, and every profile file whose text does.
 pub fn mismatch(peer: RoleName, theirs: &str, me: RoleName, ours: &str) -> String {
     let keys = match (
-        toml::from_str::<toml::Value>(theirs),
-        toml::from_str::<toml::Value>(ours),
+        ScenarioFiles::from_text(theirs),
+        ScenarioFiles::from_text(ours),
     ) {
-        (Ok(t), Ok(o)) => diff(&t, &o)
-            .iter()
-            .map(ToString::to_string)
-            .collect::<Vec<_>>()
-            .join(", "),
+        (Ok(t), Ok(o)) => differences(&t, &o),
         _ => "(a scenario text does not parse)".into(),
     };
     format!(
@@ -93,11 +93,27 @@ pub fn mismatch(peer: RoleName, theirs: &str, me: RoleName, ours: &str) -> Strin
     )
 }
 
-/// This role's side of the exchange, held until the run ends (so that a peer that connects
-/// later still reads it).
+/// The keys of `scenario.toml` and the profile files in which `t` and `o` differ.
+fn differences(t: &ScenarioFiles, o: &ScenarioFiles) -> String {
+    let parse = |f: &ScenarioFiles| toml::from_str::<toml::Value>(f.scenario().unwrap_or(""));
+    let mut out: Vec<String> = match (parse(t), parse(o)) {
+        (Ok(t), Ok(o)) => diff(&t, &o).iter().map(ToString::to_string).collect(),
+        _ => vec!["(a scenario.toml does not parse)".into()],
+    };
+    let names: std::collections::BTreeSet<&String> = t.0.keys().chain(o.0.keys()).collect();
+    for name in names.into_iter().filter(|n| *n != SCENARIO_FILE) {
+        if t.0.get(name) != o.0.get(name) {
+            out.push(format!("the text of profile file {name}"));
+        }
+    }
+    out.join(", ")
+}
+
+/// This role's side of the exchange, held until the run ends (so that a peer or a recorder
+/// that connects later still reads it).
 pub struct ConfigExchange {
     _services: Vec<Factory>,
-    _publisher: Publisher<Ipc, ConfigFrame, ()>,
+    _offer: ConfigOffer,
 }
 
 /// A peer's configuration subscriber, and whether its scenario was read and matched.
@@ -123,34 +139,33 @@ fn subscribe_peers(
     Ok((services, peers))
 }
 
-/// Publishes `ours` (the resolved scenario of role `me`) and compares it with both peers'.
+/// The frame of `ours` (a role's scenario files as text).
+fn frame_of(ours: &str) -> Result<ConfigFrame> {
+    ConfigFrame::new(ours, digest(ours)).with_context(|| {
+        format!(
+            "the resolved scenario and its profiles are {} bytes long, above the {} a \
+             configuration frame holds",
+            ours.len(),
+            cpsloop_common::frames::CONFIG_TEXT_BYTES
+        )
+    })
+}
+
+/// Publishes `ours` (the scenario files of role `me`, as text) and compares it with both
+/// peers'.
 pub fn exchange(
     node: &Node<Ipc>,
-    loop_id: &str,
-    me: RoleName,
+    who: (&str, RoleName, Option<&RunToken>),
     ours: &str,
     timeout: Duration,
     shutdown: &Shutdown,
 ) -> Result<ConfigExchange> {
+    let (loop_id, me, token) = who;
     // Subscribe before publishing: a peer that reads our frame has seen our subscriber.
-    let (mut services, mut peers) = subscribe_peers(node, loop_id, me)?;
-    let own = open(node, loop_id, me)?;
-    let publisher = own
-        .publisher_builder()
-        .create()
-        .with_context(|| format!("publisher on {}", config_service_name(loop_id, me)))?;
-    services.push(own);
-    let frame = ConfigFrame::new(ours, digest(ours))
-        .with_context(|| format!("the resolved scenario is {} bytes long", ours.len()))?;
-    publisher
-        .send_copy(frame)
-        .context("publishing the configuration")?;
+    let (services, mut peers) = subscribe_peers(node, loop_id, me)?;
+    let offer = offer(loop_id, me, token, frame_of(ours)?)?;
     let mine = digest(ours);
     let mut compare = || -> Result<Option<()>> {
-        // A peer that subscribed after our send gets the history at our next update.
-        publisher
-            .update_connections()
-            .context("update_connections")?;
         for (peer, sub, seen) in peers.iter_mut().filter(|(_, _, s)| !s) {
             let Some(sample) = sub
                 .receive()
@@ -187,29 +202,40 @@ pub fn exchange(
         }
         Err(PollError::Failed(e)) => return Err(e),
     }
-    // A peer whose frame we read last had subscribed before it published: deliver ours.
-    publisher
-        .update_connections()
-        .context("update_connections")?;
     Ok(ConfigExchange {
         _services: services,
-        _publisher: publisher,
+        _offer: offer,
     })
 }
 
-/// [`exchange`] for a role started by hand (no launcher token), which may have been given
-/// different options than its peers. A launcher gives its roles one scenario file, and a
-/// restarted role joins a loop already running: no comparison.
+/// What a role does with its configuration before step 0. Started by hand (no launcher
+/// token) it may have been given other options than its peers: [`exchange`]. A launcher gives
+/// its roles one scenario file, and a restarted role joins a loop already running: no
+/// comparison, but the plant still offers its scenario files to recorders (`record --loop`).
 pub fn compare_if_by_hand(
     node: &Node<Ipc>,
     args: &super::RoleArgs,
     me: RoleName,
     loaded: &crate::Loaded,
-    token: Option<&crate::ipc::token::RunToken>,
+    token: Option<&RunToken>,
     shutdown: &Shutdown,
 ) -> Result<Option<ConfigExchange>> {
+    let ours = ScenarioFiles::of(loaded)?.to_text()?;
     if token.is_some() {
-        return Ok(None);
+        if me != RoleName::Plant {
+            return Ok(None);
+        }
+        // The recorders' copy only: a loop runs without it (a recorder then says so).
+        return match offer(&args.loop_id, me, token, frame_of(&ours)?) {
+            Ok(offer) => Ok(Some(ConfigExchange {
+                _services: Vec::new(),
+                _offer: offer,
+            })),
+            Err(e) => {
+                tracing::warn!("the scenario is not offered to recorders: {e:#}");
+                Ok(None)
+            }
+        };
     }
     if args
         .transport
@@ -222,11 +248,9 @@ pub fn compare_if_by_hand(
         );
         return Ok(None);
     }
-    let ours = loaded.resolved_toml()?;
     exchange(
         node,
-        &args.loop_id,
-        me,
+        (&args.loop_id, me, token),
         &ours,
         args.connect_timeout(),
         shutdown,
@@ -240,15 +264,22 @@ mod tests {
 
     #[test]
     fn a_mismatch_names_the_keys_and_the_roles() {
-        let plant = "steps = 10\n[plant]\norder = 2\n";
-        let ctrl = "steps = 10\n[plant]\norder = 3\n";
-        let m = mismatch(RoleName::Controller, ctrl, RoleName::Plant, plant);
+        let files = |scenario: &str, attack: &str| {
+            let mut f = std::collections::BTreeMap::new();
+            f.insert(SCENARIO_FILE.to_string(), scenario.to_string());
+            f.insert("attack.toml".to_string(), attack.to_string());
+            ScenarioFiles(f).to_text().unwrap()
+        };
+        let plant = files("steps = 10\n[plant]\norder = 2\n", "a");
+        let ctrl = files("steps = 10\n[plant]\norder = 3\n", "b");
+        let m = mismatch(RoleName::Controller, &ctrl, RoleName::Plant, &plant);
         assert!(
             m.contains(
                 "the controller loaded another scenario than this plant (`plant.order` = 3 vs 2"
             ),
             "{m}"
         );
-        assert_ne!(digest(plant), digest(ctrl));
+        assert!(m.contains("the text of profile file attack.toml;"), "{m}");
+        assert_ne!(digest(&plant), digest(&ctrl));
     }
 }

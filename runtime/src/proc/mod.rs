@@ -3,6 +3,7 @@
 
 pub mod attacker;
 pub mod config_check;
+pub mod config_offer;
 pub mod connect;
 pub mod controller;
 pub mod plant;

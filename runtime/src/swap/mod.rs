@@ -13,6 +13,7 @@
 
 pub mod client;
 pub mod log;
+pub mod notices;
 pub mod rate;
 pub mod server;
 pub mod validator;

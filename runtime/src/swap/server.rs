@@ -20,6 +20,7 @@ use iceoryx2::service::port_factory::request_response::PortFactory;
 use iceoryx2::service::port_factory::PortFactory as _;
 
 use super::log::{LoggedSwap, SwapLog};
+use super::notices::SwapNotices;
 use super::rate::RateLimit;
 use super::validator::Validator;
 use super::{service_name, SwapAt};
@@ -84,6 +85,8 @@ pub struct SwapServer {
     rate: RateLimit,
     /// Where accepted swaps are logged for a restarted attacker.
     log: Option<SwapLog>,
+    /// Where accepted swaps are announced to recorders (None: the service could not be made).
+    notices: Option<SwapNotices>,
 }
 
 impl SwapServer {
@@ -112,6 +115,10 @@ impl SwapServer {
                 (t, Some(file))
             }
         };
+        // The recorders' copy only: the loop runs without it.
+        let notices = SwapNotices::new(node, loop_id)
+            .inspect_err(|e| tracing::warn!("swaps are not announced to recorders: {e:#}"))
+            .ok();
         Ok(Self {
             service,
             server,
@@ -121,6 +128,7 @@ impl SwapServer {
             pending: None,
             rate: RateLimit::new(RATE_PER_S, RATE_PER_S),
             log,
+            notices,
         })
     }
 
@@ -162,8 +170,13 @@ impl SwapServer {
                 index: a.index,
                 step: a.step,
                 sender: p.sender,
-                text: p.text,
+                text: p.text.clone(),
             })?;
+        }
+        if let (Ok(a), Some(n)) = (&answer, self.notices.as_ref()) {
+            if let Err(e) = n.announce(a.index, a.step, &p.text) {
+                tracing::warn!("swap {} not announced to recorders: {e:#}", a.index);
+            }
         }
         for w in &warnings {
             tracing::warn!("hot-swapped profile: {w}");
@@ -232,6 +245,9 @@ impl SwapRequests for SwapServer {
     /// Cheap when nothing happens (about 150 ns): call it after sensor frame k arrived and
     /// before it is processed, so that "next" means step k.
     fn poll(&mut self, role: &mut AttackerRole) -> Result<()> {
+        if let Some(n) = self.notices.as_mut() {
+            n.keep_offering();
+        }
         self.finish_pending(role)?;
         self.take_request(role)
     }
