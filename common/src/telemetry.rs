@@ -102,8 +102,11 @@ pub struct TrajectoryRow {
     pub controller: ControllerRecord,
 }
 
-/// Header line of `trajectory.csv` for order n (without the newline).
+/// Header line of `trajectory.csv` for order n (without the newline). An n outside
+/// 1..=[`MAX_ORDER`] (a value read from a file) is taken as the nearest order in it: the
+/// header never panics and never grows past the columns a record has.
 pub fn csv_header(n: usize) -> String {
+    let n = n.clamp(1, MAX_ORDER);
     let mut h = vec!["step".to_string(), "t".into(), "sigma".into()];
     fn idx(p: &'static str, m: usize) -> impl Iterator<Item = String> {
         (1..=m).map(move |i| format!("{p}{i}"))
@@ -123,8 +126,9 @@ pub fn csv_header(n: usize) -> String {
 }
 
 /// Appends one CSV row (with newline). Floats use Rust's shortest round-trip form, so equal
-/// values always give equal bytes.
+/// values always give equal bytes. n is clamped to 1..=[`MAX_ORDER`] as in [`csv_header`].
 pub fn write_csv_row(out: &mut String, n: usize, r: &TrajectoryRow) {
+    let n = n.clamp(1, MAX_ORDER);
     use std::fmt::Write;
     let p = &r.plant;
     let a = &r.attack;
@@ -165,6 +169,18 @@ mod tests {
                 csv_header(n).split(',').count(),
                 row.trim_end().split(',').count()
             );
+        }
+    }
+
+    #[test]
+    fn an_order_outside_the_frames_never_panics_and_is_clamped() {
+        for (n, like) in [(0, 1), (9, MAX_ORDER), (usize::MAX, MAX_ORDER)] {
+            let mut row = String::new();
+            write_csv_row(&mut row, n, &TrajectoryRow::default());
+            let mut want = String::new();
+            write_csv_row(&mut want, like, &TrajectoryRow::default());
+            assert_eq!(row, want, "n = {n}");
+            assert_eq!(csv_header(n), csv_header(like), "n = {n}");
         }
     }
 }
