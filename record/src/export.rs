@@ -27,12 +27,48 @@ pub fn scenario_files(rec: &Recording, dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The recorded scenario (written into `dir`), with `set` overrides applied.
+/// Checks that the recorded scenario (before any `--set`) is the run the metadata and the
+/// messages describe: the same order n, step count and sample period.
+pub fn check_scenario(rec: &Recording) -> Result<()> {
+    let path = rec.path.display();
+    let text = rec.scenario.get("scenario.toml").with_context(|| {
+        format!(
+            "{path}: no scenario in its `{}` metadata",
+            topics::META_SCENARIO
+        )
+    })?;
+    let s = cpsloop_common::scenario::Scenario::from_toml(text, &[])
+        .with_context(|| format!("{path}: the recorded scenario.toml"))?;
+    let meta = |key: &str| {
+        rec.run
+            .get(key)
+            .map_or("missing", String::as_str)
+            .to_string()
+    };
+    let pairs = [
+        ("plant.order", s.plant.order.to_string(), "n", meta("n")),
+        ("steps", s.steps.to_string(), "steps", meta("steps")),
+        ("dt", s.dt.to_string(), "dt", meta("dt")),
+    ];
+    for (key, got, meta_key, want) in pairs {
+        anyhow::ensure!(
+            got == want,
+            "{path}: `{key}` of the recorded scenario.toml is {got}; allowed: {want}, the `{meta_key}` \
+             of the {} metadata",
+            topics::META_RUN
+        );
+    }
+    Ok(())
+}
+
+/// The recorded scenario (written into `dir`), with `set` overrides applied; the recorded
+/// scenario is first checked against the metadata ([`check_scenario`]).
 pub fn load_scenario(
     rec: &Recording,
     dir: &Path,
     set: Vec<(String, toml::Value)>,
 ) -> Result<Loaded> {
+    check_scenario(rec)?;
     scenario_files(rec, dir)?;
     ScenarioOpts {
         scenario: Some(dir.join("scenario.toml")),
@@ -46,6 +82,7 @@ pub fn load_scenario(
 /// Writes the run folder of `rec` into `dir`: the scenario, summary.json and trajectory.csv
 /// (every recorded step).
 pub fn run_folder(rec: &Recording, dir: &Path) -> Result<()> {
+    check_scenario(rec)?;
     scenario_files(rec, dir)?;
     let summary = rec.summary.as_deref().with_context(|| {
         format!(

@@ -10,92 +10,18 @@ use cpsloop_common::MAX_ORDER;
 use mcap::records::Record;
 use serde::de::DeserializeOwned;
 
+mod checks;
+mod error;
+
+pub use checks::{MAX_DT, MAX_STEPS};
+pub use error::ReadError;
+
 use super::messages::{
     ActuatorMsg, AttackerMsg, CommandMsg, ControllerMsg, LatencyMsg, PlantMsg, ProfileMsg,
     SensorMsg,
 };
 use super::num::array;
 use super::topics;
-
-/// Why a recording cannot be read.
-#[derive(Debug, thiserror::Error)]
-pub enum ReadError {
-    /// The file cannot be read.
-    #[error("reading {path}: {error}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        error: std::io::Error,
-    },
-    /// The file does not start with the MCAP magic bytes.
-    #[error("{path}: not an MCAP file (it does not start with the MCAP magic bytes)")]
-    NotMcap {
-        /// The file.
-        path: PathBuf,
-    },
-    /// The MCAP is corrupt or ends early.
-    #[error(
-        "{path}: corrupt or truncated MCAP after {messages} messages: {error} (a recording \
-         whose writer was killed is read up to its last complete chunk with `--partial`)"
-    )]
-    Corrupt {
-        /// The file.
-        path: PathBuf,
-        /// Messages read before the problem.
-        messages: u64,
-        /// What the MCAP reader found.
-        error: mcap::McapError,
-    },
-    /// A CRC does not match, or a record runs past the end of the file.
-    #[error(
-        "{path}: damaged recording: {damage}; nothing in it is trusted (`--partial` reads the \
-         {} whole bytes before it)",
-        damage.whole_until
-    )]
-    Damaged {
-        /// The file.
-        path: PathBuf,
-        /// Where and what.
-        damage: super::integrity::Damage,
-    },
-    /// A partial read found no step that every role's telemetry reached.
-    #[error("{path}: no whole step to read ({why})")]
-    NothingWhole {
-        /// The file.
-        path: PathBuf,
-        /// Why the file ends early.
-        why: String,
-    },
-    /// A message does not decode as its channel's message type.
-    #[error("{path}: message {sequence} on {topic} is not a valid {topic} message: {error}")]
-    Message {
-        /// The file.
-        path: PathBuf,
-        /// The message's topic.
-        topic: String,
-        /// Its sequence number on that topic.
-        sequence: u32,
-        /// Why it does not decode.
-        error: serde_json::Error,
-    },
-    /// A metadata record every cpsloop recording has is missing.
-    #[error("{path}: no `{name}` metadata: not a cpsloop recording")]
-    NoMetadata {
-        /// The file.
-        path: PathBuf,
-        /// The missing record's name.
-        name: &'static str,
-    },
-    /// The messages contradict each other (e.g. a step missing from a channel).
-    #[error("{path}: {what}")]
-    Inconsistent {
-        /// The file.
-        path: PathBuf,
-        /// What is inconsistent.
-        what: String,
-    },
-}
 
 /// A recording, decoded.
 #[derive(Debug, Default)]
@@ -204,6 +130,7 @@ impl Recording {
                 name: topics::META_RUN,
             });
         }
+        checks::check(&rec, cut)?;
         Ok(rec)
     }
 
@@ -218,6 +145,7 @@ impl Recording {
     fn read_messages(&mut self, bytes: &[u8], partial: bool) -> Result<(), ReadError> {
         let stream = mcap::MessageStream::new_with_options(bytes, reading_options(partial))
             .map_err(|e| self.corrupt(0, e))?;
+        let mut channels: BTreeMap<String, u16> = BTreeMap::new();
         for (count, m) in (0u64..).zip(stream) {
             let m = match m {
                 Ok(m) => m,
@@ -226,6 +154,15 @@ impl Recording {
                 Err(e) => return Err(self.corrupt(count, e)),
             };
             let topic = m.channel.topic.as_str();
+            let id = *channels.entry(topic.to_string()).or_insert(m.channel.id);
+            if id != m.channel.id && topics::ALL.contains(&topic) {
+                return Err(ReadError::refused(
+                    &self.path,
+                    format!("the channels of topic {topic}"),
+                    format!("ids {id} and {}", m.channel.id),
+                    "one channel per topic",
+                ));
+            }
             let (p, s, d) = (self.path.clone(), m.sequence, &m.data[..]);
             match topic {
                 topics::SENSOR_TRUE => self.sensor_true.push(decode(&p, topic, s, d)?),
