@@ -2,11 +2,9 @@
 //! run starts: a number of seconds, and input files (scenarios, attack profiles) that are
 //! regular files of a bounded size (`/dev/zero` or a FIFO would otherwise be read forever).
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
-/// The largest scenario or profile file read (the built-in ones are a few kB).
-pub const MAX_INPUT_BYTES: u64 = 1 << 20;
+pub use cpsloop_runtime::input::{read_input, MAX_INPUT_BYTES};
 
 /// `--timeout SECONDS` (and every other wait in seconds): a finite number above 0.
 pub fn parse_seconds(arg: &str) -> Result<f64, String> {
@@ -16,27 +14,6 @@ pub fn parse_seconds(arg: &str) -> Result<f64, String> {
             "`{arg}`: a finite positive number of seconds (e.g. 10 or 0.5)"
         )),
     }
-}
-
-/// The text of input file `path`: a regular file of at most [`MAX_INPUT_BYTES`] in UTF-8.
-/// The error names the file and what is allowed, on one line.
-pub fn read_input(path: &Path) -> Result<String, String> {
-    let shown = path.display();
-    let allowed = "a regular TOML file of at most 1 MiB";
-    let bad = |why: String| format!("{shown}: {why}; allowed: {allowed}");
-    let meta = std::fs::metadata(path).map_err(|e| bad(e.to_string()))?;
-    if !meta.is_file() {
-        return Err(bad("not a regular file".into()));
-    }
-    let file = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
-    let mut bytes = Vec::new();
-    file.take(MAX_INPUT_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| bad(e.to_string()))?;
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(bad("larger than 1 MiB".into()));
-    }
-    String::from_utf8(bytes).map_err(|_| bad("not UTF-8 text".into()))
 }
 
 /// `--scenario FILE`: a file [`read_input`] reads.

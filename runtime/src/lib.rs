@@ -85,6 +85,7 @@
 pub const BUILD_ID: &str = env!("CPSLOOP_BUILD_ID");
 
 pub mod fair_baseline;
+pub mod input;
 pub mod ipc;
 pub mod launcher;
 pub mod load;

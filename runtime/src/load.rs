@@ -107,8 +107,8 @@ impl ScenarioOpts {
         let overrides = self.overrides()?;
         let scenario = match &self.scenario {
             Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .with_context(|| format!("reading scenario file {}", path.display()))?;
+                let text = crate::input::read_input(path)
+                    .map_err(|e| anyhow::anyhow!("reading scenario file {e}"))?;
                 Scenario::from_toml(&text, &overrides)
                     .with_context(|| format!("scenario file {}", path.display()))?
             }
@@ -156,8 +156,8 @@ pub fn profile_text(attack: &str, base: Option<&Path>) -> Result<(String, Option
         return Ok((text.to_string(), None));
     }
     let path = resolve_profile_path(attack, base)?;
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("reading attack profile {}", path.display()))?;
+    let text = crate::input::read_input(&path)
+        .map_err(|e| anyhow::anyhow!("reading attack profile {e}"))?;
     Ok((text, Some(path)))
 }
 

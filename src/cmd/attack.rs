@@ -117,8 +117,8 @@ pub fn run(action: AttackAction) -> Result<ExitCode> {
 fn check(a: &CheckArgs) -> Result<ExitCode> {
     let scenario = match &a.scenario {
         Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading scenario file {}", path.display()))?;
+            let text = cpsloop_runtime::input::read_input(path)
+                .map_err(|e| anyhow::anyhow!("reading scenario file {e}"))?;
             Scenario::from_toml(&text, &[])
                 .with_context(|| format!("scenario file {}", path.display()))?
         }
