@@ -83,11 +83,18 @@ pub fn baseline_opts(
     })
 }
 
-/// Simulates the baseline in-process with the scenario of the run in `run_dir`.
-pub fn simulated(info: &Summary, run_dir: &Path, scenario: Option<&Path>) -> Result<Baseline> {
-    let loaded = baseline_opts(info, run_dir, scenario)?
-        .load()
-        .context("loading the baseline scenario")?;
+/// Simulates the baseline in-process with the scenario of the run in `run_dir`, over at
+/// most `max_steps` steps (the rows of the run's trajectory): the work is bounded by the data
+/// the run left, not by the step count its summary.json states.
+pub fn simulated(
+    info: &Summary,
+    run_dir: &Path,
+    scenario: Option<&Path>,
+    max_steps: u64,
+) -> Result<Baseline> {
+    let mut opts = baseline_opts(info, run_dir, scenario)?;
+    opts.steps = opts.steps.map(|s| s.min(max_steps.max(1)));
+    let loaded = opts.load().context("loading the baseline scenario")?;
     let n = loaded.scenario.plant.order;
     let mut traj = Trajectory {
         n,

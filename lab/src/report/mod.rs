@@ -58,7 +58,8 @@ impl Default for ReportOptions {
 }
 
 /// Draws the figures of the run in `run_dir` into `out_dir`; returns the files written
-/// (PNG and SVG of each figure, in figure order).
+/// (PNG and SVG of each figure, in figure order). A simulated baseline runs over at most as
+/// many steps as the run's trajectory has rows.
 pub fn render(run_dir: &Path, out_dir: &Path, opts: &ReportOptions) -> Result<Vec<PathBuf>> {
     let (w, h) = opts.size;
     anyhow::ensure!(
@@ -75,7 +76,13 @@ pub fn render(run_dir: &Path, out_dir: &Path, opts: &ReportOptions) -> Result<Ve
     let base = match &opts.baseline {
         BaselineSource::Dir(d) => Some(baseline::from_dir(d)?),
         BaselineSource::Simulate { scenario } => {
-            Some(baseline::simulated(&info, run_dir, scenario.as_deref())?)
+            let rows = u64::try_from(traj.len()).unwrap_or(u64::MAX);
+            Some(baseline::simulated(
+                &info,
+                run_dir,
+                scenario.as_deref(),
+                rows,
+            )?)
         }
         BaselineSource::Skip => None,
     };
