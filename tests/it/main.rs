@@ -21,6 +21,7 @@ mod fault_injection;
 mod foxglove;
 mod frame_layout;
 mod fuzz_parsing;
+mod hostile_files;
 mod hot_swap;
 mod layering;
 #[cfg(feature = "zenoh")]

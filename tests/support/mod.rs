@@ -42,6 +42,8 @@
 //! nothing outside the process shows.
 #![allow(dead_code)]
 
+pub mod mcap_edit;
+
 use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::io::Read;
