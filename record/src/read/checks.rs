@@ -103,45 +103,8 @@ fn steps(rec: &Recording, s: &Shape, plant: &[&PlantMsg], partial: bool) -> Resu
             "at least one recorded step",
         ));
     }
-    let per_step: [(&str, Vec<u64>); 5] = [
-        (
-            topics::SENSOR_TRUE,
-            rec.sensor_true.iter().map(|m| m.step).collect(),
-        ),
-        (
-            topics::SENSOR_ATTACKED,
-            rec.sensor_attacked.iter().map(|m| m.step).collect(),
-        ),
-        (
-            topics::TELEMETRY_ATTACKER,
-            rec.attacker.iter().map(|m| m.step).collect(),
-        ),
-        (
-            topics::TELEMETRY_CONTROLLER,
-            rec.controller.iter().map(|m| m.step).collect(),
-        ),
-        (
-            topics::LATENCY,
-            rec.latency.iter().map(|m| m.step).collect(),
-        ),
-    ];
-    for (topic, got) in &per_step {
-        // A killed writer may have closed its last whole chunk between a step's telemetry
-        // and its latency: a partial read may lack the latency of its last steps.
-        let short_ok = partial && *topic == topics::LATENCY && got.len() < plant.len();
-        if got.len() != plant.len() && !short_ok {
-            return Err(ReadError::refused(
-                path,
-                format!("the number of messages on {topic}"),
-                got.len(),
-                format!(
-                    "one per recorded step ({} on {})",
-                    plant.len(),
-                    topics::TELEMETRY_PLANT
-                ),
-            ));
-        }
-    }
+    let per_step = per_step_steps(rec);
+    counts(rec, &per_step, plant.len(), partial)?;
     let t_max = s.steps as f64 * s.dt;
     let mut previous = None;
     for (k, p) in plant.iter().enumerate() {
@@ -182,6 +145,59 @@ fn steps(rec: &Recording, s: &Shape, plant: &[&PlantMsg], partial: bool) -> Resu
         .enumerate()
     {
         check_t(rec, m.t, t_max, field("t", k, "the sensor channels"))?;
+    }
+    Ok(())
+}
+
+/// The steps of the messages on each per-step channel.
+fn per_step_steps(rec: &Recording) -> [(&'static str, Vec<u64>); 5] {
+    [
+        (
+            topics::SENSOR_TRUE,
+            rec.sensor_true.iter().map(|m| m.step).collect(),
+        ),
+        (
+            topics::SENSOR_ATTACKED,
+            rec.sensor_attacked.iter().map(|m| m.step).collect(),
+        ),
+        (
+            topics::TELEMETRY_ATTACKER,
+            rec.attacker.iter().map(|m| m.step).collect(),
+        ),
+        (
+            topics::TELEMETRY_CONTROLLER,
+            rec.controller.iter().map(|m| m.step).collect(),
+        ),
+        (
+            topics::LATENCY,
+            rec.latency.iter().map(|m| m.step).collect(),
+        ),
+    ]
+}
+
+/// One message per recorded step on each per-step channel.
+fn counts(
+    rec: &Recording,
+    per_step: &[(&str, Vec<u64>)],
+    plants: usize,
+    partial: bool,
+) -> Result<(), ReadError> {
+    for (topic, got) in per_step {
+        // A killed writer may have closed its last whole chunk between a step's telemetry
+        // and its latency: a partial read may lack the latency of its last steps.
+        let short_ok = partial && *topic == topics::LATENCY && got.len() < plants;
+        if got.len() != plants && !short_ok {
+            return Err(ReadError::refused(
+                &rec.path,
+                format!("the number of messages on {topic}"),
+                got.len(),
+                format!(
+                    "one per recorded step ({} on {})",
+                    plants,
+                    topics::TELEMETRY_PLANT
+                ),
+            ));
+        }
     }
     Ok(())
 }
