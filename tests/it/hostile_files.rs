@@ -138,7 +138,10 @@ fn edit(p: &mut Parts, rng: &mut SplitMix64) -> String {
             let key = pick(rng, &keys).clone();
             let v: serde_json::Value = match rng.below(3) {
                 0 => serde_json::Value::Array(vec![0.5.into(); *pick(rng, &[0, 1, 3, 9, 1000])]),
-                _ => serde_json::from_str(*pick(rng, &NUMBERS)).unwrap(),
+                _ => {
+                    let v: &str = NUMBERS[rng.below(NUMBERS.len() as u64) as usize];
+                    serde_json::from_str(v).unwrap()
+                }
             };
             obj.insert(key.clone(), v.clone());
             format!("message {k} {key} = {v:.40}")
@@ -150,18 +153,7 @@ fn edit(p: &mut Parts, rng: &mut SplitMix64) -> String {
         }
         4 => {
             let t = *pick(rng, &topics::ALL);
-            p.second_channels.push(t.into());
-            let copies: Vec<_> = p
-                .messages
-                .iter()
-                .filter(|m| m.topic == t)
-                .map(|m| {
-                    let mut m = m.clone();
-                    m.second_channel = true;
-                    m
-                })
-                .collect();
-            p.messages.extend(copies);
+            p.double_topic(t);
             format!("second channel {t}")
         }
         5 => {
@@ -175,33 +167,8 @@ fn edit(p: &mut Parts, rng: &mut SplitMix64) -> String {
                 format!("duplicate message {k}")
             }
         }
-        6 => {
-            let key = *pick(rng, &["n", "steps", "dt"]);
-            let v = *pick(rng, &NUMBERS);
-            let summary = p.meta(topics::META_SUMMARY);
-            let text = summary.get("summary.json").cloned().unwrap_or_default();
-            let mut json: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
-            if let Some(o) = json.as_object_mut() {
-                o.insert(key.into(), serde_json::from_str(v).unwrap());
-            }
-            summary.insert("summary.json".into(), json.to_string());
-            format!("summary {key} = {v}")
-        }
-        7 => {
-            let (from, to) = *pick(
-                rng,
-                &[
-                    ("order = 2", "order = 9"),
-                    ("steps = 60", "steps = 100000000"),
-                    ("attack = \"paper\"", "attack = \"/dev/zero\""),
-                    ("dt = 0.001", "dt = 0.002"),
-                ],
-            );
-            let s = p.meta(topics::META_SCENARIO);
-            let text = s.get("scenario.toml").cloned().unwrap_or_default();
-            s.insert("scenario.toml".into(), text.replacen(from, to, 1));
-            format!("scenario {from} -> {to}")
-        }
+        6 => edit_summary(p, rng),
+        7 => edit_scenario(p, rng),
         _ => {
             let name = *pick(
                 rng,
@@ -215,6 +182,37 @@ fn edit(p: &mut Parts, rng: &mut SplitMix64) -> String {
             format!("no {name}")
         }
     }
+}
+
+/// An edit of the recorded summary.json's n, steps or dt.
+fn edit_summary(p: &mut Parts, rng: &mut SplitMix64) -> String {
+    let key = *pick(rng, &["n", "steps", "dt"]);
+    let v = *pick(rng, &NUMBERS);
+    let summary = p.meta(topics::META_SUMMARY);
+    let text = summary.get("summary.json").cloned().unwrap_or_default();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    if let Some(o) = json.as_object_mut() {
+        o.insert(key.into(), serde_json::from_str(v).unwrap());
+    }
+    summary.insert("summary.json".into(), json.to_string());
+    format!("summary {key} = {v}")
+}
+
+/// An edit of the recorded scenario.toml.
+fn edit_scenario(p: &mut Parts, rng: &mut SplitMix64) -> String {
+    let (from, to) = *pick(
+        rng,
+        &[
+            ("order = 2", "order = 9"),
+            ("steps = 60", "steps = 100000000"),
+            ("attack = \"paper\"", "attack = \"/dev/zero\""),
+            ("dt = 0.001", "dt = 0.002"),
+        ],
+    );
+    let s = p.meta(topics::META_SCENARIO);
+    let text = s.get("scenario.toml").cloned().unwrap_or_default();
+    s.insert("scenario.toml".into(), text.replacen(from, to, 1));
+    format!("scenario {from} -> {to}")
 }
 
 /// One byte-level damage: a cut, flipped bits, or a run of bytes overwritten.

@@ -86,6 +86,21 @@ impl Parts {
         self.messages.retain(|m| m.topic != topic);
     }
 
+    /// Gives `topic` a second channel carrying a copy of each of its messages.
+    pub fn double_topic(&mut self, topic: &str) {
+        self.second_channels.push(topic.to_string());
+        let copies: Vec<Msg> = self
+            .messages
+            .iter()
+            .filter(|m| m.topic == topic)
+            .map(|m| Msg {
+                second_channel: true,
+                ..m.clone()
+            })
+            .collect();
+        self.messages.extend(copies);
+    }
+
     /// Writes the parts as an MCAP file with uncompressed chunks and valid CRCs.
     pub fn write(&self) -> Vec<u8> {
         let opts = mcap::WriteOptions::new()

@@ -138,16 +138,7 @@ fn a_missing_or_duplicated_channel_is_refused() {
         ],
     );
     let mut p = parts().0.clone();
-    p.second_channels.push(topics::TELEMETRY_CONTROLLER.into());
-    let copies: Vec<_> = p
-        .on(topics::TELEMETRY_CONTROLLER)
-        .map(|m| {
-            let mut m = m.clone();
-            m.second_channel = true;
-            m
-        })
-        .collect();
-    p.messages.extend(copies);
+    p.double_topic(topics::TELEMETRY_CONTROLLER);
     refused(
         &p,
         "twice.mcap",
@@ -243,4 +234,53 @@ fn the_rewritten_recording_is_read_and_replays_identically() {
             String::from_utf8_lossy(&o.stderr)
         );
     }
+}
+
+#[test]
+fn steps_out_of_order_a_strange_mode_and_stray_frames_are_refused() {
+    let mut p = parts().0.clone();
+    for m in p.on(topics::TELEMETRY_PLANT).skip(5).take(1) {
+        m.json["step"] = serde_json::json!(4);
+    }
+    refused(
+        &p,
+        "back.mcap",
+        &[
+            "`step` of message 5 on /telemetry/plant is 4",
+            "above the one before it (4)",
+        ],
+    );
+    refused(
+        &with_run("mode", "warp"),
+        "mode.mcap",
+        &[
+            "`mode` of the cpsloop.run metadata is warp",
+            "lockstep or realtime",
+        ],
+    );
+    let mut p = parts().0.clone();
+    for m in p.on(topics::ACTUATOR).skip(3).take(1) {
+        m.json["step"] = serde_json::json!(1000);
+    }
+    refused(
+        &p,
+        "stray.mcap",
+        &[
+            "`step` of message 3 on /actuator is 1000",
+            "a recorded step (0..=59)",
+        ],
+    );
+    let mut p = parts().0.clone();
+    let last = p.on(topics::TELEMETRY_PLANT).last().unwrap().clone();
+    assert_eq!(
+        last.json["flags"].as_u64().map(|f| f & 1),
+        Some(1),
+        "the final frame"
+    );
+    p.messages.push(last);
+    refused(
+        &p,
+        "finals.mcap",
+        &["the final frames on /telemetry/plant is 2", "at most one"],
+    );
 }
