@@ -271,16 +271,16 @@ fn steps_out_of_order_a_strange_mode_and_stray_frames_are_refused() {
         ],
     );
     let mut p = parts().0.clone();
-    let last = p.on(topics::TELEMETRY_PLANT).last().unwrap().clone();
-    assert_eq!(
-        last.json["flags"].as_u64().map(|f| f & 1),
-        Some(1),
-        "the final frame"
-    );
-    p.messages.push(last);
+    // A second final frame (flags & 1), before the last recorded step.
+    let mut early = p.on(topics::TELEMETRY_PLANT).nth(10).unwrap().clone();
+    early.json["flags"] = serde_json::json!(1);
+    p.messages.push(early);
     refused(
         &p,
         "finals.mcap",
-        &["the final frames on /telemetry/plant is 2", "at most one"],
+        &[
+            "the final frames on /telemetry/plant is 2 (steps [60, 10])",
+            "at most one, after the last recorded step (59)",
+        ],
     );
 }
