@@ -21,6 +21,7 @@ mod fault_injection;
 mod foxglove;
 mod frame_layout;
 mod fuzz_parsing;
+mod held_commands;
 mod hot_swap;
 mod layering;
 #[cfg(feature = "zenoh")]

@@ -45,6 +45,12 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
     };
     let mut runner = AttackerRunner::new(attacker, dt, args.mode, ports, swaps, now_ns);
     let done = w.drive(&mut runner);
+    if runner.non_finite_commands() > 0 {
+        tracing::warn!(
+            non_finite_commands = runner.non_finite_commands(),
+            "non-finite commands replaced by the last finite one at the samples after them"
+        );
+    }
     if !args.transport.faults.is_empty() {
         // The attacker's own count: no telemetry field carries it.
         tracing::warn!(

@@ -14,6 +14,7 @@ use cpsloop_common::frames::{
 };
 use cpsloop_common::MAX_ORDER;
 
+use super::command_gaps::CommandGaps;
 use super::late::LateTelemetry;
 use super::sequence::{check_seq, Sequence};
 use super::{Poll, Step, Wait};
@@ -82,9 +83,13 @@ pub struct AttackerRunner<SR, ST, CR, AT, T, W> {
     late_commands: u64,
     /// Realtime: an actuator frame has woken the plant (the first one must).
     woke_plant: bool,
-    /// The `number` the next command should carry (None before the first).
-    next_command: Option<u32>,
+    /// The gaps in the commands' `number`s (lost commands).
+    commands: CommandGaps,
+    /// Realtime: the command forwarded at every sample until the next one comes (the last
+    /// finite one: a non-finite command is forwarded once, as it came, never held).
     held_v: f64,
+    /// Realtime: non-finite commands not held (the last finite one was held instead).
+    non_finite_commands: u64,
     phase: Phase,
     t: AttackerTelemetry,
     /// The telemetry of step k goes out right after the attacked frame of step k + 1, off the
@@ -121,23 +126,42 @@ where
             seq: Sequence::new("true-state frame", mode),
             late_commands: 0,
             woke_plant: false,
-            next_command: None,
+            commands: CommandGaps::default(),
             held_v: 0.0,
+            non_finite_commands: 0,
             phase: Phase::Sensor,
             t: AttackerTelemetry::default(),
             pending: LateTelemetry::new(),
         }
     }
 
-    /// Counts the commands missing before `c` (a gap in their numbers); a number below the
-    /// expected one (a restarted controller counts from 0 again) starts the count afresh.
+    /// Counts the commands missing before `c` ([`CommandGaps`]: wrapped, reordered,
+    /// duplicated and forged numbers never inflate the count past the samples sent).
     fn command_arrived(&mut self, c: &CommandFrame) {
-        if let Some(next) = self.next_command {
-            if c.number >= next {
-                self.t.lost_commands += u64::from(c.number - next);
-            }
+        self.commands.arrived(c.number, c.seq, self.seq.expected());
+        self.t.lost_commands = self.commands.lost();
+    }
+
+    /// Realtime: `v` becomes the held command if it is finite; a non-finite one is counted
+    /// and the last finite command stays held (the plant would refuse it at every sample).
+    fn hold(&mut self, v: f64) {
+        if v.is_finite() {
+            self.held_v = v;
+            return;
         }
-        self.next_command = Some(c.number.wrapping_add(1));
+        if self.non_finite_commands == 0 {
+            tracing::warn!(
+                v,
+                held = self.held_v,
+                "non-finite command not held; holding the last finite one"
+            );
+        }
+        self.non_finite_commands += 1;
+    }
+
+    /// Realtime: the non-finite commands that were not held (the last finite one stayed).
+    pub fn non_finite_commands(&self) -> u64 {
+        self.non_finite_commands
     }
 
     /// The attacked-state and actuator frames its senders dropped on purpose so far.
@@ -246,7 +270,7 @@ where
                     self.command_arrived(&c);
                     self.late_commands += u64::from(c.seq < f.seq);
                     self.t.late_commands = self.late_commands;
-                    self.held_v = c.v;
+                    self.hold(c.v);
                 }
                 self.forward(out.x, self.held_v, f.seq, f.step, false, out.stamps, 0)?;
                 self.phase = Phase::Event {
@@ -291,7 +315,7 @@ where
                     self.command_arrived(&c);
                     self.late_commands += u64::from(c.seq.saturating_add(1) < self.seq.expected());
                     self.t.late_commands = self.late_commands;
-                    self.held_v = c.v;
+                    self.hold(c.v);
                     self.forward(xa, c.v, c.seq, c.step, true, c.stamps, recv)?;
                 } else if Instant::now() < until && !self.ports.sensor_true.has_pending()? {
                     return Ok(Poll::Pending(Wait::Deadline {

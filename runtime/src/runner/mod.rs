@@ -11,6 +11,7 @@
 //! per-step code as the three processes and lockstep reproduces it byte for byte.
 
 mod attacker;
+mod command_gaps;
 mod controller;
 mod late;
 pub mod memory;
