@@ -1,6 +1,7 @@
 //! The options of one role process and their conversion into the runtime's [`RoleArgs`], and the
 //! role binaries' `main`.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -112,7 +113,9 @@ pub fn role_main(role: RoleName, cli: RoleCli) -> std::process::ExitCode {
     match role_record::run_role_recording(role, &cli.into(), record) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // Never a panic on a closed stderr (the launcher that read it died): a panic
+            // would symbolise a backtrace from the binary on its way out.
+            let _ = writeln!(std::io::stderr(), "error: {e:#}");
             cpsloop_runtime::proc::exit_code(&e)
         }
     }

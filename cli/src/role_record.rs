@@ -3,6 +3,7 @@
 //! role's own loop before the role joins it. What it recorded, and every step it missed, is
 //! printed when the role ends.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Result;
@@ -27,13 +28,18 @@ pub fn run_role_recording(role: RoleName, args: &RoleArgs, record: Option<PathBu
     let recorded = recorder.finish();
     match (&ran, recorded) {
         (_, Ok(r)) => {
-            print!("{}: {}", role.name(), r.seen.human());
+            // Written with errors ignored: the launcher reading the pipe may be gone.
+            let mut out = std::io::stdout().lock();
+            let _ = write!(out, "{}: {}", role.name(), r.seen.human());
             if let Some((path, bytes)) = &r.written.mcap {
-                println!("  wrote {} ({:.1} MB)", path.display(), *bytes as f64 / 1e6);
+                let mb = *bytes as f64 / 1e6;
+                let _ = writeln!(out, "  wrote {} ({mb:.1} MB)", path.display());
             }
         }
         (Ok(()), Err(e)) => return Err(e.context("--record")),
-        (Err(_), Err(e)) => eprintln!("error: --record: {e:#}"),
+        (Err(_), Err(e)) => {
+            let _ = writeln!(std::io::stderr(), "error: --record: {e:#}");
+        }
     }
     ran
 }

@@ -52,7 +52,7 @@ impl LatencyCsv {
                 .into_inner()
                 .map_err(|e| e.into_error())
                 .with_context(|| format!("flushing {}", self.tmp.display()))?;
-            file.sync_all()?;
+            cpsloop_runtime::output::sync_file(&file)?;
             cpsloop_runtime::output::rename_into_place(&self.tmp, &self.path)?;
         }
         Ok(())

@@ -133,7 +133,7 @@ impl McapOut {
             .into_inner()
             .map_err(|e| e.into_error())
             .with_context(|| format!("flushing {}", self.tmp.display()))?;
-        file.sync_all()
+        cpsloop_runtime::output::sync_file(&file)
             .with_context(|| format!("syncing {}", self.tmp.display()))?;
         let size = file.metadata().map(|m| m.len()).unwrap_or(0);
         cpsloop_runtime::output::rename_into_place(&self.tmp, &self.path)?;

@@ -6,6 +6,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use crate::ipc::shutdown::role_is_ending;
 use anyhow::{Context, Result};
 use cpsloop_common::telemetry::{csv_header, write_csv_row, TrajectoryRow};
 use sha2::{Digest, Sha256};
@@ -25,6 +26,16 @@ fn tmp_path(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
+/// Every fsync of the workspace: makes `file`'s data (or a folder's entries) durable, except
+/// in a role process that is ending ([`role_is_ending`]): a role stopped by a signal or by
+/// its launcher's death syncs nothing on its way out, so it exits without waiting on the disk.
+pub fn sync_file(file: &File) -> std::io::Result<()> {
+    if role_is_ending() {
+        return Ok(());
+    }
+    file.sync_all()
+}
+
 /// Makes a rename in `path`'s folder durable (the folder's entry, not only the file's data).
 fn sync_parent(path: &Path) -> Result<()> {
     let dir = match path.parent() {
@@ -32,7 +43,7 @@ fn sync_parent(path: &Path) -> Result<()> {
         _ => Path::new("."),
     };
     File::open(dir)
-        .and_then(|d| d.sync_all())
+        .and_then(|d| sync_file(&d))
         .with_context(|| format!("syncing folder {}", dir.display()))
 }
 
@@ -55,7 +66,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let res = (|| -> Result<()> {
         let mut f = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         f.write_all(bytes)?;
-        f.sync_all()?;
+        sync_file(&f)?;
         std::fs::rename(&tmp, path)
             .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
         sync_parent(path)
@@ -127,7 +138,7 @@ impl TrajectoryWriter {
     /// Flushes, renames into place and returns the file's SHA-256 (hex).
     pub fn finish(mut self) -> Result<String> {
         self.out.flush()?;
-        self.out.get_ref().sync_all()?;
+        sync_file(self.out.get_ref())?;
         std::fs::rename(&self.tmp, &self.path).with_context(|| {
             format!("renaming {} to {}", self.tmp.display(), self.path.display())
         })?;

@@ -1,5 +1,6 @@
 //! `cpsloop clean [--loop ID] [--out DIR]`: removes what earlier crashed runs left behind:
-//! iceoryx2 resources of dead nodes, and temporaries of writers that died in an output folder.
+//! iceoryx2 resources of dead nodes, the lock and token files of launchers that are gone, and
+//! temporaries of writers that died in an output folder.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,6 +8,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::Args;
 use cpsloop_runtime::ipc::cleanup::{alive_nodes, loop_services, remove_dead_nodes};
+use cpsloop_runtime::launcher::stale_files::remove_stale_loop_files;
 use cpsloop_runtime::output::remove_stale_temporaries;
 
 #[derive(Debug, Clone, Args)]
@@ -40,11 +42,19 @@ pub fn run(args: CleanArgs) -> Result<ExitCode> {
         cpsloop_common::naming::validate_loop_id(id)?;
     }
     let removed = remove_dead_nodes(args.loop_id.as_deref())?;
-    if removed.is_empty() {
-        println!("nothing to remove: no dead cpsloop nodes");
-    }
     for name in &removed {
         println!("removed the stale resources of dead node {name}");
+    }
+    // After the dead nodes: a token stays while a node of its loop is alive.
+    let files = remove_stale_loop_files(args.loop_id.as_deref())?;
+    for path in &files.removed {
+        println!("removed {} (its launcher is gone)", path.display());
+    }
+    for (path, why) in &files.kept {
+        println!("left alone: {} ({why})", path.display());
+    }
+    if removed.is_empty() && files.removed.is_empty() {
+        println!("nothing to remove: no dead cpsloop nodes, no stale lock or token files");
     }
     if let Some(id) = &args.loop_id {
         let alive = alive_nodes(id)?;

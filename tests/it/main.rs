@@ -23,6 +23,7 @@ mod frame_layout;
 mod fuzz_parsing;
 mod held_commands;
 mod hot_swap;
+mod launcher_death;
 mod layering;
 #[cfg(feature = "zenoh")]
 mod link_faults;

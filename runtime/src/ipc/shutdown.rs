@@ -3,7 +3,7 @@
 //! also sets it when its parent changes (the launcher died), see [`Shutdown::watch_parent`].
 
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 use anyhow::{Context, Result};
@@ -13,6 +13,16 @@ const PARENT_CHECK: Duration = Duration::from_millis(50);
 
 /// What [`Shutdown::request`] stores (no signal has this number).
 const REQUESTED: usize = usize::MAX;
+
+/// The shutdown flag of this process when it is a role ([`Shutdown::mark_role`]).
+static ROLE: OnceLock<Shutdown> = OnceLock::new();
+
+/// True in a role process whose end was asked for (a signal, or its launcher died): it
+/// writes nothing durably on its way out ([`crate::output::sync_file`] skips its syncs).
+/// What must survive a role's death is already durable, or is the launcher's to write.
+pub fn role_is_ending() -> bool {
+    ROLE.get().is_some_and(Shutdown::requested)
+}
 
 /// Set once a termination signal arrived: 0 until then, else the signal's number (or
 /// [`REQUESTED`]).
@@ -28,6 +38,12 @@ impl Shutdown {
                 .context("installing signal handlers")?;
         }
         Ok(Self(flag))
+    }
+
+    /// Makes this the flag of a role process: once it is set, [`role_is_ending`] is true
+    /// (the first call in a process wins).
+    pub fn mark_role(&self) {
+        let _ = ROLE.set(self.clone());
     }
 
     /// A flag no signal sets (tests, benches).

@@ -112,7 +112,7 @@ impl TokenFile {
             .open(path)
             .with_context(|| format!("creating the token file {}", path.display()))?;
         writeln!(f, "{}", token.as_str())
-            .and_then(|()| f.sync_all())
+            .and_then(|()| crate::output::sync_file(&f))
             .with_context(|| format!("writing the token file {}", path.display()))?;
         Ok(Self {
             path: path.to_path_buf(),

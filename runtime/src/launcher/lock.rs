@@ -37,6 +37,22 @@ pub fn lock_path(loop_id: &str) -> PathBuf {
 impl LoopLock {
     /// Takes the lock of `loop_id` or fails at once, naming the launcher that holds it.
     pub fn acquire(loop_id: &str) -> Result<Self> {
+        match Self::try_acquire(loop_id)? {
+            Ok(lock) => Ok(lock),
+            Err(owner) => {
+                let owner = owner.map_or_else(|| "unknown".to_string(), |p| p.to_string());
+                bail!(
+                    "loop id `{loop_id}` is in use by another launcher (pid {owner}); \
+                     choose another --loop"
+                );
+            }
+        }
+    }
+
+    /// Takes the lock of `loop_id` if no live process holds it; else `Err` with the pid its
+    /// owner wrote (if it did). The lock is the kernel's `flock`: it is released when its
+    /// holder dies, however it dies, so a free lock means no launcher of the id is alive.
+    pub fn try_acquire(loop_id: &str) -> Result<std::result::Result<Self, Option<u32>>> {
         let dir = Path::new(LOCK_DIR);
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         let path = lock_path(loop_id);
@@ -51,14 +67,7 @@ impl LoopLock {
                 .with_context(|| format!("opening the loop lock {}", path.display()))?;
             match flock(&file, FlockOperation::NonBlockingLockExclusive) {
                 Ok(()) => {}
-                Err(Errno::WOULDBLOCK) => {
-                    let owner =
-                        owner_pid(&file).map_or_else(|| "unknown".to_string(), |p| p.to_string());
-                    bail!(
-                        "loop id `{loop_id}` is in use by another launcher (pid {owner}); \
-                         choose another --loop"
-                    );
-                }
+                Err(Errno::WOULDBLOCK) => return Ok(Err(owner_pid(&file))),
                 Err(e) => {
                     return Err(e).with_context(|| format!("locking {}", path.display()));
                 }
@@ -72,7 +81,7 @@ impl LoopLock {
             }
             let mut lock = Self { path, file };
             lock.write_pid()?;
-            return Ok(lock);
+            return Ok(Ok(lock));
         }
     }
 

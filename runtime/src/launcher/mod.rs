@@ -12,6 +12,7 @@ pub mod netns;
 pub mod preflight;
 pub mod realtime_placement;
 pub mod role_exe;
+pub mod stale_files;
 mod stall;
 pub mod supervisor;
 mod telemetry;

@@ -199,6 +199,8 @@ pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
     // Held until the role ends (its CPUs back only matter to an embedding program).
     let _pinned = pin_process(&placement, Process::Role(role), &args.pin)?;
     let shutdown = Shutdown::install()?;
+    // Ended by a signal or its launcher's death, the role syncs nothing on its way out.
+    shutdown.mark_role();
     if let Some(launcher) = launcher_pid()? {
         shutdown.watch_parent(launcher)?;
     }

@@ -1,5 +1,7 @@
 //! The plant process: its ports ([`super::wiring`]) around the plant's runner.
 
+use std::io::Write;
+
 use anyhow::{bail, Result};
 use cpsloop_common::frames::{ActuatorFrame, PlantTelemetryBatch, SensorFrame};
 use cpsloop_common::naming::Channel;
@@ -28,7 +30,9 @@ pub fn run(args: &RoleArgs, shutdown: Shutdown, token: Option<&RunToken>) -> Res
         bail!("{why}");
     }
     if !args.record {
-        println!(
+        // Errors ignored: the launcher reading the pipe may be gone.
+        let _ = writeln!(
+            std::io::stdout(),
             "plant: {} steps done (loop {}), {} deadline misses",
             s.steps,
             args.loop_id,
