@@ -1,31 +1,31 @@
-//! One client's thread: the handshake (subprotocol `foxglove.websocket.v1`), server info and
-//! advertise, then its requests and the frames of its subscriptions on a non-blocking
-//! socket. A client that does not read fills its own write buffer and queue, and loses its
-//! own messages (counted); nothing it does reaches the loop.
+//! One client's thread, once its handshake is done ([`crate::handshake`]): the greeting
+//! (server info and advertise), then its requests and the frames of its subscriptions on a
+//! non-blocking socket. A client has a budget: [`QUEUE`] messages queued by the hub and
+//! [`WRITE_BUFFER`](crate::handshake::WRITE_BUFFER) bytes unsent on its socket; beyond it
+//! loses its own messages (counted), and one that reads nothing for [`STALL`] is dropped.
+//! Nothing it does reaches the loop.
 
 use std::io::ErrorKind;
-use std::net::TcpStream;
 use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use tungstenite::handshake::server::{ErrorResponse, Request, Response};
-use tungstenite::http::{HeaderValue, StatusCode};
-use tungstenite::protocol::WebSocketConfig;
-use tungstenite::{Error as WsError, Message, WebSocket};
+use tungstenite::{Error as WsError, Message};
 
-use super::protocol::{self, Level, SUBPROTOCOL};
+pub use super::handshake::Ws;
+use super::protocol::{self, Level};
 use super::registry::{Outgoing, Registry};
 use super::subscriptions::{Reply, Subscriptions};
 
 /// Messages queued for one client before the hub drops its messages.
-const QUEUE: usize = 4096;
+pub const QUEUE: usize = 4096;
 /// How long a client thread waits for a message before it reads its socket again.
 const POLL: Duration = Duration::from_millis(10);
-/// Longest time a handshake (or one blocking write of the greeting) may take.
-const PATIENCE: Duration = Duration::from_secs(5);
-/// Longest wait for a client's answer to the close at the end of the run.
-const CLOSE_PATIENCE: Duration = Duration::from_secs(2);
+/// Longest wait for a client's answer to the close at the end of the run (the run's end
+/// waits for it: short).
+const CLOSE_PATIENCE: Duration = Duration::from_millis(300);
+/// A client whose write buffer stays full this long (it does not read) is dropped.
+pub const STALL: Duration = Duration::from_secs(2);
 /// Frames read from a client per poll (a flooding client cannot starve its writes).
 const READS_PER_POLL: usize = 64;
 
@@ -36,18 +36,10 @@ pub struct Hello {
     pub(crate) channels: Vec<u32>,
 }
 
-type Ws = WebSocket<TcpStream>;
-
-/// Serves one accepted connection until it closes or the run ends.
-pub fn serve(stream: TcpStream, registry: Arc<Registry>, hello: Arc<Hello>) {
-    let peer = stream.peer_addr().ok();
-    let mut ws = match handshake(stream, &hello) {
-        Ok(ws) => ws,
-        Err(e) => {
-            tracing::warn!(?peer, "foxglove: a connection failed its handshake: {e}");
-            return;
-        }
-    };
+/// Serves one client, done with its handshake ([`crate::handshake`]), until it closes, it
+/// stops reading for [`STALL`], or the run ends.
+pub fn serve(mut ws: Ws, registry: Arc<Registry>, hello: Arc<Hello>) {
+    let peer = ws.get_ref().peer_addr().ok();
     tracing::info!(?peer, "foxglove: client connected");
     let (tx, rx) = sync_channel(QUEUE);
     let Some(id) = registry.join(tx) else {
@@ -57,57 +49,11 @@ pub fn serve(stream: TcpStream, registry: Arc<Registry>, hello: Arc<Hello>) {
         subs: Subscriptions::default(),
         registry: Arc::clone(&registry),
         hello,
+        stalled_since: None,
     };
     session.run(&mut ws, &rx);
     registry.leave(id);
     tracing::info!(?peer, "foxglove: client disconnected");
-}
-
-/// Accepts the WebSocket of `stream` and sends the greeting; then the socket is non-blocking.
-fn handshake(stream: TcpStream, hello: &Hello) -> Result<Ws, String> {
-    let setup = |s: &TcpStream| -> std::io::Result<()> {
-        s.set_nodelay(true)?;
-        s.set_read_timeout(Some(PATIENCE))?;
-        s.set_write_timeout(Some(PATIENCE))
-    };
-    setup(&stream).map_err(|e| e.to_string())?;
-    let config = WebSocketConfig::default()
-        .max_write_buffer_size(4 << 20)
-        .max_message_size(Some(1 << 20))
-        .max_frame_size(Some(1 << 20));
-    let mut ws = tungstenite::accept_hdr_with_config(stream, choose_subprotocol, Some(config))
-        .map_err(|e| e.to_string())?;
-    ws.send(Message::text(hello.server_info.clone()))
-        .and_then(|()| ws.send(Message::text(hello.advertise.clone())))
-        .map_err(|e| e.to_string())?;
-    ws.get_mut()
-        .set_nonblocking(true)
-        .map_err(|e| e.to_string())?;
-    Ok(ws)
-}
-
-/// Selects `foxglove.websocket.v1`, or refuses a client that does not offer it.
-fn choose_subprotocol(req: &Request, mut resp: Response) -> Result<Response, ErrorResponse> {
-    let offered = req
-        .headers()
-        .get_all("Sec-WebSocket-Protocol")
-        .iter()
-        .filter_map(|v| v.to_str().ok())
-        .flat_map(|v| v.split(','))
-        .any(|p| p.trim() == SUBPROTOCOL);
-    if offered {
-        resp.headers_mut().insert(
-            "Sec-WebSocket-Protocol",
-            HeaderValue::from_static(SUBPROTOCOL),
-        );
-        Ok(resp)
-    } else {
-        let mut e = ErrorResponse::new(Some(format!(
-            "this server speaks the WebSocket subprotocol {SUBPROTOCOL} only\n"
-        )));
-        *e.status_mut() = StatusCode::BAD_REQUEST;
-        Err(e)
-    }
 }
 
 /// Whether a socket error only says "try again".
@@ -119,6 +65,8 @@ struct Session {
     subs: Subscriptions,
     registry: Arc<Registry>,
     hello: Arc<Hello>,
+    /// Since when the client's write buffer has been full (None: it takes what is sent).
+    stalled_since: Option<Instant>,
 }
 
 impl Session {
@@ -201,14 +149,23 @@ impl Session {
         }
     }
 
-    /// Queues a message on the socket; a full write buffer drops it (counted).
+    /// Queues a message on the socket; a full write buffer drops it (counted), and a client
+    /// whose buffer stayed full for [`STALL`] is dropped (false, as for a closed one).
     fn write(&mut self, ws: &mut Ws, msg: Message) -> bool {
         match ws.write(msg) {
-            Ok(()) => true,
+            Ok(()) => {
+                self.stalled_since = None;
+                true
+            }
             Err(WsError::WriteBufferFull(_)) => {
                 self.registry
                     .dropped_messages
                     .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let since = *self.stalled_since.get_or_insert_with(Instant::now);
+                if since.elapsed() >= STALL {
+                    tracing::warn!("foxglove: a client read nothing for {STALL:?}; dropped");
+                    return false;
+                }
                 true
             }
             Err(e) => would_block(&e),
@@ -229,5 +186,49 @@ fn close(ws: &mut Ws) {
             Err(_) => return,
             Ok(_) => {}
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::net::{TcpListener, TcpStream};
+    use tungstenite::protocol::{Role, WebSocketConfig};
+    use tungstenite::WebSocket;
+
+    #[test]
+    fn a_client_that_never_reads_is_dropped_after_its_stall() {
+        let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+        let _never_reads = TcpStream::connect(listener.local_addr().unwrap()).unwrap();
+        let (stream, _) = listener.accept().unwrap();
+        stream.set_nonblocking(true).unwrap();
+        let config =
+            WebSocketConfig::default().max_write_buffer_size(crate::handshake::WRITE_BUFFER);
+        let mut ws = WebSocket::from_raw_socket(stream, Role::Server, Some(config));
+        let mut session = Session {
+            subs: Subscriptions::default(),
+            registry: Arc::new(Registry::default()),
+            hello: Arc::new(Hello {
+                server_info: String::new(),
+                advertise: String::new(),
+                channels: Vec::new(),
+            }),
+            stalled_since: None,
+        };
+        let started = Instant::now();
+        let payload = vec![0u8; 64 << 10];
+        while session.write(&mut ws, Message::binary(payload.clone())) {
+            let _ = ws.flush();
+            assert!(started.elapsed() < Duration::from_secs(60), "never dropped");
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        assert!(started.elapsed() >= STALL);
+        assert!(
+            session
+                .registry
+                .dropped_messages
+                .load(std::sync::atomic::Ordering::Relaxed)
+                > 0
+        );
     }
 }

@@ -10,9 +10,13 @@
 //!   dropping (and counting) a frame when the hub falls behind; it never blocks the loop;
 //! - the hub thread builds the messages and hands each connected client its copy through the
 //!   client's own bounded queue (dropped and counted when the client falls behind);
-//! - one thread per client does the handshake, answers `subscribe`/`unsubscribe` and writes
-//!   the frames of its subscriptions on a non-blocking socket, so a client that never reads
-//!   only loses its own messages.
+//! - the accept thread does every handshake, non-blocking, each within a 2 s deadline for the
+//!   whole handshake, so connections that trickle their request hold no thread and no client
+//!   slot, and never hold up the end of the run;
+//! - one thread per client (at most 32) answers `subscribe`/`unsubscribe` and writes the
+//!   frames of its subscriptions on a non-blocking socket, within a budget (a bounded queue
+//!   and write buffer), so a client that reads slowly only loses its own messages and one
+//!   that reads nothing for 2 s is dropped; at the end each is closed within 300 ms.
 //!
 //! Why a small protocol implementation over `tungstenite` rather than the `foxglove` SDK
 //! crate: the SDK's default features pull in `aws-lc-rs` (cmake and a C toolchain build),
@@ -26,6 +30,7 @@ pub mod addr;
 pub mod channels;
 pub mod client;
 pub mod decimate;
+pub mod handshake;
 pub mod hub;
 pub mod protocol;
 pub mod registry;

@@ -12,6 +12,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::client::{self, Hello};
+use super::handshake::Handshakes;
 use super::hub::{Hub, LiveInfo};
 use super::registry::Registry;
 use super::tap::{Admission, LiveTap};
@@ -19,7 +20,8 @@ use super::{channels, protocol};
 
 /// Frames queued from the tap to the hub before the tap drops frames.
 const FEED_QUEUE: usize = 1024;
-/// Connections served at once; more are closed at once (each costs a thread).
+/// Clients served at once, once done with their handshakes; more are closed at once (each
+/// costs a thread). Handshakes in progress take no slot.
 const MAX_CLIENTS: usize = 32;
 /// How often the accept loop looks for a connection (and for the end of the run).
 const ACCEPT_POLL: Duration = Duration::from_millis(20);
@@ -191,36 +193,43 @@ impl Drop for Server {
     }
 }
 
-/// Accepts clients until the run ends, then waits for their threads to close them.
+/// Accepts connections and does their handshakes ([`Handshakes`], on this thread) until the
+/// run ends; each client done with its handshake gets a thread, at most [`MAX_CLIENTS`] at
+/// once. Then waits for the client threads, which close their clients within a bounded time.
 fn accept_loop(listener: &TcpListener, registry: &Arc<Registry>, hello: &Arc<Hello>) {
     let mut clients: Vec<JoinHandle<()>> = Vec::new();
+    let mut handshakes = Handshakes::default();
     while !registry.closing() {
-        match listener.accept() {
-            Ok((_, peer)) if clients.len() >= MAX_CLIENTS => {
-                tracing::warn!(%peer, "foxglove: {MAX_CLIENTS} clients already; closed");
-            }
-            Ok((stream, _)) => {
-                let (r, h) = (Arc::clone(registry), Arc::clone(hello));
-                let spawned = std::thread::Builder::new()
-                    .name("foxglove-client".into())
-                    .spawn(move || {
-                        if stream.set_nonblocking(false).is_ok() {
-                            client::serve(stream, r, h);
-                        }
-                    });
-                match spawned {
-                    Ok(t) => clients.push(t),
-                    Err(e) => tracing::warn!("foxglove: no thread for a client: {e}"),
+        let mut ready = handshakes.poll(hello);
+        loop {
+            match listener.accept() {
+                Ok((stream, peer)) => ready.extend(handshakes.start(stream, peer, hello)),
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => break,
+                Err(e) => {
+                    tracing::warn!("foxglove: accepting a connection: {e}");
+                    break;
                 }
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => std::thread::sleep(ACCEPT_POLL),
-            Err(e) => {
-                tracing::warn!("foxglove: accepting a connection: {e}");
-                std::thread::sleep(ACCEPT_POLL);
             }
         }
         clients.retain(|t| !t.is_finished());
+        for ws in ready {
+            if clients.len() >= MAX_CLIENTS {
+                tracing::warn!("foxglove: {MAX_CLIENTS} clients already; closed");
+                continue;
+            }
+            let (r, h) = (Arc::clone(registry), Arc::clone(hello));
+            let spawned = std::thread::Builder::new()
+                .name("foxglove-client".into())
+                .spawn(move || client::serve(ws, r, h));
+            match spawned {
+                Ok(t) => clients.push(t),
+                Err(e) => tracing::warn!("foxglove: no thread for a client: {e}"),
+            }
+        }
+        std::thread::sleep(ACCEPT_POLL);
     }
+    // Handshakes in progress are closed with the run.
+    drop(handshakes);
     for t in clients {
         let _ = t.join();
     }

@@ -3,7 +3,7 @@
 //! does with clients that misbehave. No timing assertions: `--foxglove-wait` holds the loop
 //! until a client subscribed.
 
-mod client;
+pub mod client;
 
 use std::collections::BTreeMap;
 use std::net::TcpStream;

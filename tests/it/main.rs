@@ -19,6 +19,7 @@ mod doc_commands;
 mod examples;
 mod fault_injection;
 mod foxglove;
+mod foxglove_budget;
 mod frame_layout;
 mod fuzz_parsing;
 mod held_commands;
