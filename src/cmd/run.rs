@@ -163,12 +163,14 @@ fn run_recorded(
         tapped.then_some(&mut make_tap as MakeTap),
     );
     bar.finish_and_clear();
-    let outcome = outcome?;
+    let mut outcome = outcome?;
     println!("{}", outcome.summary.human());
     let dir = args.out.clone().unwrap_or_else(|| "out/run".into());
     println!("  {}", outcome.summary.written(&dir));
     if let Some(r) = recording {
-        super::record::finish(r, &dir)?;
+        if let Err(e) = super::record::finish(r, &dir) {
+            recording_failed(&mut outcome, &outputs, &dir, &e);
+        }
     }
     if let Some(server) = live {
         finish_live(server);
@@ -179,6 +181,24 @@ fn run_recorded(
             eprintln!("error: loop failed: {f}");
             Ok(ExitCode::FAILURE)
         }
+    }
+}
+
+/// The recording (`--record`, `--latency-csv`) could not be written (a full disk): the run
+/// is incomplete, and summary.json says so, naming the file, if it can still be written.
+fn recording_failed(
+    outcome: &mut launcher::RunOutcome,
+    outputs: &RunOutputs<'_>,
+    dir: &Path,
+    e: &anyhow::Error,
+) {
+    let file = outputs
+        .mcap
+        .map_or_else(|| dir.join("latency.csv"), Path::to_path_buf);
+    outcome.summary.output_failed(&file, e);
+    outcome.failure.clone_from(&outcome.summary.failure);
+    if let Err(w) = outcome.summary.rewrite(dir) {
+        eprintln!("error: summary.json could not say the run is incomplete: {w:#}");
     }
 }
 

@@ -21,6 +21,7 @@ mod fault_injection;
 mod foxglove;
 mod foxglove_budget;
 mod frame_layout;
+mod full_disk;
 mod fuzz_parsing;
 mod held_commands;
 mod hot_swap;

@@ -55,7 +55,9 @@ pub(super) fn finish(
         rec.close_tail();
         failure = missing_failure(args.mode, &rec.missing);
     }
-    let mut summary = summarize(args, &l.loaded, rec, &failure)?;
+    let mut summary = summarize(args, &l.loaded, rec, &failure, &l.dir);
+    // An output that could not be written (a full disk) fails the run.
+    failure.clone_from(&summary.failure);
     // The attacker's own log of its hot swaps says at which step each took effect.
     match crate::swap::log::read(&l.dir.join("swaps.jsonl")) {
         Ok(logged) => {
@@ -94,7 +96,8 @@ fn summarize(
     loaded: &crate::load::Loaded,
     mut rec: Recorder<DeferredRows>,
     failure: &Option<String>,
-) -> Result<Summary> {
+    dir: &std::path::Path,
+) -> Summary {
     let counters = rec.counters();
     let [plant, attacker, controller, commands] = rec.lost_by_receiver();
     let by_link = LostFrames::from_gaps(plant, attacker, controller, commands);
@@ -102,11 +105,15 @@ fn summarize(
     let missing = std::mem::take(&mut rec.missing);
     let swaps = std::mem::take(&mut rec.swaps.swaps);
     let (rows, metrics, latency) = rec.finish();
-    let sha = rows.finish()?;
+    let sha = rows.finish();
     let m = metrics.finish();
     let mut summary = Summary::new(args.mode.name(), &loaded.scenario, &loaded.profile.name, &m);
     summary.complete = failure.is_none();
     summary.failure = failure.clone();
+    let sha = sha.unwrap_or_else(|e| {
+        summary.output_failed(&dir.join("trajectory.csv"), &e);
+        None
+    });
     // Realtime runs skip samples by design (deadline misses, outages); only lockstep has a
     // frame-per-step protocol in which a step without its row is a lost frame.
     summary.lost_frames = match args.mode {
@@ -128,7 +135,7 @@ fn summarize(
     summary.swaps = swaps;
     summary.trajectory_sha256 = sha;
     summary.decimate = args.trajectory.decimate;
-    Ok(summary)
+    summary
 }
 
 /// Why a lockstep run that otherwise ended well still failed: steps without a row.

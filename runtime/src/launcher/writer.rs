@@ -112,6 +112,9 @@ const DEFER_ROWS: usize = 65_536;
 pub struct DeferredRows {
     writer: Option<RowSink>,
     rows: Vec<TrajectoryRow>,
+    /// Why the writer stopped (a full disk): the run goes on, its rows are dropped, and
+    /// [`DeferredRows::finish`] reports this.
+    failed: Option<anyhow::Error>,
 }
 
 impl DeferredRows {
@@ -120,24 +123,34 @@ impl DeferredRows {
         Self {
             writer,
             rows: Vec::new(),
+            failed: None,
         }
     }
 
-    /// Hands the deferred rows to the writer thread.
-    fn flush(&mut self) -> Result<()> {
+    /// Hands the deferred rows to the writer thread; a writer that failed is kept as the
+    /// failure [`DeferredRows::finish`] reports (the loop is not stopped for its output).
+    fn flush(&mut self) {
         if self.rows.is_empty() {
-            return Ok(());
+            return;
         }
         let rows = std::mem::replace(&mut self.rows, Vec::with_capacity(DEFER_ROWS));
-        match &mut self.writer {
-            Some(w) => w.send(rows),
-            None => Ok(()),
+        if let Some(w) = &mut self.writer {
+            if let Err(e) = w.send(rows) {
+                tracing::error!("trajectory.csv: {e:#}; its rows are dropped from now on");
+                self.writer = None;
+                self.rows = Vec::new();
+                self.failed = Some(e);
+            }
         }
     }
 
-    /// Flushes and renames the trajectory; returns its SHA-256 (None without a trajectory).
+    /// Flushes and renames the trajectory; returns its SHA-256 (None without a trajectory),
+    /// or why it could not be written.
     pub fn finish(mut self) -> Result<Option<String>> {
-        self.flush()?;
+        self.flush();
+        if let Some(e) = self.failed.take() {
+            return Err(e);
+        }
         self.writer.take().map(RowSink::finish).transpose()
     }
 }
@@ -149,7 +162,7 @@ impl crate::recorder::Rows for DeferredRows {
         }
         self.rows.push(*row);
         if self.rows.len() >= DEFER_ROWS {
-            self.flush()?;
+            self.flush();
         }
         Ok(())
     }

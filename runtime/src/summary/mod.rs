@@ -2,6 +2,7 @@
 //! writers (`sim`, `run`) and the readers (`report`).
 
 mod human;
+mod incomplete;
 mod labels;
 
 use std::path::Path;
