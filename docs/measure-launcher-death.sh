@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 TRIES=${1:-10}
-cargo build --release --quiet --bin cpsloop --bin cpsloop-plant --bin cpsloop-attacker \
+[ -n "${NO_BUILD:-}" ] || cargo build --release --quiet --bin cpsloop --bin cpsloop-plant --bin cpsloop-attacker \
   --bin cpsloop-controller
 BIN=$PWD/target/release/cpsloop
 OUT=$(mktemp -d)

@@ -5,6 +5,7 @@ pub mod attacker;
 pub mod config_check;
 pub mod connect;
 pub mod controller;
+mod orphan;
 pub mod plant;
 pub mod step_thread;
 pub mod wiring;

@@ -297,10 +297,13 @@ impl<'a> Wiring<'a> {
     }
 
     /// Runs `runner` to the end on the role's step thread (SCHED_FIFO where realtime asks
-    /// for it and it is allowed).
+    /// for it and it is allowed). A role whose launcher died exits right there
+    /// ([`super::orphan`]).
     pub fn drive(&self, runner: &mut impl Step) -> Result<()> {
         let _sched = super::step_thread::enter(self.args)?;
-        drive(runner, &self.args.timing(), self.shutdown)
+        let done = drive(runner, &self.args.timing(), self.shutdown);
+        super::orphan::exit_if_orphaned(&done);
+        done
     }
 }
 
