@@ -48,7 +48,7 @@ fn parts() -> &'static (Parts, Vec<u8>) {
 /// Reads `path` as `report` and `replay` do and checks that what is accepted is consistent:
 /// the order n in 1..=8, one joined row per recorded step carrying that n, and the replay of
 /// every role ending in a verdict or an error.
-fn judge(path: &Path, scratch: &Path, replay: bool) -> Result<(), String> {
+fn judge(path: &Path, replay: bool) -> Result<(), String> {
     for partial in [false, true] {
         let Ok(rec) = Recording::read(path, partial) else {
             continue;
@@ -71,7 +71,7 @@ fn judge(path: &Path, scratch: &Path, replay: bool) -> Result<(), String> {
             line.clear();
         }
         if replay {
-            if let Ok(loaded) = cpsloop_record::export::load_scenario(&rec, scratch, Vec::new()) {
+            if let Ok(loaded) = cpsloop_record::export::load_scenario(&rec, &[]) {
                 let _ = cpsloop_record::replay::controller(&rec, &loaded);
                 let _ = cpsloop_record::replay_plant::plant(&rec, &loaded);
                 let _ = cpsloop_record::replay_attacker::attacker(&rec, &loaded);
@@ -282,12 +282,10 @@ fn mutant(seed: u64) -> (Vec<u8>, String) {
 fn mutants(first: u64, cases: u64) {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("case.mcap");
-    let scratch = dir.path().join("scratch");
-    std::fs::create_dir_all(&scratch).unwrap();
     for seed in first..first + cases {
         let (bytes, what) = mutant(seed);
         std::fs::write(&file, &bytes).unwrap();
-        let judged = catch_unwind(AssertUnwindSafe(|| judge(&file, &scratch, seed % 8 == 0)));
+        let judged = catch_unwind(AssertUnwindSafe(|| judge(&file, seed % 8 == 0)));
         match judged {
             Ok(Ok(())) => {}
             Ok(Err(e)) => panic!("case {seed} ({what}): {e}"),

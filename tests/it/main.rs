@@ -19,10 +19,14 @@ mod doc_commands;
 mod examples;
 mod fault_injection;
 mod foxglove;
+mod foxglove_budget;
 mod frame_layout;
+mod full_disk;
 mod fuzz_parsing;
+mod held_commands;
 mod hostile_files;
 mod hot_swap;
+mod launcher_death;
 mod layering;
 #[cfg(feature = "zenoh")]
 mod link_faults;

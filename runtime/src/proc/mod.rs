@@ -6,6 +6,7 @@ pub mod config_check;
 pub mod config_offer;
 pub mod connect;
 pub mod controller;
+mod orphan;
 pub mod plant;
 pub mod step_thread;
 pub mod wiring;
@@ -200,6 +201,8 @@ pub fn run_role(role: RoleName, args: &RoleArgs) -> Result<()> {
     // Held until the role ends (its CPUs back only matter to an embedding program).
     let _pinned = pin_process(&placement, Process::Role(role), &args.pin)?;
     let shutdown = Shutdown::install()?;
+    // Ended by a signal or its launcher's death, the role syncs nothing on its way out.
+    shutdown.mark_role();
     if let Some(launcher) = launcher_pid()? {
         shutdown.watch_parent(launcher)?;
     }
