@@ -37,6 +37,10 @@ pub struct TransportArgs {
     /// retransmitted and arrive late).
     #[arg(long, value_name = "CHANNEL:FAULT", value_parser = link_fault)]
     pub link_fault: Vec<FaultArg>,
+    /// The key of the network channels' frame tags: a file made by `cpsloop keygen PATH`
+    /// (mode 0600). Needed by a role started by hand; a role `run` starts uses its run token.
+    #[arg(long, value_name = "PATH")]
+    pub key_file: Option<PathBuf>,
 }
 
 /// One `--link-fault`: the fault of each channel it names.
@@ -91,6 +95,7 @@ impl From<TransportArgs> for TransportOpts {
             listen: a.zenoh_listen,
             config: a.zenoh_config,
             faults: a.link_fault.into_iter().flat_map(|f| f.0).collect(),
+            key_file: a.key_file,
         }
     }
 }

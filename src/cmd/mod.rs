@@ -6,6 +6,7 @@ mod basin;
 mod bench;
 mod claims;
 mod clean;
+mod keygen;
 mod record;
 mod replay;
 mod report;
@@ -73,6 +74,9 @@ pub enum Command {
     Rtcheck(rtcheck::RtcheckArgs),
     /// Remove the stale iceoryx2 resources that crashed runs left behind.
     Clean(clean::CleanArgs),
+    /// Write a fresh key file (mode 0600) for the frame tags of roles started by hand on
+    /// several hosts (`--key-file PATH` on each).
+    Keygen(keygen::KeygenArgs),
     /// The docs' numbers: render them from docs/claims.toml, check them (rerunning their
     /// commands), update the claims file from fresh runs.
     Claims {
@@ -103,6 +107,7 @@ impl Cli {
                     | Command::Basin(_)
                     | Command::Resilience(_)
                     | Command::Clean(_)
+                    | Command::Keygen(_)
                     | Command::Rtcheck(_)
             )
         )
@@ -139,6 +144,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Some(Command::BenchChild(a)) => bench::child(a),
         Some(Command::Rtcheck(a)) => rtcheck::run(a),
         Some(Command::Clean(a)) => clean::run(a),
+        Some(Command::Keygen(a)) => keygen::run(a),
         Some(Command::Claims { action }) => claims::run(action),
         Some(Command::Attack { action }) => attack::run(action),
     }

@@ -1,7 +1,8 @@
 //! A role's data channels on the transport each one is configured for ([`TransportOpts`]):
 //! iceoryx2 ports, or the channels of a network session ([`super::network`]), behind one
-//! boxed type, so the role processes and the runner do not care which. A network channel with
-//! a `--link-fault` sends through the fault injector (`zenoh` feature).
+//! boxed type, so the role processes and the runner do not care which. Network channels are
+//! sealed with the run's frame key ([`key_file::resolve`]; refused without one). A network
+//! channel with a `--link-fault` sends through the fault injector (`zenoh` feature).
 
 use std::time::Duration;
 
@@ -9,6 +10,8 @@ use anyhow::Result;
 use cpsloop_common::naming::Channel;
 use iceoryx2::prelude::{Node, ZeroCopySend};
 
+use super::auth::{ChannelMac, FrameKey};
+use super::key_file;
 use super::link_fault::MustArrive;
 use super::network::{open_session, NetRx, NetTx, NetworkSession};
 use super::opts::TransportOpts;
@@ -89,6 +92,9 @@ impl<T> FrameRx<T> for Box<dyn DataReceiver<T>> {
     fn block(&self, slice: Duration) -> Result<bool> {
         (**self).block(slice)
     }
+    fn forged(&self) -> u64 {
+        (**self).forged()
+    }
 }
 
 impl<T: DataFrame> DataSender<T> for Tx<T> {
@@ -141,7 +147,8 @@ pub struct DataPorts<'a> {
     loop_id: &'a str,
     events: bool,
     opts: &'a TransportOpts,
-    network: Option<Box<dyn NetworkSession>>,
+    /// The network session and the run's frame key, when a channel travels over the network.
+    network: Option<(Box<dyn NetworkSession>, FrameKey)>,
 }
 
 impl<'a> DataPorts<'a> {
@@ -157,7 +164,8 @@ impl<'a> DataPorts<'a> {
     ) -> Result<Self> {
         opts.validate()?;
         let network = if opts.any_on_zenoh(channels) {
-            Some(open_session(opts, loop_id, role)?)
+            let key = key_file::resolve(opts.key_file.as_deref())?;
+            Some((open_session(opts, loop_id, role)?, key))
         } else {
             None
         };
@@ -174,8 +182,9 @@ impl<'a> DataPorts<'a> {
     /// `--link-fault` asks for one).
     pub fn tx<T: DataFrame>(&self, channel: Channel) -> Result<DataTx<T>> {
         match (&self.network, self.opts.on_zenoh(channel)) {
-            (Some(n), true) => {
-                let tx = NetTx::<T>::new(n.publisher(channel)?);
+            (Some((n, key)), true) => {
+                let mac = ChannelMac::new(key, self.loop_id, channel);
+                let tx = NetTx::<T>::new(n.publisher(channel)?, mac);
                 match self.opts.fault(channel) {
                     Some(f) => faulty(tx, channel, f),
                     None => Ok(Box::new(tx)),
@@ -193,7 +202,10 @@ impl<'a> DataPorts<'a> {
     /// The receiver of `channel` on its transport.
     pub fn rx<T: DataFrame>(&self, channel: Channel) -> Result<DataRx<T>> {
         match (&self.network, self.opts.on_zenoh(channel)) {
-            (Some(n), true) => Ok(Box::new(NetRx::<T>::new(n.subscriber(channel)?))),
+            (Some((n, key)), true) => {
+                let mac = ChannelMac::new(key, self.loop_id, channel);
+                Ok(Box::new(NetRx::<T>::new(n.subscriber(channel)?, mac)))
+            }
             _ => Ok(Box::new(Rx::<T>::new(
                 self.node,
                 self.loop_id,
@@ -206,13 +218,13 @@ impl<'a> DataPorts<'a> {
     /// True when a network channel has two publishers (the wait for the peers then ends, and
     /// [`DataPorts::check`] says why).
     pub fn duplicate(&self) -> bool {
-        self.network.as_ref().is_some_and(|n| n.duplicate())
+        self.network.as_ref().is_some_and(|(n, _)| n.duplicate())
     }
 
     /// Fails when a network channel has two publishers.
     pub fn check(&self) -> Result<()> {
         match &self.network {
-            Some(n) => n.check_unique_publishers(),
+            Some((n, _)) => n.check_unique_publishers(),
             None => Ok(()),
         }
     }

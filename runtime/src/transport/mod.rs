@@ -6,15 +6,18 @@
 //! [`data_ports`] puts each data channel of a role on the transport asked for, behind the
 //! link-fault injector where `--link-fault` asks for one.
 
+pub mod auth;
 pub mod batch;
 pub mod data_ports;
 pub mod endpoint;
 #[cfg(feature = "zenoh")]
 pub mod fault;
 pub mod iceoryx2;
+pub mod key_file;
 pub mod link_fault;
 pub(crate) mod local_hub;
 pub mod memory;
+pub mod net_guard;
 pub mod network;
 pub mod opts;
 pub mod uds;
@@ -76,6 +79,11 @@ pub trait FrameRx<T> {
     fn block(&self, slice: Duration) -> Result<bool> {
         let _ = slice;
         Ok(false)
+    }
+    /// Messages this receiver dropped as forged, replayed or malformed (a network channel's
+    /// [`net_guard`]; 0 for a transport that carries no foreign frames).
+    fn forged(&self) -> u64 {
+        0
     }
 }
 

@@ -1,5 +1,6 @@
 //! Which transport carries each data channel, and the Zenoh session's options
 //! (`--transport`, `--zenoh-channels`, `--zenoh-connect`, `--zenoh-listen`, `--zenoh-config`),
+//! the key file of its frame tags (`--key-file`, [`super::key_file`]),
 //! and the faults asked for on Zenoh links (`--link-fault`, [`super::link_fault`];
 //! docs/zenoh.md). The options exist in every build; a build without the `zenoh` feature
 //! refuses them by name ([`NOT_BUILT`]).
@@ -80,6 +81,9 @@ pub struct TransportOpts {
     pub config: Option<PathBuf>,
     /// Loss and delay injected on the sending side of Zenoh channels (`--link-fault`).
     pub faults: Vec<(Channel, LinkFault)>,
+    /// The key file of the network channels' frame tags (`--key-file`; without it a role
+    /// uses its launcher's run token, [`super::key_file::resolve`]).
+    pub key_file: Option<PathBuf>,
 }
 
 /// The channels a role's data may travel on (telemetry stays on iceoryx2).
@@ -202,6 +206,10 @@ impl TransportOpts {
                 "--zenoh-config",
                 self.config.as_ref().map(|p| p.display().to_string()),
             ),
+            (
+                "--key-file",
+                self.key_file.as_ref().map(|p| p.display().to_string()),
+            ),
         ];
         match given.into_iter().find_map(|(o, v)| v.map(|v| (o, v))) {
             Some((option, value)) => Err(TransportOptError::Value {
@@ -225,6 +233,9 @@ impl TransportOpts {
         }
         for (c, f) in &self.faults {
             v.extend(["--link-fault".into(), fault_arg(*c, f)]);
+        }
+        if let Some(p) = &self.key_file {
+            v.extend(["--key-file".into(), p.display().to_string()]);
         }
         v
     }

@@ -1,6 +1,6 @@
 //! The Zenoh transport: one session per role process, one publisher or subscriber per data
 //! channel on the key expression `cpsloop/<loop id>/<channel>` (the iceoryx2 service names),
-//! frames in the fixed little-endian layout of [`super::wire`]. Publishers are reliable
+//! frames in the fixed little-endian layout of [`super::wire`], sealed ([`super::auth`]). Publishers are reliable
 //! (Zenoh's default) and block under congestion, as lockstep needs; subscribers queue into a
 //! FIFO that [`BytesRx::try_take`] polls and [`BytesRx::wait`] waits on. Liveliness tokens
 //! ([`super::zenoh_peers`]) show the peers; a second publisher on a channel ends the wait for
@@ -18,6 +18,7 @@ use zenoh::qos::CongestionControl;
 use zenoh::sample::{Sample, SampleKind};
 use zenoh::{Session, Wait};
 
+use super::auth::{ChannelMac, FrameKey};
 use super::network::{BytesRx, BytesTx, NetRx, NetTx, NetworkSession};
 use super::opts::{zenoh_why, TransportOpts};
 use super::wire::WireFrame;
@@ -174,14 +175,24 @@ impl ZenohLoop {
         })
     }
 
-    /// The typed publisher of `channel` (frames of type `T`).
-    pub fn publisher<T: WireFrame>(&self, channel: Channel) -> Result<NetTx<T>, ZenohError> {
-        Ok(NetTx::new(Box::new(self.bytes_publisher(channel)?)))
+    /// The typed publisher of `channel` (frames of type `T`, sealed with `key`).
+    pub fn publisher<T: WireFrame>(
+        &self,
+        channel: Channel,
+        key: &FrameKey,
+    ) -> Result<NetTx<T>, ZenohError> {
+        let mac = ChannelMac::new(key, &self.loop_id, channel);
+        Ok(NetTx::new(Box::new(self.bytes_publisher(channel)?), mac))
     }
 
-    /// The typed subscriber of `channel` (frames of type `T`).
-    pub fn subscriber<T: WireFrame>(&self, channel: Channel) -> Result<NetRx<T>, ZenohError> {
-        Ok(NetRx::new(Box::new(self.bytes_subscriber(channel)?)))
+    /// The typed subscriber of `channel` (frames of type `T`, checked with `key`).
+    pub fn subscriber<T: WireFrame>(
+        &self,
+        channel: Channel,
+        key: &FrameKey,
+    ) -> Result<NetRx<T>, ZenohError> {
+        let mac = ChannelMac::new(key, &self.loop_id, channel);
+        Ok(NetRx::new(Box::new(self.bytes_subscriber(channel)?), mac))
     }
 }
 

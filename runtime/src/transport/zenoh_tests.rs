@@ -5,6 +5,7 @@ use std::time::{Duration, Instant};
 use cpsloop_common::frames::CommandFrame;
 use cpsloop_common::naming::Channel;
 
+use super::auth::FrameKey;
 use super::opts::{TransportKind, TransportOpts};
 use super::zenoh::ZenohLoop;
 use super::{FrameRx, FrameTx};
@@ -39,11 +40,12 @@ fn frames_cross_sessions_in_order_and_a_second_publisher_is_refused() {
     let id = format!("zt{}", std::process::id());
     let attacker = ZenohLoop::open(&opts(Some(&hub), None), &id, "attacker").expect("open");
     let controller = ZenohLoop::open(&opts(None, Some(&hub)), &id, "controller").expect("open");
+    let key = FrameKey::derive(b"zenoh test");
     let rx = attacker
-        .subscriber::<CommandFrame>(Channel::Command)
+        .subscriber::<CommandFrame>(Channel::Command, &key)
         .expect("sub");
     let tx = controller
-        .publisher::<CommandFrame>(Channel::Command)
+        .publisher::<CommandFrame>(Channel::Command, &key)
         .expect("pub");
     assert!(until(|| tx.subscribers() == 1 && rx.publishers() == 1));
     assert!(until(|| attacker.peers().alive("controller") == 1));
@@ -64,7 +66,7 @@ fn frames_cross_sessions_in_order_and_a_second_publisher_is_refused() {
     assert_eq!(got, [(0, 0.0), (1, 0.5), (2, 1.0)]);
     let intruder = ZenohLoop::open(&opts(None, Some(&hub)), &id, "controller").expect("open");
     let _second = intruder
-        .publisher::<CommandFrame>(Channel::Command)
+        .publisher::<CommandFrame>(Channel::Command, &key)
         .expect("pub");
     assert!(until(|| attacker.check_unique_publishers().is_err()));
     let e = rx.try_recv().expect_err("frames refused").to_string();
