@@ -14,7 +14,7 @@ use hdrhistogram::Histogram;
 
 use super::tap::Tap;
 use super::SwapTracker;
-use crate::summary::{FaultDropped, HopsNs, LatencyStats};
+use crate::summary::{FaultDropped, ForgedFrames, HopsNs, LatencyStats};
 
 /// Latency histograms of the loop and its four hops (ns).
 pub struct Latency {
@@ -161,6 +161,8 @@ pub struct Recorder<S> {
     controller_counters: Counters,
     /// Frames the roles' senders dropped on purpose (`--link-fault`), by channel.
     dropped_on_purpose: FaultDropped,
+    /// Messages the roles' network receivers dropped as forged, replayed or malformed.
+    forged: ForgedFrames,
     /// Steps without a row (some role's telemetry frame of that step was lost).
     pub missing: MissingSteps,
     /// The step of the next row if none is missing.
@@ -192,6 +194,7 @@ impl<S: Rows> Recorder<S> {
             lost_commands: 0,
             controller_counters: Counters::default(),
             dropped_on_purpose: FaultDropped::default(),
+            forged: ForgedFrames::default(),
             missing: MissingSteps::default(),
             next_step: 0,
             last_step: None,
@@ -215,6 +218,7 @@ impl<S: Rows> Recorder<S> {
             late_commands: 0,
         };
         self.dropped_on_purpose.sensor_true = t.fault_dropped;
+        self.forged.actuator = t.forged_frames;
         if t.flags & TELEMETRY_DIVERGED != 0 {
             self.metrics.mark_diverged(t.record.step, t.record.t);
         }
@@ -237,6 +241,8 @@ impl<S: Rows> Recorder<S> {
         self.lost_commands = t.lost_commands;
         self.dropped_on_purpose.sensor_attacked = t.fault_dropped_sensor;
         self.dropped_on_purpose.actuator = t.fault_dropped_actuator;
+        self.forged.sensor_true = t.forged_sensor;
+        self.forged.command = t.forged_commands;
         self.attacker.push_back(t);
     }
 
@@ -245,6 +251,7 @@ impl<S: Rows> Recorder<S> {
         self.controller_counters.rejected_frames = t.rejected_frames;
         self.controller_counters.lost_frames = t.lost_frames;
         self.dropped_on_purpose.command = t.fault_dropped;
+        self.forged.sensor_attacked = t.forged_frames;
         self.controller.push_back(t);
     }
 
@@ -328,6 +335,12 @@ impl<S: Rows> Recorder<S> {
     /// latest telemetry counts them.
     pub fn dropped_on_purpose(&self) -> FaultDropped {
         self.dropped_on_purpose
+    }
+
+    /// The messages each channel's receiver dropped as forged, replayed or malformed (a
+    /// network transport's), as the roles' latest telemetry counts them.
+    pub fn forged(&self) -> ForgedFrames {
+        self.forged
     }
 
     /// The gaps each receiver counted: the plant (samples no actuator frame answered), the

@@ -111,6 +111,7 @@ fn frames() -> Vec<Layout> {
             fault_dropped,
             flags,
             _pad,
+            forged_frames,
         }),
         layout!(AttackerTelemetry {
             record,
@@ -126,6 +127,8 @@ fn frames() -> Vec<Layout> {
             lost_commands,
             fault_dropped_sensor,
             fault_dropped_actuator,
+            forged_sensor,
+            forged_commands,
         }),
         layout!(Forward {
             seq,
@@ -142,7 +145,8 @@ fn frames() -> Vec<Layout> {
             lost_frames,
             recv,
             sent,
-            fault_dropped
+            fault_dropped,
+            forged_frames
         }),
         layout!(PlantTelemetryBatch { len, _pad, items }),
         layout!(AttackerTelemetryBatch { len, _pad, items }),
@@ -271,8 +275,8 @@ const TABLE: &[Entry] = &[
         ],
     ),
     (
-        "cpsloop::PlantTelemetry.v3",
-        200,
+        "cpsloop::PlantTelemetry.v4",
+        208,
         8,
         &[
             ("record", 0, 104),
@@ -285,11 +289,12 @@ const TABLE: &[Entry] = &[
             ("fault_dropped", 184, 8),
             ("flags", 192, 4),
             ("_pad", 196, 4),
+            ("forged_frames", 200, 8),
         ],
     ),
     (
-        "cpsloop::AttackerTelemetry.v3",
-        368,
+        "cpsloop::AttackerTelemetry.v4",
+        384,
         8,
         &[
             ("record", 0, 96),
@@ -305,6 +310,8 @@ const TABLE: &[Entry] = &[
             ("lost_commands", 344, 8),
             ("fault_dropped_sensor", 352, 8),
             ("fault_dropped_actuator", 360, 8),
+            ("forged_sensor", 368, 8),
+            ("forged_commands", 376, 8),
         ],
     ),
     (
@@ -322,8 +329,8 @@ const TABLE: &[Entry] = &[
         ],
     ),
     (
-        "cpsloop::ControllerTelemetry.v3",
-        416,
+        "cpsloop::ControllerTelemetry.v4",
+        424,
         8,
         &[
             ("record", 0, 376),
@@ -332,25 +339,26 @@ const TABLE: &[Entry] = &[
             ("recv", 392, 8),
             ("sent", 400, 8),
             ("fault_dropped", 408, 8),
+            ("forged_frames", 416, 8),
         ],
     ),
     (
-        "cpsloop::PlantTelemetryBatch.v3",
-        3208,
+        "cpsloop::PlantTelemetryBatch.v4",
+        3336,
         8,
-        &[("len", 0, 4), ("_pad", 4, 4), ("items", 8, 3200)],
+        &[("len", 0, 4), ("_pad", 4, 4), ("items", 8, 3328)],
     ),
     (
-        "cpsloop::AttackerTelemetryBatch.v3",
-        5896,
+        "cpsloop::AttackerTelemetryBatch.v4",
+        6152,
         8,
-        &[("len", 0, 4), ("_pad", 4, 4), ("items", 8, 5888)],
+        &[("len", 0, 4), ("_pad", 4, 4), ("items", 8, 6144)],
     ),
     (
-        "cpsloop::ControllerTelemetryBatch.v3",
-        6664,
+        "cpsloop::ControllerTelemetryBatch.v4",
+        6792,
         8,
-        &[("len", 0, 4), ("_pad", 4, 4), ("items", 8, 6656)],
+        &[("len", 0, 4), ("_pad", 4, 4), ("items", 8, 6784)],
     ),
     (
         "cpsloop::ProfileRequest.v1",

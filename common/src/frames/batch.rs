@@ -79,15 +79,15 @@ macro_rules! telemetry_batch {
 telemetry_batch!(
     /// The plant's telemetry frames of up to [`TELEMETRY_BATCH`] steps.
     PlantTelemetryBatch of PlantTelemetry,
-    "cpsloop::PlantTelemetryBatch.v3"
+    "cpsloop::PlantTelemetryBatch.v4"
 );
 telemetry_batch!(
     /// The attacker's telemetry frames of up to [`TELEMETRY_BATCH`] steps.
     AttackerTelemetryBatch of AttackerTelemetry,
-    "cpsloop::AttackerTelemetryBatch.v3"
+    "cpsloop::AttackerTelemetryBatch.v4"
 );
 telemetry_batch!(
     /// The controller's telemetry frames of up to [`TELEMETRY_BATCH`] steps.
     ControllerTelemetryBatch of ControllerTelemetry,
-    "cpsloop::ControllerTelemetryBatch.v3"
+    "cpsloop::ControllerTelemetryBatch.v4"
 );

@@ -14,7 +14,7 @@ use super::{HopStamps, NameBytes};
 #[cfg_attr(
     feature = "ipc",
     derive(ZeroCopySend),
-    type_name("cpsloop::PlantTelemetry.v3")
+    type_name("cpsloop::PlantTelemetry.v4")
 )]
 pub struct PlantTelemetry {
     /// The plant's record of the step.
@@ -39,6 +39,9 @@ pub struct PlantTelemetry {
     pub flags: u32,
     /// Padding (zero).
     pub _pad: u32,
+    /// Cumulative: messages on `actuator` the plant dropped as forged, replayed or malformed
+    /// (a network transport's tags; never applied).
+    pub forged_frames: u64,
 }
 
 /// Telemetry flag: the plant's final frame (carries counters; `record` not a row).
@@ -52,7 +55,7 @@ pub const TELEMETRY_DIVERGED: u32 = 2;
 #[cfg_attr(
     feature = "ipc",
     derive(ZeroCopySend),
-    type_name("cpsloop::AttackerTelemetry.v3")
+    type_name("cpsloop::AttackerTelemetry.v4")
 )]
 pub struct AttackerTelemetry {
     /// The step's record; its v and ϱ_u are those of the step's last actuator frame.
@@ -85,6 +88,10 @@ pub struct AttackerTelemetry {
     pub fault_dropped_sensor: u64,
     /// Cumulative: actuator frames its sender dropped on purpose (`--link-fault`).
     pub fault_dropped_actuator: u64,
+    /// Cumulative: messages on `sensor/true` it dropped as forged, replayed or malformed.
+    pub forged_sensor: u64,
+    /// Cumulative: messages on `command` it dropped as forged, replayed or malformed.
+    pub forged_commands: u64,
 }
 
 /// Most actuator frames the attacker sends in one step: in realtime the held command at the
@@ -139,7 +146,7 @@ impl AttackerTelemetry {
 #[cfg_attr(
     feature = "ipc",
     derive(ZeroCopySend),
-    type_name("cpsloop::ControllerTelemetry.v3")
+    type_name("cpsloop::ControllerTelemetry.v4")
 )]
 pub struct ControllerTelemetry {
     /// The controller's record of the step.
@@ -157,4 +164,6 @@ pub struct ControllerTelemetry {
     pub sent: u64,
     /// Cumulative: commands its sender dropped on purpose (`--link-fault`).
     pub fault_dropped: u64,
+    /// Cumulative: messages on `sensor/attacked` it dropped as forged, replayed or malformed.
+    pub forged_frames: u64,
 }

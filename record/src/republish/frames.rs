@@ -56,6 +56,8 @@ pub fn plant_frame(p: &PlantMsg) -> Result<PlantTelemetry, FrameError> {
         fault_dropped: p.fault_dropped,
         flags: p.flags,
         _pad: 0,
+        // A recording does not carry the network receivers' forged-frame counts.
+        forged_frames: 0,
     })
 }
 
@@ -188,6 +190,7 @@ pub fn controller_frame(
         recv: mono(frames.sensor_attacked.and_then(|m| m.recv)),
         sent: mono(frames.command.and_then(|m| m.send)),
         fault_dropped: c.fault_dropped,
+        forged_frames: 0,
     })
 }
 

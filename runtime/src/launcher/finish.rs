@@ -99,6 +99,7 @@ fn summarize(
     let [plant, attacker, controller, commands] = rec.lost_by_receiver();
     let by_link = LostFrames::from_gaps(plant, attacker, controller, commands);
     let dropped_on_purpose = rec.dropped_on_purpose();
+    let forged = rec.forged();
     let missing = std::mem::take(&mut rec.missing);
     let swaps = std::mem::take(&mut rec.swaps.swaps);
     let (rows, metrics, latency) = rec.finish();
@@ -121,6 +122,10 @@ fn summarize(
     summary.late_commands = (args.mode == Mode::Realtime).then_some(counters.late_commands);
     summary.lost_by_channel = (args.mode == Mode::Realtime).then_some(by_link);
     summary.fault_dropped = (!args.transport.faults.is_empty()).then_some(dropped_on_purpose);
+    summary.forged_frames = args
+        .transport
+        .any_on_zenoh(&crate::transport::opts::DATA_CHANNELS)
+        .then_some(forged);
     let loop_rt = stats(&latency.loop_rt);
     summary.latency_covers = Some(latency_covers(args.mode, loop_rt.count));
     summary.latency_ns = Some(loop_rt);

@@ -148,11 +148,14 @@ where
         )
     }
 
-    /// Sends the pending telemetry, with the frames dropped on purpose until now.
+    /// Sends the pending telemetry, with the frames dropped on purpose, and those its
+    /// receivers dropped as forged (true state, commands), until now.
     fn flush(&mut self) -> Result<()> {
         let dropped = self.dropped_on_purpose();
+        let forged = (self.ports.sensor_true.forged(), self.ports.command.forged());
         self.pending.send(&self.ports.telemetry, |p| {
             (p.fault_dropped_sensor, p.fault_dropped_actuator) = dropped;
+            (p.forged_sensor, p.forged_commands) = forged;
         })
     }
 

@@ -126,6 +126,7 @@ where
         self.t.record = rec;
         self.t.rejected_frames = self.role.rejected_frames;
         self.t.fault_dropped = self.command.dropped_on_purpose();
+        self.t.forged_frames = self.attacked.forged();
         self.telemetry.send(&self.t)?;
         Ok(Poll::Progress)
     }

@@ -133,6 +133,7 @@ where
         self.t.record.step = step;
         self.t.record.t = t;
         self.t.fault_dropped = self.sensor.dropped_on_purpose();
+        self.t.forged_frames = self.actuator.forged();
         self.telemetry.send(&self.t)?;
         self.telemetry.flush()?;
         Ok(Poll::Done)
@@ -204,6 +205,7 @@ where
         self.t.plant_recv = recv;
         self.t.rejected_frames = self.role.rejected_frames;
         self.t.fault_dropped = self.sensor.dropped_on_purpose();
+        self.t.forged_frames = self.actuator.forged();
         self.t.flags = 0;
         self.pending.hold(self.t);
         self.k += 1;

@@ -71,6 +71,7 @@ impl Summary {
         s += &self.impact_line();
         s += &self.realtime_line();
         s += &self.missing_line();
+        s += &self.forged_line();
         if let Some(l) = &self.latency_ns {
             s += &latency_table(l, self.hops_ns.as_ref());
             if let Some(c) = &self.latency_covers {
@@ -171,6 +172,19 @@ impl Summary {
         s
     }
 
+    /// The messages dropped as forged, replayed or malformed by channel (a network
+    /// transport's), or nothing when no channel travels over one.
+    fn forged_line(&self) -> String {
+        match &self.forged_frames {
+            Some(f) => format!(
+                "  dropped as forged, replayed or malformed (never applied): sensor/true={} \
+                 sensor/attacked={} actuator={} command={}\n",
+                f.sensor_true, f.sensor_attacked, f.actuator, f.command
+            ),
+            None => String::new(),
+        }
+    }
+
     /// "missing N rows …" with the first gaps, or nothing when no step lacks its row.
     fn missing_line(&self) -> String {
         let Some(n) = self.missing_steps.filter(|&n| n > 0) else {
@@ -248,6 +262,25 @@ mod tests {
         assert!(!row.contains("0.0") && row.matches('–').count() == 5, "{t}");
         let t = latency_table(&one, None);
         assert!(t.lines().nth(1).unwrap_or_default().contains("1.5"), "{t}");
+    }
+
+    #[test]
+    fn the_console_says_what_was_dropped_as_forged_only_over_a_network() {
+        let mut s = Summary::default();
+        assert!(!s.human().contains("forged"));
+        s.forged_frames = Some(ByChannel {
+            actuator: 7,
+            command: 2,
+            ..ByChannel::default()
+        });
+        let line = s.forged_line();
+        assert!(
+            line.contains("forged, replayed or malformed")
+                && line.contains("actuator=7 command=2")
+                && line.contains("sensor/true=0"),
+            "{line}"
+        );
+        assert!(s.human().contains(line.trim()));
     }
 
     #[test]

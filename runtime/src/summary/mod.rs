@@ -117,6 +117,12 @@ pub type LostFrames = ByChannel;
 /// where a held command and an ETM event may answer the same sample).
 pub type FaultDropped = ByChannel;
 
+/// Network transports: the messages each channel's receiver dropped, never applied, because
+/// they were not genuine new frames of the loop: a tag that does not verify (forged, or
+/// sealed with another key), a wire sequence number not newer than the last accepted
+/// (replayed), or the wrong length.
+pub type ForgedFrames = ByChannel;
+
 impl ByChannel {
     /// The lost frames from the gaps the plant, the attacker (true-state frames, then
     /// commands) and the controller counted.
@@ -249,6 +255,10 @@ pub struct Summary {
     /// With `--link-fault`: the frames its fault layer dropped on purpose, by channel.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fault_dropped: Option<FaultDropped>,
+    /// With a channel on a network transport: the messages its receiver dropped as forged,
+    /// replayed or malformed, by channel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub forged_frames: Option<ForgedFrames>,
     /// Steps of a multi-process run without a row in trajectory.csv (telemetry lost).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub missing_steps: Option<u64>,
