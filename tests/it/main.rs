@@ -21,6 +21,8 @@ mod fault_injection;
 mod foxglove;
 mod frame_layout;
 mod fuzz_parsing;
+#[cfg(feature = "zenoh")]
+mod hostile_peers;
 mod hot_swap;
 mod layering;
 #[cfg(feature = "zenoh")]

@@ -8,6 +8,7 @@
 use crate::support::*;
 use cpsloop_common::frames::CommandFrame;
 use cpsloop_common::naming::Channel;
+use cpsloop_runtime::transport::auth::FrameKey;
 use cpsloop_runtime::transport::opts::{TransportKind, TransportOpts};
 use cpsloop_runtime::transport::zenoh::ZenohLoop;
 
@@ -145,7 +146,7 @@ fn a_second_publisher_on_command_from_another_process_fails_the_attacker() {
     };
     let intruder = ZenohLoop::open(&opts, &id, "controller").expect("a session");
     let _publisher = intruder
-        .publisher::<CommandFrame>(Channel::Command)
+        .publisher::<CommandFrame>(Channel::Command, &FrameKey::derive(b"the intruder's"))
         .expect("a publisher");
     let out = run.wait();
     let stderr = out.stderr();

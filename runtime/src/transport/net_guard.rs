@@ -66,9 +66,14 @@ impl Guard {
                 let row = self.in_a_row.get() + 1;
                 self.in_a_row.set(row);
                 if n == 1 {
-                    tracing::warn!(channel = key, "dropped a {}: {why}", T::NAME);
+                    tracing::warn!(channel = key, frame = T::NAME, "dropped a message: {why}");
                 } else {
-                    tracing::debug!(channel = key, dropped = n, "dropped a {}: {why}", T::NAME);
+                    tracing::debug!(
+                        channel = key,
+                        frame = T::NAME,
+                        dropped = n,
+                        "dropped a message: {why}"
+                    );
                 }
                 if row >= FORGED_IN_A_ROW_LIMIT {
                     bail!(
