@@ -20,6 +20,7 @@ mod child;
 mod children;
 mod floor;
 mod lockstep;
+mod mac_cost;
 mod machine;
 mod memory;
 mod payload;
@@ -31,7 +32,7 @@ mod run;
 pub mod table;
 mod throughput;
 mod wakeup;
-mod zenoh;
+pub mod zenoh;
 
 pub use args::BenchArgs;
 pub use child::{child, BenchChildArgs, Role, Transport};

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::mac_cost::{self, MacCost};
 use super::report::{ratio, LoopResult, StrategyRow};
 use cpsloop_runtime::ipc::WaitStrategy;
 use cpsloop_runtime::launcher::{self, RunArgs};
@@ -31,6 +32,10 @@ pub struct ZenohRow {
     pub over_iceoryx2_loop_p50: Option<f64>,
     /// The same ratio at p99.
     pub over_iceoryx2_loop_p99: Option<f64>,
+    /// The frame MAC's cost per hop, measured right after this loop (absent in reports
+    /// from before frames were authenticated).
+    #[serde(default)]
+    pub mac: Option<MacCost>,
 }
 
 /// One Zenoh loop per lockstep row (the same strategy, `strategies[i]` for row i, and steps).
@@ -66,6 +71,7 @@ pub(crate) fn rows(
                 over_iceoryx2_loop_p50: ratio(p50(&l), p50(&row.real_loop)),
                 over_iceoryx2_loop_p99: ratio(p99(&l), p99(&row.real_loop)),
                 real_loop_zenoh: l,
+                mac: Some(mac_cost::measure()),
             }
         })
         .collect()
@@ -120,8 +126,9 @@ fn x(r: Option<f64>) -> String {
     r.map_or_else(|| "–".into(), |v| format!("{v:.2}×"))
 }
 
-/// The bench.md section of the Zenoh rows (empty without rows).
-pub(crate) fn markdown(rows: &[ZenohRow], lockstep: &[StrategyRow]) -> String {
+/// The bench.md section of the Zenoh rows and the MAC's cost beside them (empty without
+/// rows).
+pub fn markdown(rows: &[ZenohRow], lockstep: &[StrategyRow]) -> String {
     if rows.is_empty() {
         return String::new();
     }
@@ -144,6 +151,39 @@ pub(crate) fn markdown(rows: &[ZenohRow], lockstep: &[StrategyRow]) -> String {
             x(z.over_uds_floor_p99),
             x(z.over_iceoryx2_loop_p50),
             x(z.over_iceoryx2_loop_p99),
+        );
+    }
+    s + &mac_markdown(rows)
+}
+
+/// The table of the frame MAC's cost per hop beside each Zenoh loop's round trip (empty
+/// when no row measured it).
+fn mac_markdown(rows: &[ZenohRow]) -> String {
+    let measured: Vec<(&ZenohRow, MacCost)> =
+        rows.iter().filter_map(|z| z.mac.map(|m| (z, m))).collect();
+    if measured.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(
+        "\n## Frame MAC (HMAC-SHA256, 16 B) per hop beside the Zenoh round trip\n\n\
+         | strategy | seal + check, ns: sensor / command / actuator | 4 hops, µs | Zenoh loop p50, µs | 4 hops / Zenoh p50 |\n\
+         | --- | --- | --- | --- | --- |\n",
+    );
+    for (z, m) in measured {
+        let rt = m.round_trip_ns();
+        let zenoh = p50(&z.real_loop_zenoh);
+        let share = zenoh
+            .filter(|&p| p > 0)
+            .map_or_else(|| "–".into(), |p| format!("{:.2} %", 100.0 * rt / p as f64));
+        s += &format!(
+            "| {} | {:.0} / {:.0} / {:.0} | {:.2} | {} | {} |\n",
+            z.strategy,
+            m.sensor_ns,
+            m.command_ns,
+            m.actuator_ns,
+            rt / 1000.0,
+            us(zenoh),
+            share
         );
     }
     s

@@ -28,6 +28,10 @@ pub fn run(cli: BenchArgs) -> Result<ExitCode> {
     bar.finish_and_clear();
     let report = report?;
     println!("{}", cpsloop_bench::table::markdown(&report));
+    print!(
+        "{}",
+        cpsloop_bench::zenoh::markdown(&report.zenoh, &report.lockstep)
+    );
     println!("wrote {0}/bench.json and {0}/bench.md", args.out.display());
     let Some((path, before)) = baseline else {
         return Ok(ExitCode::SUCCESS);
