@@ -41,12 +41,15 @@ fn free_endpoint() -> String {
     format!("tcp/127.0.0.1:{port}")
 }
 
+/// The first and the newest message seen on each data channel (by its name).
+type Seen = Arc<Mutex<HashMap<&'static str, (Vec<u8>, Vec<u8>)>>>;
+
 /// A foreign Zenoh session on the loop: it keeps the first and the newest message it sees
 /// on each data channel.
 struct Rogue {
     session: zenoh::Session,
     loop_id: String,
-    seen: Arc<Mutex<HashMap<&'static str, (Vec<u8>, Vec<u8>)>>>,
+    seen: Seen,
     _subs: Vec<zenoh::pubsub::Subscriber<()>>,
 }
 
@@ -58,7 +61,7 @@ impl Rogue {
         c.insert_json5("connect/endpoints", &format!("[\"{endpoint}\"]"))
             .expect("config");
         let session = zenoh::open(c).wait().expect("a rogue session");
-        let seen = Arc::new(Mutex::new(HashMap::new()));
+        let seen: Seen = Arc::new(Mutex::new(HashMap::new()));
         let subs = DATA_CHANNELS
             .iter()
             .map(|&ch| {
@@ -316,7 +319,7 @@ fn a_rogue_on_every_channel_never_reaches_a_realtime_loop() {
     );
     let states = column_values(run.out(), &["x1", "x2", "xa1", "xa2", "z1", "z2"]);
     assert!(
-        !states.iter().any(|&x| x == FORGED_X),
+        !states.contains(&FORGED_X),
         "a forged state reached the loop"
     );
 }

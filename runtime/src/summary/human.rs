@@ -247,6 +247,8 @@ pub fn latency_table(loop_ns: &LatencyStats, hops: Option<&HopsNs>) -> String {
 mod tests {
     use cpsloop_common::impact::Segment;
 
+    use super::super::ByChannel;
+
     use super::*;
 
     #[test]
