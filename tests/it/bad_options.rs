@@ -210,12 +210,18 @@ fn a_role_by_hand_names_zenoh_errors_without_source_paths() {
     let _machine = crate::support::sharing_the_machine();
     let taken = TcpListener::bind("127.0.0.1:0").unwrap();
     let endpoint = format!("tcp/127.0.0.1:{}", taken.local_addr().unwrap().port());
+    // A role by hand needs a key file for its Zenoh channels (else that is its error).
+    let keys = tempfile::tempdir().unwrap();
+    let key = keys.path().join("loop.key");
+    cpsloop_runtime::transport::key_file::generate(&key).unwrap();
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_cpsloop-attacker"));
     cmd.args([
         "--loop",
         &loop_id("bad-role-listen"),
         "--transport",
         "zenoh",
+        "--key-file",
+        key.to_str().unwrap(),
     ])
     .args(["--zenoh-listen", &endpoint, "--timeout", "1"]);
     let out = bounded(cmd);

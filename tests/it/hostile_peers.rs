@@ -363,3 +363,38 @@ fn a_network_role_without_a_key_or_with_an_open_key_file_refuses_to_start() {
     let lines: Vec<&str> = e.lines().filter(|l| l.contains("0600")).collect();
     assert_eq!(lines.len(), 1, "one line: {e}");
 }
+
+#[test]
+fn run_hands_its_key_file_to_the_roles_and_refuses_an_open_one_before_they_start() {
+    let _alone = alone_on_the_machine();
+    let dir = tempfile::tempdir().unwrap();
+    let key = dir.path().join("run.key");
+    let key_s = key.to_str().unwrap();
+    ok(&cpsloop(&["keygen", key_s]));
+    let run = LoopUnderTest::new("hostile-keyfile")
+        .args(["--transport", "zenoh", "--key-file", key_s])
+        .steps(300)
+        .run();
+    assert!(run.success(), "run failed: {}", run.stderr());
+    assert_eq!(run.summary()["complete"], true);
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&key, std::fs::Permissions::from_mode(0o604)).unwrap();
+    let out_dir = dir.path().join("refused");
+    let out = cpsloop(&[
+        "run",
+        "--loop",
+        &loop_id("hostile-keyfile-open"),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--transport",
+        "zenoh",
+        "--key-file",
+        key_s,
+        "--steps",
+        "300",
+    ]);
+    assert!(!out.status.success());
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("mode 604") && e.contains("must be 0600"), "{e}");
+    assert!(!out_dir.exists(), "refused before the run made its folder");
+}

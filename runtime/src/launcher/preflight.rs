@@ -1,7 +1,8 @@
 //! The checks of `cpsloop run`'s options that need the machine, made before anything of the
 //! run exists: `--timeout`, the `--zenoh-config` file (read and parsed), each
 //! `--zenoh-listen` endpoint of the attacker (bound and released at once) and each
-//! `--zenoh-connect` endpoint of another host (a TCP connection tried). A bad one is refused
+//! `--zenoh-connect` endpoint of another host (a TCP connection tried), the `--key-file`
+//! (read, mode 0600). A bad one is refused
 //! in one line naming the option, its value and what is allowed; no role has started and no
 //! folder was created (docs/zenoh.md "Checked before the roles start").
 
@@ -30,6 +31,10 @@ pub fn check(args: &RunArgs, netns: &NetnsMap) -> anyhow::Result<()> {
     let attacker_here = netns.of(RoleName::Attacker).is_none();
     let all_here = RoleName::ALL.iter().all(|&r| netns.of(r).is_none());
     check_transport(&args.transport, attacker_here, all_here)?;
+    // A key file its roles would refuse (open to others, not a key file) is refused here.
+    if let Some(path) = &args.transport.key_file {
+        crate::transport::key_file::read(path)?;
+    }
     Ok(())
 }
 
