@@ -25,6 +25,8 @@ mod full_disk;
 mod fuzz_parsing;
 mod held_commands;
 mod hostile_files;
+#[cfg(feature = "zenoh")]
+mod hostile_peers;
 mod hot_swap;
 mod launcher_death;
 mod layering;
