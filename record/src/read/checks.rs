@@ -95,14 +95,8 @@ fn field(name: &str, k: usize, topic: &str) -> String {
 /// stated step count, every t finite and inside the run.
 fn steps(rec: &Recording, s: &Shape, plant: &[&PlantMsg], partial: bool) -> Result<(), ReadError> {
     let path = &rec.path;
-    if plant.is_empty() {
-        return Err(ReadError::refused(
-            path,
-            format!("the step messages on {}", topics::TELEMETRY_PLANT),
-            0,
-            "at least one recorded step",
-        ));
-    }
+    // No step at all is a recording too (a recorder that was stopped from its start): its
+    // per-step channels must then be empty as well.
     let per_step = per_step_steps(rec);
     counts(rec, &per_step, plant.len(), partial)?;
     let t_max = s.steps as f64 * s.dt;

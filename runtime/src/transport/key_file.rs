@@ -90,7 +90,7 @@ pub fn generate(path: &Path) -> Result<(), KeyError> {
             _ => io("creating", path)(e),
         })?;
     writeln!(f, "{text}")
-        .and_then(|()| f.sync_all())
+        .and_then(|()| crate::output::sync_file(&f))
         .map_err(io("writing", path))
 }
 

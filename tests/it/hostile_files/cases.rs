@@ -187,7 +187,12 @@ fn a_recorded_scenario_naming_an_endless_profile_is_refused() {
     let o = cpsloop(&["replay", file.to_str().unwrap(), "--role", "controller"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success(), "{err}");
-    assert!(err.contains("/dev/zero: not a regular file"), "{err}");
+    // A recorded scenario is built from the recording's texts alone: no path is opened.
+    assert!(
+        err.contains("attack = \"/dev/zero\": neither a built-in profile"),
+        "{err}"
+    );
+    assert!(err.contains("nor one of the scenario's files"), "{err}");
 }
 
 /// Every number consistent and huge (10⁸ steps stated by the metadata, the summary and the
