@@ -52,20 +52,44 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode> {
         return republish(&rec, &args);
     };
     let loaded = export::load_scenario(&rec, &args.set)?;
-    let verdict = match role.as_str() {
-        "attacker" => cpsloop_record::replay_attacker::attacker(&rec, &loaded)?,
-        "plant" => cpsloop_record::replay_plant::plant(&rec, &loaded)?,
-        _ => replay::controller(&rec, &loaded)?,
+    let replayed = match role.as_str() {
+        "attacker" => cpsloop_record::replay_attacker::attacker(&rec, &loaded),
+        "plant" => cpsloop_record::replay_plant::plant(&rec, &loaded),
+        _ => replay::controller(&rec, &loaded),
     };
+    let verdict = replayed.map_err(|e| {
+        // A role replayed across steps never recorded meets a frame out of sequence.
+        let end = rec.plant_steps().last().map_or(0, |p| p.step);
+        match gaps_text(&rec.unrecorded_before(end)) {
+            Some(gaps) => e.context(format!(
+                "replaying the {role}: the recording has steps never recorded ({gaps})"
+            )),
+            None => e,
+        }
+    })?;
     println!(
         "replay --role {} of {}: {verdict}",
         role,
         args.file.display()
     );
+    if let Verdict::Differs { step, .. } = &verdict {
+        if let Some(gaps) = gaps_text(&rec.unrecorded_before(*step)) {
+            println!(
+                "  steps {gaps} before it were never recorded: the replayed {role} did not see \
+                 them, so its state may part from the loop's for that reason alone"
+            );
+        }
+    }
     Ok(match verdict {
         Verdict::Identical { .. } => ExitCode::SUCCESS,
         Verdict::Differs { .. } => ExitCode::FAILURE,
     })
+}
+
+/// Step ranges as `a..=b, c..=d` (None when there are none).
+fn gaps_text(gaps: &[(u64, u64)]) -> Option<String> {
+    let ranges: Vec<String> = gaps.iter().map(|(a, b)| format!("{a}..={b}")).collect();
+    (!ranges.is_empty()).then(|| ranges.join(", "))
 }
 
 /// Publishes the recording's telemetry on loop `--loop`.

@@ -229,6 +229,23 @@ impl Recording {
         }
     }
 
+    /// The ranges of steps before `step` of which no plant telemetry was recorded (before a
+    /// late recorder joined, or a gap of a realtime recording), first to last, inclusive.
+    pub fn unrecorded_before(&self, step: u64) -> Vec<(u64, u64)> {
+        let mut gaps = Vec::new();
+        let mut next = 0;
+        for p in self.plant_steps().take_while(|p| p.step < step) {
+            if p.step > next {
+                gaps.push((next, p.step - 1));
+            }
+            next = p.step + 1;
+        }
+        if step > next {
+            gaps.push((next, step - 1));
+        }
+        gaps
+    }
+
     /// The plant's telemetry of the steps (its final frame left out).
     pub fn plant_steps(&self) -> impl Iterator<Item = &PlantMsg> {
         self.plant

@@ -289,3 +289,25 @@ fn steps_out_of_order_a_strange_mode_and_stray_frames_are_refused() {
         ],
     );
 }
+
+/// Steps never recorded (here 20..=29 cut from every channel, as a realtime recording's gap):
+/// a replay across them says so.
+#[test]
+fn a_replay_across_steps_never_recorded_says_so() {
+    let mut p = parts().0.clone();
+    p.messages.retain(|m| {
+        !m.json["step"]
+            .as_u64()
+            .is_some_and(|s| (20..30).contains(&s))
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("gap.mcap");
+    std::fs::write(&file, p.write()).unwrap();
+    let o = cpsloop(&["replay", file.to_str().unwrap(), "--role", "controller"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("the recording has steps never recorded (20..=29)"),
+        "{err}"
+    );
+}
